@@ -1,0 +1,207 @@
+"""The `ballbot` command.
+
+    ballbot run SCENARIO.yaml [--set KEY=VALUE ...] [--duration S]
+                [--output DIR] [--meshcat] [--quiet]
+    ballbot list
+
+Exit status: 0 when the simulation ran (a fall is a result, reported in the
+summary), 2 for bad input (one line naming the file, key and allowed values),
+1 for anything else.
+"""
+
+import argparse
+import json
+import logging
+from pathlib import Path
+import sys
+import time
+
+import numpy as np
+
+from drake_ballbot.scenario import ScenarioError, load_scenario
+
+DIAGRAMS_DIR = Path(__file__).resolve().parent.parent / "diagrams"
+EXIT_BAD_INPUT = 2
+
+
+# Drake log lines that say nothing to a user of this package.
+QUIET_DRAKE_MESSAGES = (
+    "Rigid (non-deformable) half spaces",  # no deformables here
+    "Meshcat listening for connections",   # printed by us when it matters
+)
+
+
+class _DropMessages(logging.Filter):
+    def filter(self, record):
+        return not record.getMessage().startswith(QUIET_DRAKE_MESSAGES)
+
+
+class BadInput(Exception):
+    """A command-line problem reported in one line with exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise BadInput(f"ballbot: {message}")
+
+
+def _parser():
+    parser = _Parser(prog="ballbot", description=(
+        "Mini Cheetah balancing on a ball (and walking on flat ground), "
+        "simulated in Drake."))
+    sub = parser.add_subparsers(dest="command", required=True,
+                                parser_class=_Parser)
+    run = sub.add_parser("run", help="simulate a scenario")
+    run.add_argument("scenario", help="scenario YAML file (or the name of "
+                     "one in diagrams/)")
+    run.add_argument("--set", dest="overrides", action="append", default=[],
+                     metavar="KEY=VALUE",
+                     help="override a scenario key, e.g. ball.mass=0.5")
+    run.add_argument("--duration", type=float, default=None,
+                     help="simulated seconds (default: the scenario's)")
+    run.add_argument("--output", type=Path, default=None,
+                     help="output folder (default: runs/<scenario name>)")
+    run.add_argument("--meshcat", action="store_true",
+                     help="show the run live in Meshcat (localhost)")
+    run.add_argument("--quiet", action="store_true",
+                     help="no progress bar, no summary table")
+    listing = sub.add_parser("list", help="the scenarios in diagrams/")
+    listing.add_argument("--dir", type=Path, default=DIAGRAMS_DIR,
+                         help=argparse.SUPPRESS)
+    return parser
+
+
+def resolve_scenario_path(text):
+    path = Path(text)
+    if path.is_file():
+        return path
+    candidate = DIAGRAMS_DIR / (text if text.endswith(".yaml")
+                                else f"{text}.yaml")
+    if not path.suffix and candidate.is_file():
+        return candidate
+    return path  # load_scenario reports it missing
+
+
+def main(argv=None):
+    logging.getLogger("drake").addFilter(_DropMessages())
+    try:
+        args = _parser().parse_args(argv)
+        if args.command == "list":
+            return _list(args.dir)
+        return _run(args)
+    except (BadInput, ScenarioError) as e:
+        print(str(e), file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("ballbot: interrupted", file=sys.stderr)
+        return 1
+
+
+def _list(directory):
+    files = sorted(Path(directory).glob("*.yaml"))
+    width = max((len(f.stem) for f in files), default=0)
+    for f in files:
+        try:
+            description = load_scenario(f).description
+        except ScenarioError as e:
+            description = f"(invalid: {e})"
+        print(f"{f.stem:<{width}}  {description}")
+    return 0
+
+
+def _run(args):
+    scenario = load_scenario(resolve_scenario_path(args.scenario),
+                             args.overrides)
+    if args.duration is not None and not args.duration > 0:
+        raise BadInput(f"ballbot: --duration {args.duration}: must be > 0")
+    duration = args.duration or scenario.duration
+    out = args.output or Path("runs") / scenario.name
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise BadInput(f"ballbot: --output {out}: {e.strerror}") from None
+
+    # Imported here so that bad input is reported without loading Drake's
+    # heavier modules.
+    from drake_ballbot.simulation import make_meshcat, simulate
+
+    meshcat = None
+    if args.meshcat or scenario.output.replay:
+        meshcat = make_meshcat()
+        if args.meshcat:
+            print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+    progress = None if args.quiet else _progress_bar(duration)
+    result = simulate(scenario, duration=duration, meshcat=meshcat,
+                      live=args.meshcat, progress=progress)
+    if progress is not None:
+        progress.close()
+    _write_outputs(result, out, meshcat)
+    if not args.quiet:
+        _print_summary(result.summary, out)
+    if args.meshcat and sys.stdin.isatty():
+        print(f"Meshcat stays open at {meshcat.web_url()}; press Ctrl+C to "
+              "quit.", file=sys.stderr)
+        try:
+            while True:
+                time.sleep(1.0)
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+class _progress_bar:
+    """tqdm bar over simulated time, with the real-time factor."""
+
+    def __init__(self, duration):
+        from tqdm import tqdm
+        self._bar = tqdm(total=round(duration, 3), unit="sim s",
+                         bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} sim s "
+                         "[{elapsed}<{remaining}{postfix}]",
+                         file=sys.stderr)
+
+    def __call__(self, sim_time, wall_time):
+        self._bar.n = round(sim_time, 3)
+        rtf = sim_time / wall_time if wall_time > 0 else 0.0
+        self._bar.set_postfix_str(f"RTF {rtf:.2f}", refresh=False)
+        self._bar.refresh()
+
+    def close(self):
+        self._bar.close()
+
+
+def _write_outputs(result, out, meshcat):
+    from drake_ballbot.plots import write_plots
+    from drake_ballbot.viz import write_replay
+    (out / "summary.json").write_text(json.dumps(result.summary, indent=2)
+                                      + "\n")
+    arrays = {"time": result.log["time"]}
+    for name, data in result.log.items():
+        if name == "time":
+            continue
+        arrays[name] = data
+        arrays[f"{name}__names"] = np.array(result.labels[name])
+    np.savez_compressed(out / "log.npz", **arrays)
+    if meshcat is not None and result.scenario.output.replay:
+        write_replay(meshcat, out / "replay.html", result.scenario)
+    if result.scenario.output.plots:
+        write_plots(result, out)
+
+
+def _print_summary(summary, out):
+    print(f"\n{summary['scenario']}: ", end="")
+    if summary["fell"]:
+        print(f"FELL at {summary['fall_time_s']:.2f} s "
+              f"({summary['fall_reason']})")
+    else:
+        print(f"ran {summary['sim_time_s']:.2f} s without falling")
+    for key, value in summary.items():
+        if key in ("scenario", "fell", "fall_time_s", "fall_reason") or (
+                value is None):
+            continue
+        text = f"{value:.4g}" if isinstance(value, float) else str(value)
+        print(f"  {key:<26} {text}")
+    print(f"outputs in {out}/")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,94 @@
+"""The ball as the controller sees it: a sphere rolling without slip.
+
+The ball's generalized velocity is its angular velocity w_b (3, in W); its
+centre moves with v_c = w_b x (R z) and a surface point P with
+v_P = w_b x (p_P - p_G), p_G the ground contact point.  Stacking that for the
+stance feet gives J_b (3 n_c x 3), and the rolling ball's kinetic energy
+gives its generalized mass
+
+    A_b = I_b I + m_b [R z]x^T [R z]x.
+
+The paper's equivalent generalized mass of the robot standing on the ball is
+
+    A~ = A_r + J_r^T (J_b^T)^+ A_b J_b^+ J_r,
+
+with J_r the robot's stance-foot Jacobian.  Forces whose torque about p_G
+vanishes (J_b^T f = 0) are carried by the ground through the ball; the rest
+is what accelerates the ball.
+"""
+
+import dataclasses as dc
+
+import numpy as np
+
+from drake_ballbot.control.robot_model import skew
+
+# Singular values of J_b below this (relative) are treated as zero: one foot
+# cannot turn the ball about the line through itself and p_G.
+PINV_RCOND = 1e-6
+
+
+@dc.dataclass
+class BallParameters:
+    radius: float
+    mass: float
+    inertia: float  # I_b about the centre (isotropic), kg m^2
+
+
+def ball_generalized_mass(ball):
+    """A_b (3x3) of a sphere rolling without slip."""
+    r = skew(np.array([0.0, 0.0, ball.radius]))
+    return ball.inertia * np.eye(3) + ball.mass * r.T @ r
+
+
+def ground_contact_point(p_WC, radius):
+    return np.array([p_WC[0], p_WC[1], p_WC[2] - radius])
+
+
+def surface_jacobian(p_WF, p_WG):
+    """J_b: stacked -[p_F - p_G]x (3 n x 3), so that v_F = J_b w_b."""
+    return np.vstack([-skew(p - p_WG) for p in p_WF]) if len(p_WF) else (
+        np.zeros((0, 3)))
+
+
+def surface_bias_acceleration(p_WF, v_WF, v_WC, w_WC):
+    """Jdot_b w_b for each foot: w_b x (v_F - v_G), v_G = v_C, stacked."""
+    return np.concatenate([np.cross(w_WC, v - v_WC) for v in v_WF]) if len(
+        p_WF) else np.zeros(0)
+
+
+@dc.dataclass
+class BallCoupling:
+    """Everything the WBIC needs about the ball for one set of stance feet.
+
+    Attributes:
+        J_b: 3n x 3 surface Jacobian.
+        J_b_pinv: its pseudo-inverse (3 x 3n).
+        P: projector onto null(J_b^T), the complement of range(J_b): forces
+            in it do not accelerate the ball, and foot accelerations in it
+            are forbidden by the rolling contact.
+        K: (J_b^T)^+ A_b J_b^+ (3n x 3n): foot accelerations -> the force
+            the ball pushes back with, f_par = -K a_F.
+        bias: Jdot_b w_b (3n).
+    """
+    J_b: np.ndarray
+    J_b_pinv: np.ndarray
+    P: np.ndarray
+    K: np.ndarray
+    bias: np.ndarray
+
+    @classmethod
+    def compute(cls, ball, p_WC, v_WC, w_WC, p_WF, v_WF):
+        p_WG = ground_contact_point(p_WC, ball.radius)
+        J_b = surface_jacobian(p_WF, p_WG)
+        J_b_pinv = np.linalg.pinv(J_b, rcond=PINV_RCOND)
+        A_b = ball_generalized_mass(ball)
+        P = np.eye(J_b.shape[0]) - J_b @ J_b_pinv
+        K = J_b_pinv.T @ A_b @ J_b_pinv
+        bias = surface_bias_acceleration(p_WF, v_WF, v_WC, w_WC)
+        return cls(J_b=J_b, J_b_pinv=J_b_pinv, P=P, K=K, bias=bias)
+
+
+def equivalent_generalized_mass(A_r, J_r, coupling):
+    """A~ = A_r + J_r^T K J_r (the paper's equivalent generalized mass)."""
+    return A_r + J_r.T @ coupling.K @ J_r

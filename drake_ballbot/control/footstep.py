@@ -1,0 +1,244 @@
+"""FootholdPlanner: where each foot lands next.
+
+Raibert heuristic with the moving support (design note 1): a foot landing at
+p_td is carried by the support at v_s during the stance T_st, so that it is
+under its hip at mid-stance when
+
+    p_td = p_hip(t_td) + (v - v_s) T_st / 2 + k (v - v_ref)
+           + 1/2 sqrt(h/g) v x w_ref,
+
+with p_hip(t_td) the hip predicted at touch-down under the reference
+velocity and yaw rate.  On flat ground v_s = 0 (Di Carlo 2018); on the ball
+v_s = w_b x (p_td - p_G), the surface velocity at the foothold, and the
+foothold is projected onto the ball predicted at touch-down.
+
+The proposed controller adds the paper's foot placement QP, solved right
+after each R-MPC solve: for the swing feet, displacements dp_i and force
+slacks df_i minimizing
+
+    |d tau_r|_Qr^2 + |tau_b_ref - tau_b|_Qb^2 + |dp|_Rdp^2 + |df|_Rdf^2
+    s.t. dp_i . p_bi = 0   (tangent to the sphere, design note 5),
+
+with d tau_r = sum dp_i x f_i + r_i x df_i and
+tau_b = sum (r_bi + dp_i) x (-f_i) + r_bi x (-df_i), f_i the R-MPC's force
+for foot i at its next stance.  The result is clamped, added to the
+heuristic foothold and projected back onto the sphere.
+"""
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_ballbot import robot
+from drake_ballbot.control.ball_model import ground_contact_point
+from drake_ballbot.control.mpc import GRAVITY
+from drake_ballbot.control.robot_model import (
+    BALL_STATE_SIZE,
+    ROBOT_STATE_SIZE,
+    BallState,
+    RobotState,
+    rotation_z,
+    skew,
+)
+from drake_ballbot.control.signals import BodyReference
+
+# Footholds aim this far into the support so that the foot really lands.
+TOUCHDOWN_DEPTH = 0.003
+
+
+def project_to_sphere(p, centre, radius):
+    d = p - centre
+    return centre + d * (radius / np.linalg.norm(d))
+
+
+def foot_placement_qp(f, r, r_b, p_b, tau_ref, config):
+    """The paper's foot placement QP for n feet.
+
+    Args:
+        f: planned forces on the robot (n x 3).
+        r: feet relative to the robot's centre of mass (n x 3).
+        r_b: feet relative to the ball's ground contact point (n x 3).
+        p_b: feet relative to the ball centre (n x 3).
+        tau_ref: commanded torque on the ball about its ground point (3).
+        config: FootPlacementConfig.
+    Returns:
+        dp (n x 3), df (n x 3).
+    """
+    n = len(f)
+    # z = [dp_1..dp_n, df_1..df_n]; each objective term is |M z - m|^2.
+    M_robot = np.zeros((3, 6 * n))   # d tau_r
+    M_ball = np.zeros((3, 6 * n))    # change of tau_b
+    tau_b0 = np.zeros(3)
+    for i in range(n):
+        M_robot[:, 3 * i:3 * i + 3] = -skew(f[i])          # dp x f
+        M_robot[:, 3 * (n + i):3 * (n + i) + 3] = skew(r[i])  # r x df
+        M_ball[:, 3 * i:3 * i + 3] = skew(f[i])            # dp x (-f)
+        M_ball[:, 3 * (n + i):3 * (n + i) + 3] = -skew(r_b[i])
+        tau_b0 += np.cross(r_b[i], -f[i])
+    H = (config.robot_torque_weight * M_robot.T @ M_robot
+         + config.ball_torque_weight * M_ball.T @ M_ball)
+    H[np.diag_indices(3 * n)] += config.displacement_weight
+    H[3 * n + np.arange(3 * n), 3 * n + np.arange(3 * n)] += (
+        config.force_weight)
+    g = -config.ball_torque_weight * M_ball.T @ (tau_ref - tau_b0)
+    # Tangency: dp_i . p_bi = 0.
+    E = np.zeros((n, 6 * n))
+    for i in range(n):
+        E[i, 3 * i:3 * i + 3] = p_b[i]
+    KKT = np.block([[H, E.T], [E, np.zeros((n, n))]])
+    solution = np.linalg.lstsq(KKT, np.concatenate([-g, np.zeros(n)]),
+                               rcond=None)[0]
+    z = solution[:6 * n]
+    return z[:3 * n].reshape(n, 3), z[3 * n:].reshape(n, 3)
+
+
+class FootholdPlanner(LeafSystem):
+    """Next touch-down point of each leg.
+
+    Input ports:
+        robot_state (37): the robot's plant state.
+        body_reference (12): BodyReference.
+        ball_state (13): only with a ball.
+        force_plan (12 * horizon), contact_table (4 * horizon),
+        ball_torque_reference (3): only with the foot placement QP.
+    The contact schedule comes from the `gait` given at construction (the
+    same object the GaitScheduler publishes).
+    State (discrete, 12): the QP's foothold displacements (zero without QP).
+    Output ports:
+        footholds (12): next touch-down point of each leg (W).
+    """
+
+    def __init__(self, gait, swing_config, *, ball=None, mpc_config=None,
+                 foot_placement=None, body_height=0.28):
+        super().__init__()
+        self.gait = gait
+        self.swing = swing_config
+        self.ball = ball
+        self.body_height = body_height
+        self.qp = foot_placement if (foot_placement is not None and
+                                     foot_placement.enabled and
+                                     ball is not None) else None
+        self._robot = self.DeclareVectorInputPort("robot_state",
+                                                  ROBOT_STATE_SIZE)
+        self._reference = self.DeclareVectorInputPort("body_reference", 12)
+        self._ball = (self.DeclareVectorInputPort("ball_state",
+                                                  BALL_STATE_SIZE)
+                      if ball is not None else None)
+        self._dp = self.DeclareDiscreteState(12)
+        if self.qp is not None:
+            N = mpc_config.horizon
+            self._horizon = N
+            self._mpc_dt = mpc_config.period
+            self._plan = self.DeclareVectorInputPort("force_plan", 12 * N)
+            self._table = self.DeclareVectorInputPort("contact_table", 4 * N)
+            self._tau_ref = self.DeclareVectorInputPort(
+                "ball_torque_reference", 3)
+            # One control tick after each R-MPC solve, so that the QP uses the
+            # fresh force plan and the next R-MPC the new footholds.
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                mpc_config.period, min(0.002, mpc_config.period / 2),
+                self._solve_qp)
+        self.DeclareVectorOutputPort("footholds", 12, self._calc_footholds)
+
+    # ----------------------------------------------------------------- Raibert
+    def heuristic_footholds(self, t, state, ref, ball):
+        """Footholds (4x3) of the moving-support Raibert heuristic."""
+        gait = self.gait
+        contact = gait.contact(t)
+        t_td = gait.time_to_touchdown(t)
+        # A leg in stance lands again after the rest of its stance and a swing.
+        stance_left = (1.0 - gait.phase(t)) * gait.stance_time
+        t_td = np.where(contact > 0, stance_left + gait.swing_time, t_td)
+        v_ref = np.array([ref.vx, ref.vy, 0.0])
+        w_ref = np.array([0.0, 0.0, ref.wz])
+        v = np.array([state.v_WB[0], state.v_WB[1], 0.0])
+        yaw = state.rpy[2]
+        height = max(state.p_WB[2] - self._support_height(state, ball), 0.05)
+        footholds = np.zeros((4, 3))
+        for i in range(4):
+            T_st = gait.stance_time[i]
+            hip_B = np.array([*robot.p_BF_nominal_xy[i], 0.0])
+            # Hip at touch-down, turned by the reference yaw rate so that the
+            # foot is under it at mid-stance.
+            turn = yaw + ref.wz * (t_td[i] + T_st / 2)
+            p_hip = state.p_WB + v_ref * t_td[i] + rotation_z(turn) @ hip_B
+            p = p_hip.copy()
+            v_support = np.zeros(3)
+            if ball is not None:
+                p_WC_td = ball.p_WC + ball.v_WC * t_td[i]
+                p = project_to_sphere(p, p_WC_td,
+                                      self.ball.radius + robot.FOOT_RADIUS)
+                p_WG = ground_contact_point(p_WC_td, self.ball.radius)
+                v_support = np.cross(ball.w_WC, p - p_WG)
+                v_support[2] = 0.0
+            offset = ((v - v_support) * T_st / 2
+                      + self.swing.velocity_gain * (v - v_ref)
+                      + 0.5 * np.sqrt(height / GRAVITY) * np.cross(v, w_ref))
+            offset[2] = 0.0
+            limit = self.swing.max_offset
+            offset[:2] = np.clip(offset[:2], -limit, limit)
+            footholds[i] = p_hip + offset
+        return footholds
+
+    def _support_height(self, state, ball):
+        if ball is None:
+            return robot.FOOT_RADIUS
+        return np.mean(state.p_WF[:, 2])
+
+    def _land(self, footholds, t, ball):
+        """Puts footholds on the support, TOUCHDOWN_DEPTH into it."""
+        out = footholds.copy()
+        if ball is None:
+            out[:, 2] = robot.FOOT_RADIUS - TOUCHDOWN_DEPTH
+            return out
+        t_td = self.gait.time_to_touchdown(t)
+        radius = self.ball.radius + robot.FOOT_RADIUS - TOUCHDOWN_DEPTH
+        for i in range(4):
+            centre = ball.p_WC + ball.v_WC * t_td[i]
+            out[i] = project_to_sphere(out[i], centre, radius)
+        return out
+
+    def _calc_footholds(self, context, output):
+        t = context.get_time()
+        state = RobotState.from_vector(self._robot.Eval(context))
+        ref = BodyReference(self._reference.Eval(context))
+        ball = (BallState.from_vector(self._ball.Eval(context))
+                if self._ball is not None else None)
+        footholds = self.heuristic_footholds(t, state, ref, ball)
+        footholds += context.get_discrete_state(self._dp).value().reshape(4,
+                                                                          3)
+        output.SetFromVector(self._land(footholds, t, ball).ravel())
+
+    # ------------------------------------------------------------------- QP
+    def _solve_qp(self, context, discrete_state):
+        t = context.get_time()
+        state = RobotState.from_vector(self._robot.Eval(context))
+        ref = BodyReference(self._reference.Eval(context))
+        ball = BallState.from_vector(self._ball.Eval(context))
+        contact = self.gait.contact(t) > 0.5
+        N = self._horizon
+        plan = self._plan.Eval(context).reshape(N, 4, 3)
+        table = self._table.Eval(context).reshape(N, 4)
+        swing_legs = np.flatnonzero(~contact)
+        dp_all = np.zeros((4, 3))
+        legs, forces = [], []
+        for i in swing_legs:
+            landed = np.flatnonzero(table[:, i] > 0.5)
+            if landed.size == 0:
+                continue
+            legs.append(i)
+            forces.append(plan[landed[0], i])
+        if legs:
+            heuristic = self.heuristic_footholds(t, state, ref, ball)[legs]
+            p_WG = ground_contact_point(ball.p_WC, self.ball.radius)
+            dp, _ = foot_placement_qp(
+                f=np.array(forces),
+                r=heuristic - state.p_WB,
+                r_b=heuristic - p_WG,
+                p_b=heuristic - ball.p_WC,
+                tau_ref=self._tau_ref.Eval(context),
+                config=self.qp)
+            norms = np.linalg.norm(dp, axis=1, keepdims=True)
+            scale = np.minimum(1.0, self.qp.max_displacement
+                               / np.maximum(norms, 1e-12))
+            dp_all[legs] = dp * scale
+        discrete_state.set_value(self._dp, dp_all.ravel())

@@ -1,0 +1,383 @@
+"""Convex single-rigid-body MPC (Di Carlo 2018) and the paper's R-MPC.
+
+State x = [roll, pitch, yaw, p_WB (3), w_WB (3), v_WB (3)], all in W; input
+u = the 12 foot forces on the robot, in W.  Per step k of the horizon
+
+    x(k+1) = A x(k) + B(k) u(k) + c
+
+is the exact zero-order-hold discretization of the linearized model
+(yaw frozen at its current value, lever arms r_i(k) from the foot that will
+be on the ground at step k to the reference trunk position).  The condensed
+QP over the forces alone is
+
+    min  sum_k |x(k+1) - x_ref(k+1)|_Q^2 + |u(k) - u_ref(k)|_R^2
+    s.t. friction pyramid of each foot in its own contact frame (t1, t2, n),
+         0 <= f_i . n <= f_max for stance feet, = 0 for swing feet,
+
+built once with MathematicalProgram's matrix API and solved with OsqpSolver.
+
+u_ref shares the reference force among the stance feet of each step: its
+vertical part is the weight m g, its horizontal part the paper's f_ref (zero
+for the baseline).  R = alpha I (MIT's alpha = 4e-5), plus w_ref on the
+horizontal components for the R-MPC.  MIT penalizes |u|^2 instead; against
+u_ref the optimum at the reference state is exactly the weight support,
+rather than forces that taper off towards the end of the horizon (which made
+the first step carry ~9 % more than m g).  With w_ref = 0 and normals along
+world z this is the baseline MPC.
+"""
+
+import time
+
+import numpy as np
+from pydrake.solvers import MathematicalProgram, OsqpSolver, SolverOptions
+from pydrake.systems.framework import LeafSystem
+
+from drake_ballbot.control.robot_model import (
+    BALL_STATE_SIZE,
+    ROBOT_STATE_SIZE,
+    BallState,
+    RobotState,
+    rotation_z,
+    skew,
+)
+from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
+
+GRAVITY = 9.81
+NX = 12
+NU = 12
+ROWS_PER_FOOT = 5
+
+
+def contact_frame(normal):
+    """Tangents t1, t2 and normal n (rows of a 3x3) of a contact normal."""
+    n = normal / np.linalg.norm(normal)
+    t1 = np.array([1.0, 0.0, 0.0]) - n[0] * n
+    if np.linalg.norm(t1) < 1e-6:
+        t1 = np.array([0.0, 1.0, 0.0]) - n[1] * n
+    t1 /= np.linalg.norm(t1)
+    return np.array([t1, np.cross(n, t1), n])
+
+
+def friction_pyramid_rows(normal, mu):
+    """5x3 rows W with W f >= 0 for the pyramid (|f.t| <= mu f.n) and f.n."""
+    t1, t2, n = contact_frame(normal)
+    return np.array([mu * n - t1, mu * n + t1, mu * n - t2, mu * n + t2, n])
+
+
+class SrbModel:
+    """The single-rigid-body model's discrete matrices."""
+
+    def __init__(self, mass, inertia_diag, dt):
+        self.mass = mass
+        self.I_B = np.diag(inertia_diag)
+        self.dt = dt
+
+    def continuous(self, yaw, r):
+        """A_c (12x12) and B_c (12x12) for lever arms r (4x3)."""
+        Rz = rotation_z(yaw)
+        A = np.zeros((NX, NX))
+        A[0:3, 6:9] = Rz.T
+        A[3:6, 9:12] = np.eye(3)
+        I_W_inv = np.linalg.inv(Rz @ self.I_B @ Rz.T)
+        B = np.zeros((NX, NU))
+        for i in range(4):
+            B[6:9, 3 * i:3 * i + 3] = I_W_inv @ skew(r[i])
+            B[9:12, 3 * i:3 * i + 3] = np.eye(3) / self.mass
+        return A, B
+
+    def discrete(self, yaw, r):
+        """A_d, B_d, c_d.  A_c^2 = 0 and A_c^2 B_c = 0 for this model, so the
+        truncated series below is the exact zero-order hold."""
+        A, B = self.continuous(yaw, r)
+        dt = self.dt
+        A_d = np.eye(NX) + A * dt
+        B_d = B * dt + A @ B * (dt * dt / 2)
+        c_d = np.zeros(NX)
+        c_d[5] = -GRAVITY * dt * dt / 2
+        c_d[11] = -GRAVITY * dt
+        return A_d, B_d, c_d
+
+
+def condense(A_d, B_list, c_d):
+    """Stacked prediction X = Aqp x0 + Bqp U + Cqp for X = [x(1); ...; x(N)].
+    """
+    N = len(B_list)
+    powers = [np.eye(NX)]
+    for _ in range(N):
+        powers.append(A_d @ powers[-1])
+    powers = np.array(powers)
+    Aqp = np.vstack(powers[1:])
+    Bqp = np.zeros((NX * N, NU * N))
+    for j, B_j in enumerate(B_list):
+        column = powers[:N - j] @ B_j
+        Bqp[NX * j:, NU * j:NU * (j + 1)] = column.reshape(-1, NU)
+    Cqp = np.zeros(NX * N)
+    acc = np.zeros(NX)
+    for k in range(N):
+        acc = A_d @ acc + c_d
+        Cqp[NX * k:NX * (k + 1)] = acc
+    return Aqp, Bqp, Cqp
+
+
+class MpcProblem:
+    """The condensed QP, built once; `solve` updates it and calls OSQP."""
+
+    def __init__(self, config):
+        self.config = config
+        self.N = config.horizon
+        self.model = SrbModel(config.mass, config.inertia, config.period)
+        self.n = NU * self.N
+        self.S = np.tile(np.asarray(config.state_weights, float), self.N)
+        self.prog = MathematicalProgram()
+        self.u = self.prog.NewContinuousVariables(self.n, "f")
+        self.cost = self.prog.AddQuadraticCost(
+            np.eye(self.n), np.zeros(self.n), self.u, is_convex=True)
+        rows = ROWS_PER_FOOT * 4 * self.N
+        self._A = np.zeros((rows, self.n))
+        self._lb = np.zeros(rows)
+        self._ub = np.full(rows, np.inf)
+        self.constraint = self.prog.AddLinearConstraint(
+            self._A_for(np.tile([0.0, 0.0, 1.0], (self.N, 4, 1))),
+            self._lb, self._ub, self.u)
+        self.solver = OsqpSolver()
+        self.options = SolverOptions()
+        for name, value in (("eps_abs", config.eps_abs),
+                            ("eps_rel", config.eps_rel),
+                            ("max_iter", config.max_iter),
+                            ("polishing", 0), ("verbose", 0),
+                            ("adaptive_rho_interval", 25)):
+            self.options.SetOption(OsqpSolver.id(), name, value)
+        self._last_normals = None
+        self.last_prediction = None
+
+    def _A_for(self, normals):
+        """Constraint matrix for normals (N, 4, 3)."""
+        A = self._A
+        A[:] = 0.0
+        for k in range(self.N):
+            for i in range(4):
+                r0 = ROWS_PER_FOOT * (4 * k + i)
+                c0 = NU * k + 3 * i
+                A[r0:r0 + ROWS_PER_FOOT, c0:c0 + 3] = friction_pyramid_rows(
+                    normals[k, i], self.config.mu)
+        return A
+
+    def solve(self, x0, x_ref, lever_arms, contact, normals,
+              force_reference=None, force_reference_weight=0.0,
+              initial_guess=None):
+        """Solves for the force plan.
+
+        Args:
+            x0: current state (12).
+            x_ref: reference states x_ref(1..N), shape (N, 12).
+            lever_arms: r_i(k), shape (N, 4, 3).
+            contact: 0/1 table, shape (N, 4).
+            normals: contact normals, shape (N, 4, 3).
+            force_reference: total horizontal force reference (3) or None.
+            force_reference_weight: w_ref, extra weight on its horizontal
+                components.
+            initial_guess: previous plan (N*12) or None.
+        Returns:
+            (plan (N, 12) or None on failure, MathematicalProgramResult)
+        """
+        cfg = self.config
+        A_d, _, c_d = self.model.discrete(x0[2], lever_arms[0])
+        B_list = [self.model.discrete(x0[2], lever_arms[k])[1]
+                  for k in range(self.N)]
+        Aqp, Bqp, Cqp = condense(A_d, B_list, c_d)
+        free = Aqp @ x0 + Cqp - x_ref.ravel()
+        SB = Bqp * self.S[:, None]
+        u_ref = self.force_reference_plan(contact, force_reference)
+        r_diag = np.tile([cfg.force_weight + force_reference_weight,
+                          cfg.force_weight + force_reference_weight,
+                          cfg.force_weight], 4 * self.N)
+        H = 2.0 * (Bqp.T @ SB)
+        H[np.diag_indices(self.n)] += 2.0 * r_diag
+        g = 2.0 * SB.T @ free - 2.0 * r_diag * u_ref
+        # OSQP's tolerances are absolute on the cost's gradient; normalizing
+        # the Hessian's diagonal to ~1 makes eps mean the same at any weight.
+        scale = 1.0 / np.mean(np.diag(H))
+        self.cost.evaluator().UpdateCoefficients(scale * H, scale * g,
+                                                 is_convex=True)
+        self._update_constraints(contact, normals)
+        guess = (initial_guess if initial_guess is not None
+                 else np.full(self.n, np.nan))
+        result = self.solver.Solve(self.prog, guess, self.options)
+        if not result.is_success():
+            return None, result
+        u = result.get_x_val()
+        if not np.all(np.isfinite(u)):
+            return None, result
+        self.last_prediction = (Aqp @ x0 + Bqp @ u + Cqp).reshape(self.N, NX)
+        return u.reshape(self.N, NU), result
+
+    def force_reference_plan(self, contact, force_reference=None):
+        """u_ref (N*12): m g and f_ref,xy shared among each step's stance
+        feet."""
+        total = np.array([0.0, 0.0, self.config.mass * GRAVITY])
+        if force_reference is not None:
+            total[:2] = np.asarray(force_reference)[:2]
+        u_ref = np.zeros((self.N, 4, 3))
+        n_stance = np.asarray(contact).sum(axis=1)
+        for k in range(self.N):
+            if n_stance[k] > 0:
+                u_ref[k, contact[k] > 0] = total / n_stance[k]
+        return u_ref.ravel()
+
+    def _update_constraints(self, contact, normals):
+        ub = self._ub
+        ub[:] = np.inf
+        normal_rows = np.arange(ROWS_PER_FOOT - 1, ub.size, ROWS_PER_FOOT)
+        ub[normal_rows] = self.config.f_max * np.asarray(contact).ravel()
+        if self._last_normals is not None and np.array_equal(
+                normals, self._last_normals):
+            self.constraint.evaluator().set_bounds(self._lb, ub)
+        else:
+            self.constraint.evaluator().UpdateCoefficients(
+                self._A_for(normals), self._lb, ub)
+            self._last_normals = np.array(normals, copy=True)
+
+
+def mpc_state(state):
+    """The MPC's 12-vector from a RobotState."""
+    return np.concatenate([state.rpy, state.p_WB, state.w_WB, state.v_WB])
+
+
+def unwrap_to(angle, near):
+    """`angle` shifted by a multiple of 2 pi to be within pi of `near`."""
+    return near + np.mod(angle - near + np.pi, 2 * np.pi) - np.pi
+
+
+def reference_trajectory(reference, x0, horizon, dt):
+    """x_ref(1..N) (N, 12) extrapolated from the body reference at time t."""
+    ref = BodyReference(np.asarray(reference))
+    yaw0 = unwrap_to(ref.yaw, x0[2])
+    x_ref = np.zeros((horizon, NX))
+    for k in range(horizon):
+        tau = (k + 1) * dt
+        x_ref[k] = [ref.roll, ref.pitch, yaw0 + ref.wz * tau,
+                    ref.x + ref.vx * tau, ref.y + ref.vy * tau, ref.z,
+                    ref.wx, ref.wy, ref.wz, ref.vx, ref.vy, ref.vz]
+    return x_ref
+
+
+def loaded_feet_over_horizon(p_WF, footholds, contact):
+    """Where each foot bears load at each step, shape (N, 4, 3).
+
+    A leg in stance now keeps its current foot until its first scheduled
+    swing inside the horizon; after that (or if it swings now) it is at its
+    planned foothold."""
+    swung = np.cumsum(contact == 0, axis=0) > 0
+    return np.where(swung[:, :, None], footholds[None], p_WF[None])
+
+
+class ConvexMpc(LeafSystem):
+    """Plans the feet's forces every `config.period` seconds.
+
+    Input ports:
+        robot_state (37): the robot's plant state.
+        body_reference (12): BodyReference.
+        contact_table (4 * horizon): the scheduled contacts over the horizon.
+        footholds (12): each leg's next touch-down point (W).
+        force_reference (3): total horizontal force reference f_ref on the
+            robot (R-MPC; ignored when the weight is zero).
+        ball_state (13): only with a ball; contact normals point from the
+            ball centre through each foot.
+    Output ports:
+        forces (12): first step of the plan, force on the robot at each
+            foot, in W (zero for swing feet).
+        force_plan (12 * horizon): the whole plan.
+        diagnostics (5): MpcDiagnostics of the last solve.
+
+    A failed solve (OSQP not converged, non-finite result) is counted and the
+    previous plan, shifted by one step and with swing feet zeroed, is used.
+    """
+
+    def __init__(self, config, *, has_ball=False, use_force_reference=False):
+        super().__init__()
+        self.config = config
+        self.problem = MpcProblem(config)
+        self._use_force_reference = use_force_reference
+        N = config.horizon
+        self._robot = self.DeclareVectorInputPort("robot_state",
+                                                  ROBOT_STATE_SIZE)
+        self._reference = self.DeclareVectorInputPort("body_reference", 12)
+        self._table = self.DeclareVectorInputPort("contact_table", 4 * N)
+        self._footholds = self.DeclareVectorInputPort("footholds", 12)
+        self._force_ref = self.DeclareVectorInputPort("force_reference", 3)
+        self._ball = (self.DeclareVectorInputPort("ball_state",
+                                                  BALL_STATE_SIZE)
+                      if has_ball else None)
+        self._plan = self.DeclareDiscreteState(NU * N)
+        self._diag = self.DeclareDiscreteState(len(MpcDiagnostics._fields))
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0,
+                                                self._update)
+        self.DeclareVectorOutputPort("forces", NU, self._calc_forces,
+                                     prerequisites_of_calc={
+                                         self.discrete_state_ticket(
+                                             self._plan)})
+        self.DeclareStateOutputPort("force_plan", self._plan)
+        self.DeclareStateOutputPort("diagnostics", self._diag)
+
+    def _calc_forces(self, context, output):
+        plan = context.get_discrete_state(self._plan).value()
+        output.SetFromVector(plan[:NU])
+
+    def _update(self, context, discrete_state):
+        start = time.perf_counter()
+        cfg = self.config
+        N = cfg.horizon
+        state = RobotState.from_vector(self._robot.Eval(context))
+        x0 = mpc_state(state)
+        x_ref = reference_trajectory(self._reference.Eval(context), x0, N,
+                                     cfg.period)
+        table = self._table.Eval(context).reshape(N, 4)
+        feet = loaded_feet_over_horizon(
+            state.p_WF, self._footholds.Eval(context).reshape(4, 3), table)
+        r = feet - x_ref[:, None, 3:6]
+        normals = self._normals(context, feet)
+        previous = context.get_discrete_state(self._plan).value()
+        diag = MpcDiagnostics(
+            context.get_discrete_state(self._diag).value().copy())
+        guess = previous if diag.solves > 0 else None
+        plan, result = self.problem.solve(
+            x0, x_ref, r, table, normals,
+            force_reference=self._force_ref.Eval(context),
+            force_reference_weight=(cfg.force_reference_weight
+                                    if self._use_force_reference else 0.0),
+            initial_guess=guess)
+        if plan is None:
+            diag.failures += 1
+            plan = self._fallback(previous, table)
+            diag.success = 0.0
+        else:
+            diag.success = 1.0
+        diag.solves += 1
+        diag.iterations = getattr(result.get_solver_details(), "iter", 0)
+        diag.solve_ms = 1e3 * (time.perf_counter() - start)
+        discrete_state.set_value(self._plan, plan.ravel())
+        discrete_state.set_value(self._diag, diag[:])
+
+    def _normals(self, context, feet):
+        """Contact normals at the loaded feet (N, 4, 3): world z on flat
+        ground, from the ball centre through the foot on the ball."""
+        if self._ball is None:
+            return np.tile([0.0, 0.0, 1.0], feet.shape[:2] + (1,))
+        ball = BallState.from_vector(self._ball.Eval(context))
+        n = feet - ball.p_WC
+        return n / np.linalg.norm(n, axis=2, keepdims=True)
+
+    def _fallback(self, previous, table):
+        N = self.config.horizon
+        plan = np.asarray(previous).reshape(N, NU).copy()
+        plan[:-1] = plan[1:]
+        mask = np.repeat(table, 3, axis=1)
+        if not plan.any():
+            # No earlier plan: share the weight among the stance feet.
+            for k in range(N):
+                stance = np.flatnonzero(table[k])
+                for i in stance:
+                    plan[k, 3 * i + 2] = (self.config.mass * GRAVITY
+                                          / stance.size)
+        return plan * mask

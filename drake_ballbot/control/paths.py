@@ -1,0 +1,166 @@
+"""Ball reference paths: functions of time giving the ball centre's
+reference position and velocity (xy, W) and the robot's yaw reference.
+
+`make_path(reference_config, start_xy, start_yaw, waypoints)` returns a
+callable path(t) -> PathPoint.  Paths start moving at
+`reference.start_time`; line, sinusoid and circle ease in over
+`reference.ramp_time` (their time runs at a rate rising linearly from 0 to 1),
+the ramp path steps to its speed as in the paper's speed experiment.
+"""
+
+import dataclasses as dc
+import csv
+
+import numpy as np
+
+
+@dc.dataclass
+class PathPoint:
+    p: np.ndarray        # ball centre xy (2)
+    v: np.ndarray        # ball centre velocity xy (2)
+    yaw: float           # robot yaw reference
+    yaw_rate: float
+
+
+def _eased_time(tau, ramp_time):
+    """Path time and its rate for a rate rising linearly over ramp_time."""
+    if tau <= 0:
+        return 0.0, 0.0
+    if ramp_time <= 0 or tau >= ramp_time:
+        return tau - 0.5 * max(ramp_time, 0.0), 1.0
+    return tau * tau / (2 * ramp_time), tau / ramp_time
+
+
+def read_waypoints(path):
+    """Rows (t, x, y) of a CSV file with a header naming t, x, y."""
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        if reader.fieldnames is None or not {"t", "x", "y"} <= set(
+                name.strip() for name in reader.fieldnames):
+            raise ValueError(f"{path}: the header must name columns t,x,y")
+        rows = [[float(row[k]) for k in ("t", "x", "y")] for row in
+                ({key.strip(): value for key, value in r.items()}
+                 for r in reader)]
+    rows = np.array(rows)
+    if rows.shape[0] < 2:
+        raise ValueError(f"{path}: needs at least two waypoints")
+    if np.any(np.diff(rows[:, 0]) <= 0):
+        raise ValueError(f"{path}: waypoint times must increase")
+    return rows
+
+
+class WaypointSpline:
+    """C1 cubic Hermite (Catmull-Rom on non-uniform times) through (t, x, y)
+    with zero velocity at both ends; holds the end points outside."""
+
+    def __init__(self, rows):
+        self.t = rows[:, 0]
+        self.p = rows[:, 1:3]
+        n = len(self.t)
+        self.m = np.zeros_like(self.p)
+        for i in range(1, n - 1):
+            self.m[i] = ((self.p[i + 1] - self.p[i - 1])
+                         / (self.t[i + 1] - self.t[i - 1]))
+
+    def __call__(self, t):
+        if t <= self.t[0]:
+            return self.p[0].copy(), np.zeros(2)
+        if t >= self.t[-1]:
+            return self.p[-1].copy(), np.zeros(2)
+        i = int(np.searchsorted(self.t, t, side="right") - 1)
+        h = self.t[i + 1] - self.t[i]
+        s = (t - self.t[i]) / h
+        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+        h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+        d00, d10 = (6 * s**2 - 6 * s) / h, (3 * s**2 - 4 * s + 1) / h
+        d01, d11 = (-6 * s**2 + 6 * s) / h, (3 * s**2 - 2 * s) / h
+        p0, p1, m0, m1 = self.p[i], self.p[i + 1], self.m[i], self.m[i + 1]
+        p = h00 * p0 + h10 * h * m0 + h01 * p1 + h11 * h * m1
+        v = d00 * p0 + d10 * h * m0 + d01 * p1 + d11 * h * m1
+        return p, v
+
+
+def _sinusoid_table(amplitude, wavelength, length):
+    """Along-axis coordinate a as a function of arc length s (tables)."""
+    a = np.linspace(0.0, length, max(200, int(length * 200)))
+    slope = amplitude * 2 * np.pi / wavelength * np.cos(2 * np.pi * a
+                                                        / wavelength)
+    ds = np.sqrt(1 + slope**2)
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (ds[1:] + ds[:-1])
+                                         * np.diff(a))])
+    return s, a
+
+
+def make_path(config, start_xy, start_yaw, waypoints=None, duration=600.0):
+    """The path of `config.kind` starting at the ball's start point."""
+    start = np.asarray(start_xy, dtype=float)
+    kind = config.kind
+    u = np.array([np.cos(config.heading), np.sin(config.heading)])
+    n = np.array([-u[1], u[0]])
+
+    def timed(t):
+        return max(0.0, t - config.start_time)
+
+    if kind == "hold":
+        return lambda t: PathPoint(start.copy(), np.zeros(2), start_yaw, 0.0)
+    if kind == "line":
+        def line(t):
+            s, rate = _eased_time(timed(t), config.ramp_time)
+            return PathPoint(start + config.speed * s * u,
+                             config.speed * rate * u, start_yaw, 0.0)
+        return line
+    if kind == "sinusoid":
+        k = 2 * np.pi / config.wavelength
+        s_table, a_table = _sinusoid_table(
+            config.amplitude, config.wavelength,
+            config.speed * duration + config.wavelength)
+
+        def sinusoid(t):
+            tau, rate = _eased_time(timed(t), config.ramp_time)
+            a = np.interp(config.speed * tau, s_table, a_table)
+            slope = config.amplitude * k * np.cos(k * a)
+            da = config.speed * rate / np.sqrt(1 + slope**2)
+            p = start + a * u + config.amplitude * np.sin(k * a) * n
+            return PathPoint(p, da * (u + slope * n), start_yaw, 0.0)
+        return sinusoid
+    if kind == "circle":
+        r, v = config.radius, config.speed
+
+        def circle(t):
+            tau, rate = _eased_time(timed(t), config.ramp_time)
+            theta = tau * v / r
+            p = start + r * np.array([np.sin(theta), -np.cos(theta)])
+            vel = v * rate * np.array([np.cos(theta), np.sin(theta)])
+            return PathPoint(p, vel, start_yaw + theta, rate * v / r)
+        return circle
+    if kind == "turn":
+        def turn(t):
+            tau, rate = _eased_time(timed(t), config.ramp_time)
+            return PathPoint(start.copy(), np.zeros(2),
+                             start_yaw + config.yaw_rate * tau,
+                             config.yaw_rate * rate)
+        return turn
+    if kind == "ramp":
+        v0, acc, top = config.speed, config.acceleration, config.top_speed
+
+        def ramp(t):
+            tau = timed(t)
+            if tau <= 0:
+                return PathPoint(start.copy(), np.zeros(2), start_yaw, 0.0)
+            t_top = (top - v0) / acc if acc > 0 and top > v0 else 0.0
+            if tau < t_top:
+                speed = v0 + acc * tau
+                s = v0 * tau + 0.5 * acc * tau**2
+            else:
+                speed = max(top, v0) if acc > 0 else v0
+                s = v0 * t_top + 0.5 * acc * t_top**2 + speed * (tau - t_top)
+            return PathPoint(start + s * u, speed * u, start_yaw, 0.0)
+        return ramp
+    if kind == "waypoints":
+        spline = WaypointSpline(waypoints)
+
+        def through_waypoints(t):
+            p, v = spline(timed(t))
+            return PathPoint(p, v, start_yaw, 0.0)
+        return through_waypoints
+    raise ValueError(f"unknown ball path {kind!r}")

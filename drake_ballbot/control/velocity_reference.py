@@ -1,0 +1,82 @@
+"""VelocityReference: the flat-ground command (vx, vy, yaw rate over time).
+
+The command (vx, vy) is in the robot's heading frame (MIT convention); it is
+rotated into W with the measured yaw.  Desired x, y and yaw are integrated
+every tick; the desired position is held within `POSITION_LEASH` of the
+measured one so that a robot held back does not wind the reference up.
+"""
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_ballbot import robot
+from drake_ballbot.control.robot_model import (
+    ROBOT_STATE_SIZE,
+    RobotState,
+    rotation_z,
+)
+from drake_ballbot.control.signals import BodyReference
+
+POSITION_LEASH = 0.1  # m, as MIT's ConvexMPCLocomotion
+
+
+def velocity_command(config, t):
+    """(vx, vy, yaw_rate) at time t: the profile rows [t, vx, vy, yaw_rate]
+    interpolated, or the constant command ramped up over `ramp_time`."""
+    if config.profile:
+        rows = np.asarray(config.profile, dtype=float)
+        return np.array([np.interp(t, rows[:, 0], rows[:, j])
+                         for j in (1, 2, 3)])
+    scale = 1.0 if config.ramp_time <= 0 else min(1.0, t / config.ramp_time)
+    return scale * np.array([config.vx, config.vy, config.yaw_rate])
+
+
+class VelocityReference(LeafSystem):
+    """Body reference from a velocity command.
+
+    Input ports:
+        robot_state (37): the robot's plant state.
+    State (discrete, 3): desired x, y, yaw.
+    Output ports:
+        body_reference (12): BodyReference.
+    """
+
+    def __init__(self, config, body_height, period):
+        super().__init__()
+        self.config = config
+        self._z = robot.FOOT_RADIUS + body_height
+        self._period = period
+        self._robot = self.DeclareVectorInputPort("robot_state",
+                                                  ROBOT_STATE_SIZE)
+        self._state = self.DeclareDiscreteState(3)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._integrate)
+        self.DeclareVectorOutputPort("body_reference", 12, self._calc)
+
+    def _initialize(self, context, discrete_state):
+        state = RobotState.from_vector(self._robot.Eval(context))
+        discrete_state.set_value(self._state,
+                                 [*state.p_WB[:2], state.rpy[2]])
+
+    def _world_velocity(self, context):
+        state = RobotState.from_vector(self._robot.Eval(context))
+        vx, vy, yaw_rate = velocity_command(self.config, context.get_time())
+        v_W = rotation_z(state.rpy[2]) @ np.array([vx, vy, 0.0])
+        return state, v_W, yaw_rate
+
+    def _integrate(self, context, discrete_state):
+        x, y, yaw = context.get_discrete_state(self._state).value()
+        state, v_W, yaw_rate = self._world_velocity(context)
+        p = np.array([x, y]) + self._period * v_W[:2]
+        p = np.clip(p, state.p_WB[:2] - POSITION_LEASH,
+                    state.p_WB[:2] + POSITION_LEASH)
+        discrete_state.set_value(self._state,
+                                 [p[0], p[1], yaw + self._period * yaw_rate])
+
+    def _calc(self, context, output):
+        x, y, yaw = context.get_discrete_state(self._state).value()
+        _, v_W, yaw_rate = self._world_velocity(context)
+        ref = BodyReference(np.zeros(12))
+        ref.x, ref.y, ref.z, ref.yaw = x, y, self._z, yaw
+        ref.vx, ref.vy, ref.wz = v_W[0], v_W[1], yaw_rate
+        output.SetFromVector(ref[:])

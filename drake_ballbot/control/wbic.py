@@ -1,0 +1,348 @@
+"""Whole-body impulse control (Kim et al. 2019), and its ball variant.
+
+Every tick:
+  1. Task accelerations with dynamically consistent null-space projections,
+     priority contact > body orientation > body position > swing feet.
+  2. A small QP over the floating-base acceleration relaxation d_fb and the
+     reaction-force relaxation d_f:
+        min  w_fb |d_fb|^2 + w_rf |f - f_mpc|^2
+        s.t. floating-base rows of  A (qdd + [d_fb; 0]) + nle = J_c^T f,
+             friction pyramid about each foot's normal, f.n <= f_max,
+     solved with quadprog (Goldfarb-Idnani, the MIT stack's QP method).
+  3. tau = joint rows of A qdd + nle - J_c^T f, clipped to the effort limits,
+     sent with joint position/velocity targets from closed-form leg IK.
+
+Flat ground and the baseline controller: stance feet are pinned in world
+(J_c qdd + Jdot_c v = 0) and f = f_mpc + d_f.
+
+The proposed controller on the ball (`equivalent_mass=True`) replaces A by
+the equivalent generalized mass A~ in the null-space projections, and treats
+the stance feet as points of the rolling ball (design note 3, our choice):
+  * contact task: only the foot accelerations the ball cannot produce are
+    forbidden, P (J_c qdd + Jdot_c v - Jdot_b w_b) = 0, P the projector onto
+    null(J_b^T); the three directions in range(J_b) follow the ball.
+  * forces: f = P (f_mpc + d_f) + f_par, where f_par = -K (J_c qdd + Jdot_c v
+    - Jdot_b w_b) is what the ball pushes back with when the feet accelerate
+    it (K from A_b).  Hence the floating-base rows above equal the paper's
+    S_f (A~ qdd + b + g) = S_f J^T f_perp, and the friction cone applies to
+    the whole force.
+"""
+
+import time
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+import quadprog
+
+from drake_ballbot import robot
+from drake_ballbot.control import ball_model
+from drake_ballbot.control.mpc import friction_pyramid_rows
+from drake_ballbot.control.robot_model import (
+    BALL_STATE_SIZE,
+    ROBOT_STATE_SIZE,
+    BallState,
+    RobotModel,
+    RobotState,
+    rpy_to_rotation,
+)
+from drake_ballbot.control.signals import BodyReference, WbicDiagnostics
+
+PINV_RCOND = 1e-4
+EFFORT_LIMITS = np.tile([17.0, 17.0, 26.0], 4)
+NV = 18
+
+
+def rotation_error(R_des, R):
+    """Rotation vector e (in W) with R_des = exp([e]x) R."""
+    R_err = R_des @ R.T
+    cos_angle = np.clip((np.trace(R_err) - 1.0) / 2.0, -1.0, 1.0)
+    angle = np.arccos(cos_angle)
+    axis = np.array([R_err[2, 1] - R_err[1, 2], R_err[0, 2] - R_err[2, 0],
+                     R_err[1, 0] - R_err[0, 1]])
+    if angle < 1e-6:
+        return 0.5 * axis
+    return angle / (2.0 * np.sin(angle)) * axis
+
+
+def consistent_pinv(J, A_inv):
+    """Dynamically consistent pseudo-inverse A^-1 J^T (J A^-1 J^T)^+."""
+    AJt = A_inv @ J.T
+    return AJt @ np.linalg.pinv(J @ AJt, rcond=PINV_RCOND, hermitian=True)
+
+
+def prioritized_accelerations(A_inv, contact_J, contact_bias, tasks):
+    """Kim 2019's acceleration pass.
+
+    Args:
+        A_inv: inverse generalized mass (18x18).
+        contact_J, contact_bias: contact task (rows may be 0); the task holds
+            contact_J qdd + contact_bias = 0.
+        tasks: list of (J, Jdot_v, xdd_cmd), highest priority first.
+    Returns qdd (18).
+    """
+    if contact_J.shape[0]:
+        Jc_bar = consistent_pinv(contact_J, A_inv)
+        qdd = Jc_bar @ (-contact_bias)
+        N = np.eye(NV) - Jc_bar @ contact_J
+    else:
+        qdd = np.zeros(NV)
+        N = np.eye(NV)
+    for J, Jdv, xdd in tasks:
+        J_pre = J @ N
+        J_pre_bar = consistent_pinv(J_pre, A_inv)
+        qdd = qdd + J_pre_bar @ (xdd - Jdv - J @ qdd)
+        N = N @ (np.eye(NV) - J_pre_bar @ J_pre)
+    return qdd
+
+
+def solve_force_qp(H, g, E, e, C, c):
+    """min 1/2 z'Hz + g'z  s.t.  E z = e,  C z >= c   (quadprog)."""
+    meq = E.shape[0]
+    constraints = np.vstack([E, C]).T
+    bounds = np.concatenate([e, c])
+    return quadprog.solve_qp(H, -g, constraints, bounds, meq)[0]
+
+
+class Wbic(LeafSystem):
+    """Turns the MPC forces and the body/swing references into torques.
+
+    Input ports:
+        robot_state (37): the robot's plant state.
+        contact (4): scheduled stance legs.
+        forces (12): MPC forces on the robot at each foot (W).
+        body_reference (12): BodyReference.
+        swing_reference (36): desired foot position (12), velocity (12) and
+            acceleration (12), W, used for swing legs.
+        ball_state (13): only with a ball.
+    Output ports:
+        actuation (12): feed-forward joint torques.
+        desired_state (24): joint position and velocity targets for the
+            plant's joint PD.
+        forces (12): the contact forces the WBIC commands (W, on the robot).
+        diagnostics (3): WbicDiagnostics.
+    """
+
+    def __init__(self, config, *, mu, ball=None, equivalent_mass=False):
+        super().__init__()
+        self.config = config
+        self.mu = mu
+        self.ball = ball
+        self.equivalent_mass = equivalent_mass and ball is not None
+        self.model = RobotModel()
+        self._robot = self.DeclareVectorInputPort("robot_state",
+                                                  ROBOT_STATE_SIZE)
+        self._contact = self.DeclareVectorInputPort("contact", 4)
+        self._forces = self.DeclareVectorInputPort("forces", 12)
+        self._reference = self.DeclareVectorInputPort("body_reference", 12)
+        self._swing = self.DeclareVectorInputPort("swing_reference", 36)
+        self._ball = (self.DeclareVectorInputPort("ball_state",
+                                                  BALL_STATE_SIZE)
+                      if ball is not None else None)
+        self._command = self.DeclareDiscreteState(36)
+        self._wbic_forces = self.DeclareDiscreteState(12)
+        self._diag = self.DeclareDiscreteState(len(WbicDiagnostics._fields))
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0,
+                                                self._update)
+        ticket = {self.discrete_state_ticket(self._command)}
+        self.DeclareVectorOutputPort(
+            "actuation", 12,
+            lambda ctx, out: out.SetFromVector(
+                ctx.get_discrete_state(self._command).value()[:12]),
+            prerequisites_of_calc=ticket)
+        self.DeclareVectorOutputPort(
+            "desired_state", 24,
+            lambda ctx, out: out.SetFromVector(
+                ctx.get_discrete_state(self._command).value()[12:]),
+            prerequisites_of_calc=ticket)
+        self.DeclareStateOutputPort("forces", self._wbic_forces)
+        self.DeclareStateOutputPort("diagnostics", self._diag)
+        self._kp_ori = np.asarray(config.kp_orientation)
+        self._kd_ori = np.asarray(config.kd_orientation)
+        self._kp_pos = np.asarray(config.kp_position)
+        self._kd_pos = np.asarray(config.kd_position)
+        self._kp_foot = np.asarray(config.kp_foot)
+        self._kd_foot = np.asarray(config.kd_foot)
+        self._J_ori = np.hstack([np.eye(3), np.zeros((3, NV - 3))])
+        self._J_pos = np.hstack([np.zeros((3, 3)), np.eye(3),
+                                 np.zeros((3, NV - 6))])
+
+    def _update(self, context, discrete_state):
+        start = time.perf_counter()
+        state = RobotState.from_vector(self._robot.Eval(context))
+        contact = self._contact.Eval(context) > 0.5
+        ref = BodyReference(self._reference.Eval(context))
+        swing = self._swing.Eval(context).reshape(3, 4, 3)
+        f_mpc_all = self._forces.Eval(context).reshape(4, 3)
+        ball = (BallState.from_vector(self._ball.Eval(context))
+                if self._ball is not None else None)
+
+        m = self.model
+        m.update(state.q, state.v)
+        A = m.mass_matrix()
+        nle = m.nonlinear_terms()
+        stance = np.flatnonzero(contact)
+        swing_legs = np.flatnonzero(~contact)
+        J_feet = [m.foot_jacobian(i) for i in range(4)]
+        Jdv_feet = [m.foot_bias_acceleration(i) for i in range(4)]
+        J_c = (np.vstack([J_feet[i] for i in stance]) if stance.size
+               else np.zeros((0, NV)))
+        Jdv_c = (np.concatenate([Jdv_feet[i] for i in stance]) if stance.size
+                 else np.zeros(0))
+
+        coupling = None
+        A_task = A
+        contact_J, contact_bias = J_c, Jdv_c
+        if self.equivalent_mass and stance.size:
+            coupling = ball_model.BallCoupling.compute(
+                self.ball, ball.p_WC, ball.v_WC, ball.w_WC,
+                state.p_WF[stance], state.v_WF[stance])
+            A_task = ball_model.equivalent_generalized_mass(A, J_c, coupling)
+            contact_J = coupling.P @ J_c
+            contact_bias = coupling.P @ (Jdv_c - coupling.bias)
+        A_inv = np.linalg.inv(A_task)
+
+        tasks = self._tasks(state, ref, swing, swing_legs, J_feet, Jdv_feet)
+        qdd = prioritized_accelerations(A_inv, contact_J, contact_bias, tasks)
+
+        f_mpc = f_mpc_all[stance].ravel()
+        normals = self._normals(state, ball, stance)
+        qdd_cmd, f, qp_active = self._relax(A, nle, J_c, Jdv_c, qdd, f_mpc,
+                                            normals, coupling)
+        tau = (A @ qdd_cmd + nle - J_c.T @ f)[6:]
+        tau = np.clip(tau, -EFFORT_LIMITS, EFFORT_LIMITS)
+
+        forces = np.zeros((4, 3))
+        forces[stance] = f.reshape(-1, 3)
+        q_des, v_des = self._joint_targets(state, ref, swing, contact)
+        discrete_state.set_value(self._command,
+                                 np.concatenate([tau, q_des, v_des]))
+        discrete_state.set_value(self._wbic_forces, forces.ravel())
+        diag = WbicDiagnostics(context.get_discrete_state(self._diag)
+                               .value().copy())
+        diag.ticks += 1
+        diag.qp_active = float(qp_active)
+        diag.tick_ms = 1e3 * (time.perf_counter() - start)
+        discrete_state.set_value(self._diag, diag[:])
+
+    def _tasks(self, state, ref, swing, swing_legs, J_feet, Jdv_feet):
+        R_des = rpy_to_rotation([ref.roll, ref.pitch, ref.yaw])
+        w_des = np.array([ref.wx, ref.wy, ref.wz])
+        xdd_ori = (self._kp_ori * rotation_error(R_des, state.R_WB)
+                   + self._kd_ori * (w_des - state.w_WB))
+        p_des = np.array([ref.x, ref.y, ref.z])
+        v_des = np.array([ref.vx, ref.vy, ref.vz])
+        xdd_pos = (self._kp_pos * (p_des - state.p_WB)
+                   + self._kd_pos * (v_des - state.v_WB))
+        tasks = [(self._J_ori, np.zeros(3), xdd_ori),
+                 (self._J_pos, np.zeros(3), xdd_pos)]
+        if swing_legs.size:
+            p_ref, v_ref, a_ref = swing[0], swing[1], swing[2]
+            xdd = np.concatenate([
+                self._kp_foot * (p_ref[i] - state.p_WF[i])
+                + self._kd_foot * (v_ref[i] - state.v_WF[i]) + a_ref[i]
+                for i in swing_legs])
+            tasks.append((np.vstack([J_feet[i] for i in swing_legs]),
+                          np.concatenate([Jdv_feet[i] for i in swing_legs]),
+                          xdd))
+        return tasks
+
+    def _normals(self, state, ball, stance):
+        if ball is None:
+            return np.tile([0.0, 0.0, 1.0], (stance.size, 1))
+        n = state.p_WF[stance] - ball.p_WC
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    def _relax(self, A, nle, J_c, Jdv_c, qdd, f_mpc, normals, coupling):
+        """The QP; returns (qdd + [d_fb; 0], f, whether a bound was active)."""
+        nc3 = J_c.shape[0]
+        if nc3 == 0:
+            # Flight: the floating base follows from the dynamics alone.
+            d_fb = np.linalg.solve(A[:6, :6], -(A[:6] @ qdd + nle[:6]))
+            qdd_cmd = qdd.copy()
+            qdd_cmd[:6] += d_fb
+            return qdd_cmd, np.zeros(0), False
+        cfg = self.config
+        # f(z) = f0 + F z with z = [d_fb (6), d_f (nc3)].
+        if coupling is None:
+            f0 = f_mpc
+            F = np.hstack([np.zeros((nc3, 6)), np.eye(nc3)])
+        else:
+            a_feet = J_c @ qdd + Jdv_c - coupling.bias
+            f0 = coupling.P @ f_mpc - coupling.K @ a_feet
+            F = np.hstack([-coupling.K @ J_c[:, :6], coupling.P])
+        nz = 6 + nc3
+        # Floating-base rows: A_fb (qdd + S d_fb) + nle_fb - J_fb^T f(z) = 0.
+        J_fb_T = J_c[:, :6].T
+        E = np.hstack([A[:6, :6], np.zeros((6, nc3))]) - J_fb_T @ F
+        e = -(A[:6] @ qdd + nle[:6] - J_fb_T @ f0)
+        # Cost w_fb |d_fb|^2 + w_rf |f(z) - f_mpc|^2.
+        W = np.zeros((nz, nz))
+        W[:6, :6] = cfg.floating_base_weight * np.eye(6)
+        H = 2.0 * (W + cfg.reaction_force_weight * F.T @ F)
+        H += 1e-9 * np.eye(nz)
+        g = 2.0 * cfg.reaction_force_weight * F.T @ (f0 - f_mpc)
+        # Friction pyramid (4 rows + normal >= 0) and f.n <= f_max per foot.
+        rows = []
+        bounds = []
+        for k, n in enumerate(normals):
+            W_k = friction_pyramid_rows(n, self.mu)
+            block = np.zeros((6, nc3))
+            block[:5, 3 * k:3 * k + 3] = W_k
+            block[5, 3 * k:3 * k + 3] = -n
+            rows.append(block)
+            bounds.append(np.concatenate([np.zeros(5), [-cfg.f_max]]))
+        Wf = np.vstack(rows)
+        C = Wf @ F
+        c = np.concatenate(bounds) - Wf @ f0
+        # Unconstrained (equality-only) optimum first; the QP only when a
+        # bound is violated.
+        z = self._equality_qp(H, g, E, e)
+        qp_active = z is None or np.any(C @ z < c - 1e-9)
+        if qp_active:
+            try:
+                z = solve_force_qp(H, g, E, e, C, c)
+            except ValueError:
+                # Infeasible: keep the equality-only optimum, or nothing.
+                if z is None:
+                    z = np.zeros(nz)
+        qdd_cmd = qdd.copy()
+        qdd_cmd[:6] += z[:6]
+        return qdd_cmd, f0 + F @ z, qp_active
+
+    @staticmethod
+    def _equality_qp(H, g, E, e):
+        n, m = H.shape[0], E.shape[0]
+        KKT = np.block([[H, E.T], [E, np.zeros((m, m))]])
+        try:
+            sol = np.linalg.solve(KKT, np.concatenate([-g, e]))
+        except np.linalg.LinAlgError:
+            return None
+        return sol[:n]
+
+    def _joint_targets(self, state, ref, swing, contact):
+        """Joint targets from closed-form leg IK: stance feet stay where they
+        are relative to the desired trunk pose, swing feet go to their swing
+        reference."""
+        R_des = rpy_to_rotation([ref.roll, ref.pitch, ref.yaw])
+        p_des = np.array([ref.x, ref.y, ref.z])
+        v_body = np.array([ref.vx, ref.vy, ref.vz])
+        w_body = np.array([ref.wx, ref.wy, ref.wz])
+        q_des = state.q_joints.copy()
+        v_des = np.zeros(12)
+        for i in range(4):
+            if contact[i]:
+                p_W, v_W = state.p_WF[i], state.v_WF[i]
+            else:
+                p_W, v_W = swing[0, i], swing[1, i]
+            p_B = R_des.T @ (p_W - p_des)
+            v_B = R_des.T @ (v_W - v_body - np.cross(w_body, p_W - p_des))
+            try:
+                q_leg = robot.leg_inverse_kinematics(p_B - robot.p_BA[i], i)
+            except ValueError:
+                continue  # unreachable target: hold the measured angles
+            J_leg = robot.leg_jacobian(q_leg, i)
+            q_des[3 * i:3 * i + 3] = q_leg
+            if abs(np.linalg.det(J_leg)) > 1e-6:
+                v_des[3 * i:3 * i + 3] = np.linalg.solve(J_leg, v_B)
+        return q_des, v_des

@@ -1,0 +1,200 @@
+"""Summary figures of a run, computed from its log (never set by hand).
+
+Every key of README "summary.json" is present; figures that do not apply to
+the run (ball figures on flat ground, controller timings of the stand
+controller) are None.  Tracking figures skip the first
+`metrics.settle_time` seconds.
+"""
+
+import numpy as np
+
+from drake_ballbot.control.robot_model import quaternion_to_rotation
+from drake_ballbot.control.signals import (
+    BallPath,
+    BodyReference,
+    MpcDiagnostics,
+    WbicDiagnostics,
+)
+
+COMMON_KEYS = ("scenario", "sim_time_s", "wall_time_s", "real_time_factor",
+               "fell", "fall_time_s", "fall_reason", "mpc_solve_ms_p50",
+               "mpc_solve_ms_p95", "wbic_ms_p50", "wbic_ms_p95",
+               "mpc_failures")
+FLAT_KEYS = ("mean_forward_speed_mps", "velocity_rmse_mps",
+             "yaw_rate_rmse_radps", "height_rmse_m")
+BALL_KEYS = ("on_ball", "ball_position_rmse_m", "ball_speed_max_mps",
+             "ball_speed_rmse_mps", "robot_yaw_rmse_rad", "pitch_mean_rad",
+             "contact_force_mse_n2", "ball_torque_rmse_nm")
+SUMMARY_KEYS = COMMON_KEYS + FLAT_KEYS + BALL_KEYS
+SUSTAINED_WINDOW = 1.0  # s, for ball_speed_max_mps
+
+
+def _rms(x):
+    x = np.asarray(x)
+    return float(np.sqrt(np.mean(x**2))) if x.size else None
+
+
+def _percentile(values, q):
+    return float(np.percentile(values, q)) if len(values) else None
+
+
+def wrap_angle(a):
+    return np.mod(np.asarray(a) + np.pi, 2 * np.pi) - np.pi
+
+
+def unique_events(diagnostics, counter_field, value_field, fields):
+    """Values of `value_field` once per event, events counted by
+    `counter_field` (the log samples a held value several times)."""
+    counter = diagnostics[:, fields.index(counter_field)]
+    values = diagnostics[:, fields.index(value_field)]
+    if counter.size == 0:
+        return np.zeros(0)
+    changed = np.flatnonzero(np.diff(counter, prepend=0.0) > 0)
+    return values[changed]
+
+
+def trunk_kinematics(robot_state):
+    """Yaw, pitch, roll (N each), position (N, 3), velocity (N, 3),
+    angular velocity (N, 3) from the logged robot state."""
+    q = robot_state[:, :4]
+    rpy = np.array([_rpy(quaternion_to_rotation(qi)) for qi in q])
+    return {"rpy": rpy, "p": robot_state[:, 4:7],
+            "w": robot_state[:, 19:22], "v": robot_state[:, 22:25]}
+
+
+def _rpy(R):
+    return np.array([np.arctan2(R[2, 1], R[2, 2]),
+                     np.arcsin(np.clip(-R[2, 0], -1, 1)),
+                     np.arctan2(R[1, 0], R[0, 0])])
+
+
+def sustained_max(t, x, window):
+    """The largest value that x holds for at least `window` seconds: the
+    maximum over t of the minimum of x over [t, t + window]."""
+    if t.size == 0 or t[-1] - t[0] < window:
+        return None
+    best = -np.inf
+    end = 0
+    for start in range(t.size):
+        while end < t.size and t[end] < t[start] + window:
+            end += 1
+        if end >= t.size:
+            break
+        best = max(best, x[start:end + 1].min())
+    return float(best) if np.isfinite(best) else None
+
+
+def compute_summary(result):
+    scenario = result.scenario
+    log = result.log
+    t = log["time"]
+    summary = dict.fromkeys(SUMMARY_KEYS)
+    summary.update({
+        "scenario": scenario.name,
+        "sim_time_s": round(float(result.sim_time), 6),
+        "wall_time_s": round(float(result.wall_time), 3),
+        "real_time_factor": (float(result.sim_time / result.wall_time)
+                             if result.wall_time > 0 else None),
+        "fell": bool(result.fell),
+        "fall_time_s": result.fall_time,
+        "fall_reason": result.fall_reason,
+    })
+    if "mpc_diagnostics" in log:
+        fields = list(MpcDiagnostics._fields)
+        solves = unique_events(log["mpc_diagnostics"], "solves", "solve_ms",
+                               fields)
+        summary["mpc_solve_ms_p50"] = _percentile(solves, 50)
+        summary["mpc_solve_ms_p95"] = _percentile(solves, 95)
+        summary["mpc_failures"] = int(
+            log["mpc_diagnostics"][-1, fields.index("failures")])
+    if "wbic_diagnostics" in log:
+        fields = list(WbicDiagnostics._fields)
+        ticks = unique_events(log["wbic_diagnostics"], "ticks", "tick_ms",
+                              fields)
+        summary["wbic_ms_p50"] = _percentile(ticks, 50)
+        summary["wbic_ms_p95"] = _percentile(ticks, 95)
+    trunk = trunk_kinematics(log["robot_state"])
+    settled = t >= scenario.metrics.settle_time
+    if scenario.ball is None:
+        summary.update(_flat_figures(log, t, trunk, settled))
+    else:
+        summary.update(_ball_figures(result, log, t, trunk, settled))
+    return summary
+
+
+def _flat_figures(log, t, trunk, settled):
+    if "body_reference" not in log:
+        z0 = trunk["p"][0, 2]
+        return {"height_rmse_m": _rms(trunk["p"][settled, 2] - z0)}
+    ref = log["body_reference"]
+    fields = list(BodyReference._fields)
+    col = fields.index
+    yaw = trunk["rpy"][:, 2]
+    heading = np.column_stack([np.cos(yaw), np.sin(yaw)])
+    forward = np.sum(trunk["v"][:, :2] * heading, axis=1)
+    last_half = t >= t[-1] / 2 if t.size else t
+    v_err = trunk["v"][:, :2] - ref[:, [col("vx"), col("vy")]]
+    return {
+        "mean_forward_speed_mps": float(np.mean(forward[last_half])),
+        "velocity_rmse_mps": _rms(np.linalg.norm(v_err[settled], axis=1)),
+        "yaw_rate_rmse_radps": _rms(trunk["w"][settled, 2]
+                                    - ref[settled, col("wz")]),
+        "height_rmse_m": _rms(trunk["p"][settled, 2]
+                              - ref[settled, col("z")]),
+    }
+
+
+def _ball_figures(result, log, t, trunk, settled):
+    scenario = result.scenario
+    ball = log["ball_state"]
+    p_ball = ball[:, 4:7]
+    v_ball = ball[:, 10:13]
+    out = {"on_ball": not result.fell}
+    speed = np.linalg.norm(v_ball[:, :2], axis=1)
+    out["ball_speed_max_mps"] = sustained_max(t, speed, SUSTAINED_WINDOW)
+    out["pitch_mean_rad"] = (float(np.mean(trunk["rpy"][settled, 1]))
+                             if settled.any() else None)
+    if "ball_path" in log:
+        path = log["ball_path"]
+        fields = list(BallPath._fields)
+        p_ref = path[:, [fields.index("x"), fields.index("y")]]
+        v_ref = path[:, [fields.index("vx"), fields.index("vy")]]
+        out["ball_position_rmse_m"] = _rms(np.linalg.norm(
+            p_ball[settled, :2] - p_ref[settled], axis=1))
+        out["ball_speed_rmse_mps"] = _rms(
+            speed[settled] - np.linalg.norm(v_ref[settled], axis=1))
+    if "body_reference" in log:
+        yaw_ref = log["body_reference"][:, list(BodyReference._fields).index(
+            "yaw")]
+        out["robot_yaw_rmse_rad"] = _rms(wrap_angle(
+            trunk["rpy"][settled, 2] - yaw_ref[settled]))
+    if "wbic_forces" in log and "contact" in log:
+        window = t <= scenario.metrics.force_mse_window
+        f_sim = log["foot_forces"][window].reshape(-1, 4, 3)
+        f_cmd = log["wbic_forces"][window].reshape(-1, 4, 3)
+        stance = log["contact"][window] > 0.5
+        err = np.sum((f_sim - f_cmd)**2, axis=2)[stance]
+        out["contact_force_mse_n2"] = float(np.mean(err)) if err.size else (
+            None)
+    if "ball_torque_reference" in log:
+        tau_ref = log["ball_torque_reference"]
+        tau = achieved_ball_torque(log, scenario.ball.radius)
+        out["ball_torque_rmse_nm"] = _rms(np.linalg.norm(
+            (tau - tau_ref)[settled, :2], axis=1))
+    return out
+
+
+def achieved_ball_torque(log, radius):
+    """Torque on the ball about its ground contact point from the simulated
+    foot forces (N, 3)."""
+    p_feet = feet_positions(log["robot_state"])
+    p_ground = log["ball_state"][:, 4:7] - np.array([0.0, 0.0, radius])
+    f = log["foot_forces"].reshape(-1, 4, 3)
+    r = p_feet - p_ground[:, None, :]
+    return np.sum(np.cross(r, -f), axis=1)
+
+
+def feet_positions(robot_state):
+    """Foot points (N, 4, 3) from the logged robot state."""
+    from drake_ballbot.control.robot_model import RobotState
+    return np.array([RobotState.from_vector(x).p_WF for x in robot_state])

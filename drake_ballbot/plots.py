@@ -1,0 +1,182 @@
+"""The PNG figures of a run (matplotlib, headless)."""
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from drake_ballbot.control.signals import BallPath, BodyReference  # noqa
+from drake_ballbot.metrics import (  # noqa: E402
+    achieved_ball_torque,
+    trunk_kinematics,
+)
+
+LEGS = ("FR", "FL", "HR", "HL")
+REF_STYLE = {"color": "tab:orange", "lw": 1.2, "label": "reference"}
+ACT_STYLE = {"color": "tab:blue", "lw": 1.0, "label": "actual"}
+
+
+def _ref(log, name):
+    return log["body_reference"][:, list(BodyReference._fields).index(name)]
+
+
+def _save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_trunk_and_ball(result, out):
+    log, t = result.log, result.log["time"]
+    trunk = trunk_kinematics(log["robot_state"])
+    rows = 2 if "ball_state" in log else 1
+    fig, axes = plt.subplots(rows, 1, figsize=(8, 3 * rows), squeeze=False)
+    ax = axes[0, 0]
+    ax.plot(t, trunk["p"][:, 2], **ACT_STYLE)
+    if "body_reference" in log:
+        ax.plot(t, _ref(log, "z"), **REF_STYLE)
+    ax.set_ylabel("trunk height (m)")
+    ax.legend(loc="best")
+    if rows == 2:
+        ax = axes[1, 0]
+        p = log["ball_state"][:, 4:7]
+        ax.plot(t, p[:, 0], label="ball x")
+        ax.plot(t, p[:, 1], label="ball y")
+        if "ball_path" in log:
+            ax.plot(t, log["ball_path"][:, 0], "--", label="ref x")
+            ax.plot(t, log["ball_path"][:, 1], "--", label="ref y")
+        ax.set_ylabel("ball position (m)")
+        ax.legend(loc="best", ncol=2)
+    axes[-1, 0].set_xlabel("time (s)")
+    _mark_fall(result, axes.ravel())
+    return _save(fig, out / "trunk_and_ball.png")
+
+
+def _mark_fall(result, axes):
+    if result.fell:
+        for ax in axes:
+            ax.axvline(result.fall_time, color="red", ls=":", lw=1)
+
+
+def plot_velocity(result, out):
+    log, t = result.log, result.log["time"]
+    trunk = trunk_kinematics(log["robot_state"])
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for ax, (i, name, label) in zip(axes, ((0, "vx", "vx (m/s)"),
+                                           (1, "vy", "vy (m/s)"),
+                                           (2, "wz", "yaw rate (rad/s)"))):
+        actual = trunk["w"][:, 2] if name == "wz" else trunk["v"][:, i]
+        ax.plot(t, actual, **ACT_STYLE)
+        ax.plot(t, _ref(log, name), **REF_STYLE)
+        ax.set_ylabel(label + ", world")
+    axes[0].legend(loc="best")
+    axes[-1].set_xlabel("time (s)")
+    _mark_fall(result, axes)
+    return _save(fig, out / "velocity.png")
+
+
+def plot_attitude(result, out):
+    log, t = result.log, result.log["time"]
+    trunk = trunk_kinematics(log["robot_state"])
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for i, (ax, name) in enumerate(zip(axes, ("roll", "pitch", "yaw"))):
+        ax.plot(t, trunk["rpy"][:, i], **ACT_STYLE)
+        if "body_reference" in log:
+            ref = _ref(log, name)
+            if name == "yaw":
+                ref = trunk["rpy"][:, 2] + np.mod(
+                    ref - trunk["rpy"][:, 2] + np.pi, 2 * np.pi) - np.pi
+            ax.plot(t, ref, **REF_STYLE)
+        ax.set_ylabel(f"{name} (rad)")
+    axes[0].legend(loc="best")
+    axes[-1].set_xlabel("time (s)")
+    _mark_fall(result, axes)
+    return _save(fig, out / "attitude.png")
+
+
+def plot_forces(result, out, axis=2):
+    """Per-leg force component `axis`: MPC vs WBIC vs simulated."""
+    log, t = result.log, result.log["time"]
+    fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
+    name = "xyz"[axis]
+    for leg, ax in enumerate(axes):
+        j = 3 * leg + axis
+        ax.plot(t, log["foot_forces"][:, j], color="tab:blue", lw=0.8,
+                label="simulated")
+        ax.plot(t, log["wbic_forces"][:, j], color="tab:green", lw=0.8,
+                label="WBIC")
+        ax.plot(t, log["mpc_forces"][:, j], color="tab:red", lw=0.8,
+                label="MPC")
+        ax.set_ylabel(f"{LEGS[leg]} f{name} (N)")
+    axes[0].legend(loc="upper right", ncol=3)
+    axes[-1].set_xlabel("time (s)")
+    return _save(fig, out / f"forces_{name}.png")
+
+
+def plot_ball_path(result, out):
+    log = result.log
+    p = log["ball_state"][:, 4:6]
+    trunk = trunk_kinematics(log["robot_state"])
+    fig, ax = plt.subplots(figsize=(6, 6))
+    if "ball_path" in log:
+        ax.plot(log["ball_path"][:, 0], log["ball_path"][:, 1], **REF_STYLE)
+    ax.plot(p[:, 0], p[:, 1], color="tab:blue", lw=1.2, label="ball")
+    ax.plot(trunk["p"][:, 0], trunk["p"][:, 1], color="tab:gray", lw=0.6,
+            label="trunk")
+    ax.plot(p[0, 0], p[0, 1], "o", color="red", label="start")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(loc="best")
+    ax.set_title("ball path (top view)")
+    return _save(fig, out / "ball_path.png")
+
+
+def plot_ball_speed(result, out):
+    log, t = result.log, result.log["time"]
+    speed = np.linalg.norm(log["ball_state"][:, 10:12], axis=1)
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    if "ball_path" in log:
+        ax.plot(t, np.linalg.norm(log["ball_path"][:, 2:4], axis=1),
+                **REF_STYLE)
+    ax.plot(t, speed, color="tab:blue", lw=1.0, label="ball speed")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("speed (m/s)")
+    ax.legend(loc="best")
+    _mark_fall(result, [ax])
+    return _save(fig, out / "ball_speed.png")
+
+
+def plot_ball_torque(result, out):
+    log, t = result.log, result.log["time"]
+    tau = achieved_ball_torque(log, result.scenario.ball.radius)
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    for i, ax in enumerate(axes):
+        ax.plot(t, tau[:, i], color="tab:blue", lw=0.6,
+                label="achieved (simulated forces)")
+        ax.plot(t, log["ball_torque_reference"][:, i], **REF_STYLE)
+        ax.set_ylabel(f"tau_b {'xy'[i]} (N m)")
+    axes[0].legend(loc="best")
+    axes[-1].set_xlabel("time (s)")
+    return _save(fig, out / "ball_torque.png")
+
+
+def write_plots(result, out_dir):
+    """Writes every figure that applies to the run; returns their paths."""
+    out = Path(out_dir)
+    paths = [plot_trunk_and_ball(result, out), plot_attitude(result, out)]
+    log = result.log
+    if "body_reference" in log:
+        paths.append(plot_velocity(result, out))
+    if "wbic_forces" in log:
+        paths.append(plot_forces(result, out, axis=2))
+        paths.append(plot_forces(result, out, axis=0))
+    if "ball_state" in log:
+        paths += [plot_ball_path(result, out), plot_ball_speed(result, out)]
+        if "ball_torque_reference" in log:
+            paths.append(plot_ball_torque(result, out))
+    return paths

@@ -1,0 +1,121 @@
+"""Mini Cheetah: the model file, its numbers, and closed-form leg kinematics.
+
+Frames: W world (z up), B trunk (x forward, y left, z up, origin at the trunk
+box centre), one "leg frame" per leg aligned with B with its origin at that
+leg's ab/ad pivot.  Legs are ordered FR, FL, HR, HL; joints per leg are
+(abad, hip, knee).  The foot point is the centre of the foot's collision
+sphere (radius FOOT_RADIUS).
+"""
+
+from pathlib import Path
+
+import numpy as np
+from pydrake.multibody.parsing import Parser
+
+MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+URDF_PATH = MODELS_DIR / "mini_cheetah.urdf"
+
+LEGS = ("FR", "FL", "HR", "HL")
+JOINTS = ("abad", "hip", "knee")
+SIDE_SIGN = np.array([-1.0, 1.0, -1.0, 1.0])
+FORE_AFT_SIGN = np.array([1.0, 1.0, -1.0, -1.0])
+
+ABAD_LINK_LENGTH = 0.062   # l1
+HIP_LINK_LENGTH = 0.209    # l2
+KNEE_LINK_LENGTH = 0.195   # l3
+KNEE_LINK_Y_OFFSET = 0.004  # l4
+FOOT_RADIUS = 0.02
+TRUNK_COLLISION_BOX = (0.38, 0.20, 0.10)  # m, as in the model file
+TOTAL_MASS = 8.912
+
+# p_BA: each leg's ab/ad pivot in the trunk frame.
+p_BA = np.array([[0.19 * fa, 0.049 * s, 0.0]
+                 for fa, s in zip(FORE_AFT_SIGN, SIDE_SIGN)])
+# Nominal foot under the hip joint (lateral offset l1 + l4 from the pivot).
+p_BF_nominal_xy = p_BA[:, :2] + np.column_stack(
+    [np.zeros(4), SIDE_SIGN * (ABAD_LINK_LENGTH + KNEE_LINK_Y_OFFSET)])
+
+STAND_JOINT_ANGLES = np.array([0.0, -0.8, 1.6])  # MIT recovery-stand pose
+
+
+def add_mini_cheetah(plant, model_name="mini_cheetah"):
+    """Adds the robot to `plant` and returns its model instance."""
+    parser = Parser(plant, model_name)
+    (instance,) = parser.AddModels(str(URDF_PATH))
+    return instance
+
+
+def leg_forward_kinematics(q_leg, leg):
+    """Foot point in the leg frame for joint angles (abad, hip, knee)."""
+    q1, q2, q3 = q_leg
+    side = SIDE_SIGN[leg]
+    l1, l2, l3, l4 = (ABAD_LINK_LENGTH, HIP_LINK_LENGTH, KNEE_LINK_LENGTH,
+                      KNEE_LINK_Y_OFFSET)
+    reach = l2 * np.cos(q2) + l3 * np.cos(q2 + q3)
+    return np.array([
+        l3 * np.sin(q2 + q3) + l2 * np.sin(q2),
+        (l1 + l4) * side * np.cos(q1) + np.sin(q1) * reach,
+        (l1 + l4) * side * np.sin(q1) - np.cos(q1) * reach,
+    ])
+
+
+def leg_jacobian(q_leg, leg):
+    """d(foot point in leg frame)/d(q_leg), 3x3."""
+    q1, q2, q3 = q_leg
+    side = SIDE_SIGN[leg]
+    l1, l2, l3, l4 = (ABAD_LINK_LENGTH, HIP_LINK_LENGTH, KNEE_LINK_LENGTH,
+                      KNEE_LINK_Y_OFFSET)
+    d = (l1 + l4) * side
+    s1, c1 = np.sin(q1), np.cos(q1)
+    s2, c2 = np.sin(q2), np.cos(q2)
+    s23, c23 = np.sin(q2 + q3), np.cos(q2 + q3)
+    reach = l2 * c2 + l3 * c23
+    dreach_dq2 = -l2 * s2 - l3 * s23
+    dreach_dq3 = -l3 * s23
+    return np.array([
+        [0.0, l3 * c23 + l2 * c2, l3 * c23],
+        [-d * s1 + c1 * reach, s1 * dreach_dq2, s1 * dreach_dq3],
+        [d * c1 + s1 * reach, -c1 * dreach_dq2, -c1 * dreach_dq3],
+    ])
+
+
+def leg_inverse_kinematics(p_leg, leg):
+    """Joint angles (abad, hip, knee >= 0) putting the foot at `p_leg`.
+
+    Raises ValueError when the point is out of reach.
+    """
+    px, py, pz = p_leg
+    side = SIDE_SIGN[leg]
+    l2, l3 = HIP_LINK_LENGTH, KNEE_LINK_LENGTH
+    d = (ABAD_LINK_LENGTH + KNEE_LINK_Y_OFFSET) * side
+    reach_sq = py * py + pz * pz - d * d
+    if reach_sq <= 0:
+        raise ValueError(f"{LEGS[leg]} foot target {p_leg} is inside the "
+                         "ab/ad offset")
+    reach = np.sqrt(reach_sq)
+    # Solve [d, reach; -reach, d] [c1; s1] = [py; pz] for the abad angle.
+    norm = d * d + reach * reach
+    c1 = (d * py - reach * pz) / norm
+    s1 = (reach * py + d * pz) / norm
+    q1 = np.arctan2(s1, c1)
+    r_sq = px * px + reach * reach
+    cos_knee = (r_sq - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+    if not -1.0 <= cos_knee <= 1.0:
+        raise ValueError(f"{LEGS[leg]} foot target {p_leg} is out of reach")
+    q3 = np.arccos(cos_knee)
+    q2 = np.arctan2(px, reach) - np.arctan2(l3 * np.sin(q3),
+                                             l2 + l3 * np.cos(q3))
+    return np.array([q1, q2, q3])
+
+
+def feet_in_trunk(q_joints):
+    """p_BF for the four feet (4x3) from the 12 joint angles."""
+    q = np.asarray(q_joints).reshape(4, 3)
+    return np.array([p_BA[i] + leg_forward_kinematics(q[i], i)
+                     for i in range(4)])
+
+
+def stance_joint_angles(p_BF):
+    """Joint angles (12) putting the feet (4x3, trunk frame) at p_BF."""
+    return np.concatenate([leg_inverse_kinematics(p_BF[i] - p_BA[i], i)
+                           for i in range(4)])

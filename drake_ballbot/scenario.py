@@ -1,0 +1,706 @@
+"""The whole experiment as one dataclass tree, loaded from YAML.
+
+`load_scenario(path, overrides)` reads a file from `diagrams/`, applies dotted
+overrides (``ball.mass=0.5``), checks every key, type and value, and returns a
+`Scenario`.  Any problem raises `ScenarioError` whose message is one line
+naming the file, the key and what is allowed; the `ballbot` command prints it
+and exits with status 2.
+
+Units are SI throughout (m, kg, s, N, rad).  Vectors expressed in the world
+frame W unless a name says otherwise.
+"""
+
+import dataclasses as dc
+import math
+from pathlib import Path
+import types
+import typing
+from typing import Optional
+
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+import yaml
+
+GAITS = ("stand", "trot", "bound", "pronk", "pace")
+CONTROLLER_KINDS = ("proposed", "baseline", "stand")
+FLAT_REFERENCES = ("velocity",)
+BALL_REFERENCES = ("hold", "line", "sinusoid", "circle", "turn", "ramp",
+                   "waypoints")
+CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
+FEET_CONTACT_MODES = ("point", "hydroelastic")
+PUSH_BODIES = ("trunk", "ball")
+
+
+class ScenarioError(ValueError):
+    """Bad scenario input; the message is one line meant for the user."""
+
+
+# --------------------------------------------------------------------------
+# The schema.  Every field is documented; defaults come from the paper (ball)
+# and from the MIT Cheetah-Software controller (gains, weights, gaits).
+
+
+@dc.dataclass
+class BallConfig:
+    """The ball: a free rigid sphere with compliant hydroelastic contact.
+
+    Args:
+        radius: sphere radius R (m).
+        mass: ball mass (kg).
+        friction: Coulomb friction of the ball surface.  The feet are given
+            the same coefficient on a ball scene, so foot-ball contact has
+            exactly this friction; ball-ground contact combines it with
+            `ground.friction` (Drake's rule 2ab/(a+b)).
+        shell: a thin shell (I = 2/3 m R^2) instead of a solid ball
+            (I = 2/5 m R^2).
+        hydroelastic_modulus: compliant hydroelastic modulus of the ball (Pa).
+        resolution_hint: tessellation size of the ball's pressure field mesh
+            (m); 0 means 0.1 R.
+        dissipation: Hunt-Crossley dissipation (s/m) of the ball's contacts.
+        initial_position: [x, y] of the ball centre at the start (m).
+    """
+    radius: float = 1.0
+    mass: float = 2.0
+    friction: float = 0.9
+    shell: bool = False
+    hydroelastic_modulus: float = 1e7
+    resolution_hint: float = 0.0
+    dissipation: float = 5.0
+    initial_position: list[float] = dc.field(
+        default_factory=lambda: [0.0, 0.0])
+
+
+@dc.dataclass
+class GroundConfig:
+    """The ground half-space z <= 0 (rigid hydroelastic).
+
+    Args:
+        friction: Coulomb friction of the ground surface.
+    """
+    friction: float = 0.8
+
+
+@dc.dataclass
+class PlantConfig:
+    """The discrete MultibodyPlant.
+
+    Args:
+        time_step: plant period (s).
+        discrete_contact_approximation: lagged, similar or sap.
+        feet_contact: point (feet without hydroelastic properties, point
+            contact by fallback) or hydroelastic (rigid hydroelastic feet
+            pressing into the compliant ball; on flat ground the feet are
+            then compliant against the rigid ground).
+        foot_stiffness: point-contact stiffness of the feet (N/m).
+        foot_dissipation: Hunt-Crossley dissipation of the feet (s/m).
+        foot_hydroelastic_modulus: modulus of the feet when they are
+            compliant (feet_contact: hydroelastic on flat ground) (Pa).
+    """
+    time_step: float = 0.001
+    discrete_contact_approximation: str = "lagged"
+    feet_contact: str = "point"
+    foot_stiffness: float = 3e4
+    foot_dissipation: float = 10.0
+    foot_hydroelastic_modulus: float = 5e6
+
+
+@dc.dataclass
+class InitialConfig:
+    """The initial state; everything starts at rest.
+
+    Args:
+        robot_offset: [x, y] of the trunk relative to the ball apex (on flat
+            ground: relative to the origin) (m).
+        yaw: initial trunk yaw (rad).
+        stance_height: height of the trunk origin above the mean foot centre
+            in the nominal stance (m).
+    """
+    robot_offset: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])
+    yaw: float = 0.0
+    stance_height: float = 0.28
+
+
+@dc.dataclass
+class MpcConfig:
+    """Convex single-rigid-body MPC (Di Carlo 2018) and R-MPC (the paper).
+
+    Args:
+        period: time between solves (s); also the horizon step.
+        horizon: number of steps.
+        mu: friction coefficient of the friction pyramids.
+        f_max: largest normal force per stance foot (N).
+        mass: lumped mass of the model (kg).
+        inertia: lumped body inertia diag in body axes (kg m^2).
+        body_height: reference trunk height above the support (m).
+        state_weights: Q for [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy,
+            vz].
+        force_weight: alpha of R = alpha I on the forces.
+        force_reference_weight: weight of ||f - f_ref||^2 on the ball
+            (proposed controller only).
+        eps_abs, eps_rel, max_iter: OSQP tolerances and iteration cap.
+    """
+    period: float = 0.026
+    horizon: int = 10
+    mu: float = 0.4
+    f_max: float = 120.0
+    mass: float = 9.0
+    inertia: list[float] = dc.field(default_factory=lambda: [0.07, 0.26,
+                                                             0.242])
+    body_height: float = 0.29
+    state_weights: list[float] = dc.field(default_factory=lambda: [
+        0.25, 0.25, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1])
+    force_weight: float = 4e-5
+    force_reference_weight: float = 1e-3
+    eps_abs: float = 1e-4
+    eps_rel: float = 1e-4
+    max_iter: int = 400
+
+
+@dc.dataclass
+class SwingConfig:
+    """Swing-foot trajectories and the Raibert foothold.
+
+    Args:
+        height: swing apex height above the lift-off/touch-down line (m).
+        velocity_gain: Raibert feedback gain k on (v - v_ref) (s).
+        max_offset: clamp on the foothold offset from the hip (m).
+    """
+    height: float = 0.06
+    velocity_gain: float = 0.03
+    max_offset: float = 0.3
+
+
+@dc.dataclass
+class WbicConfig:
+    """Whole-body impulse control (Kim 2019).
+
+    Args:
+        period: control period (s).
+        kp_orientation, kd_orientation: body orientation task gains.
+        kp_position, kd_position: body position task gains.
+        kp_foot, kd_foot: swing-foot task gains.
+        joint_kp, joint_kd: joint PD gains (abad, hip, knee) sent with the
+            feed-forward torques; executed by the plant at every step.
+        floating_base_weight: Q of the floating-base acceleration relaxation.
+        reaction_force_weight: Q of the reaction-force relaxation.
+        f_max: normal-force bound in the QP (N).
+    """
+    period: float = 0.002
+    kp_orientation: list[float] = dc.field(default_factory=lambda: [100.0] * 3)
+    kd_orientation: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
+    kp_position: list[float] = dc.field(default_factory=lambda: [100.0] * 3)
+    kd_position: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
+    kp_foot: list[float] = dc.field(default_factory=lambda: [500.0] * 3)
+    kd_foot: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
+    joint_kp: list[float] = dc.field(default_factory=lambda: [3.0, 3.0, 3.0])
+    joint_kd: list[float] = dc.field(default_factory=lambda: [1.0, 0.2, 0.2])
+    floating_base_weight: float = 0.1
+    reaction_force_weight: float = 1.0
+    f_max: float = 1500.0
+
+
+@dc.dataclass
+class FootPlacementConfig:
+    """The paper's foot placement QP on the sphere (proposed controller).
+
+    Args:
+        enabled: run the QP (otherwise footholds are the moving-support
+            Raibert heuristic alone).
+        robot_torque_weight: Q_r on the change of torque on the robot.
+        ball_torque_weight: Q_b on the ball-torque tracking error.
+        displacement_weight: R_dp on the foothold displacements.
+        force_weight: R_df on the force slacks.
+        max_displacement: clamp on each displacement (m).
+    """
+    enabled: bool = True
+    robot_torque_weight: float = 1.0
+    ball_torque_weight: float = 1.0
+    displacement_weight: float = 100.0
+    force_weight: float = 1e-3
+    max_displacement: float = 0.05
+
+
+@dc.dataclass
+class StandConfig:
+    """Joint PD of the stand controller.
+
+    Args:
+        kp, kd: gains (abad, hip, knee).
+    """
+    kp: list[float] = dc.field(default_factory=lambda: [80.0, 80.0, 80.0])
+    kd: list[float] = dc.field(default_factory=lambda: [1.0, 1.0, 1.0])
+
+
+@dc.dataclass
+class ControllerConfig:
+    """Which controller runs, and its parameters.
+
+    Args:
+        kind: proposed, baseline or stand.
+        gait: stand, trot, bound, pronk or pace.
+        gait_cycle: gait period (s).
+        gait_start: time the gait starts; before it all feet stand (s).
+        mpc, swing, wbic, foot_placement, stand: the parts' parameters.
+    """
+    kind: str = "proposed"
+    gait: str = "trot"
+    gait_cycle: float = 0.26
+    gait_start: float = 0.0
+    mpc: MpcConfig = dc.field(default_factory=MpcConfig)
+    swing: SwingConfig = dc.field(default_factory=SwingConfig)
+    wbic: WbicConfig = dc.field(default_factory=WbicConfig)
+    foot_placement: FootPlacementConfig = dc.field(
+        default_factory=FootPlacementConfig)
+    stand: StandConfig = dc.field(default_factory=StandConfig)
+
+
+@dc.dataclass
+class BallPdGains:
+    """PD gains of the paper's ball-tracking terms.
+
+    Args:
+        kp_velocity, kd_velocity: robot reference velocity feedback on the
+            robot-ball offset and on the robot velocity (1/s, -).
+        kp_force, kd_force: reference contact force f_ref from the ball's
+            position and velocity error (N/m, N s/m).
+        kp_torque, kd_torque: reference ball torque tau_b_ref (N, N s).
+        kp_path, kd_path: feedback of the ball's position and velocity error
+            into the reference ball velocity (1/s, -).
+    """
+    kp_velocity: float = 1.0
+    kd_velocity: float = 0.0
+    kp_force: float = 10.0
+    kd_force: float = 5.0
+    kp_torque: float = 10.0
+    kd_torque: float = 5.0
+    kp_path: float = 0.5
+    kd_path: float = 0.0
+
+
+@dc.dataclass
+class ReferenceConfig:
+    """The command: a velocity on flat ground, a ball path on the ball.
+
+    Args:
+        kind: velocity (flat ground), or hold, line, sinusoid, circle, turn,
+            ramp, waypoints (on the ball); empty means velocity on flat
+            ground and hold on the ball.
+        vx, vy, yaw_rate: velocity command in the body's heading frame
+            (m/s, m/s, rad/s); `yaw_rate` is also the in-place turn rate.
+        ramp_time: the velocity command rises linearly over this time (s).
+        profile: optional rows [t, vx, vy, yaw_rate], linearly interpolated,
+            replacing the constant command (flat ground).
+        start_time: time the ball path starts moving (s).
+        speed: ball path speed (m/s).
+        heading: direction of line and sinusoid paths (rad).
+        radius: circle radius (m).
+        amplitude, wavelength: sinusoid shape (m).
+        acceleration, top_speed: ramp path: a step to `speed`, then constant
+            acceleration up to `top_speed` (m/s^2, m/s).
+        waypoints_file: CSV with columns t,x,y (relative to the scenario
+            file's folder when not absolute).
+        gains: the ball PD gains.
+    """
+    kind: str = ""
+    vx: float = 0.0
+    vy: float = 0.0
+    yaw_rate: float = 0.0
+    ramp_time: float = 1.0
+    profile: list[list[float]] = dc.field(default_factory=list)
+    start_time: float = 1.0
+    speed: float = 0.3
+    heading: float = 0.0
+    radius: float = 0.7
+    amplitude: float = 0.5
+    wavelength: float = 4.0
+    acceleration: float = 0.05
+    top_speed: float = 1.0
+    waypoints_file: str = ""
+    gains: BallPdGains = dc.field(default_factory=BallPdGains)
+
+
+@dc.dataclass
+class Push:
+    """A push: a constant force over `duration` delivering `impulse`.
+
+    Args:
+        time: start time (s).
+        impulse: [x, y, z] impulse in world (N s).
+        body: trunk or ball.
+        duration: how long the force acts (s).
+    """
+    time: float = 1.0
+    impulse: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    body: str = "trunk"
+    duration: float = 0.05
+
+
+@dc.dataclass
+class FallConfig:
+    """When the run counts as a fall (and ends early).
+
+    Args:
+        max_tilt: limit on |roll| and |pitch| (rad); 0.7 rad = 40 deg, the
+            MIT locomotion safety limit.
+        trunk_clearance: trunk box closer than this to the ground or the
+            ball surface counts as touching (m).
+        off_ball_time: no foot on the ball for longer than this is a fall (s);
+            0 means one gait cycle.
+        check_period: how often the monitor looks (s).
+    """
+    max_tilt: float = 0.7
+    trunk_clearance: float = 0.005
+    off_ball_time: float = 0.0
+    check_period: float = 0.01
+
+
+@dc.dataclass
+class MetricsConfig:
+    """Summary figures.
+
+    Args:
+        settle_time: tracking metrics skip this window at the start (s).
+        force_mse_window: contact-force MSE covers [0, this] (s).
+    """
+    settle_time: float = 2.0
+    force_mse_window: float = 10.0
+
+
+@dc.dataclass
+class OutputConfig:
+    """What a run writes.
+
+    Args:
+        log_period: sampling period of log.npz (s).
+        replay_fps: frames per second of replay.html.
+        replay: write replay.html.
+        plots: write the PNG plots.
+    """
+    log_period: float = 0.002
+    replay_fps: float = 32.0
+    replay: bool = True
+    plots: bool = True
+
+
+@dc.dataclass
+class Scenario:
+    """One closed-loop experiment.
+
+    Args:
+        description: one line shown by `ballbot list`.
+        duration: simulated time (s).
+        ball: the ball; absent (null) means flat ground.
+        ground, plant, initial, controller, reference, fall, metrics,
+            output: see their classes.
+        disturbances: a list of pushes.
+    """
+    description: str = ""
+    duration: float = 10.0
+    ball: Optional[BallConfig] = None
+    ground: GroundConfig = dc.field(default_factory=GroundConfig)
+    plant: PlantConfig = dc.field(default_factory=PlantConfig)
+    initial: InitialConfig = dc.field(default_factory=InitialConfig)
+    controller: ControllerConfig = dc.field(default_factory=ControllerConfig)
+    reference: ReferenceConfig = dc.field(default_factory=ReferenceConfig)
+    disturbances: list[Push] = dc.field(default_factory=list)
+    fall: FallConfig = dc.field(default_factory=FallConfig)
+    metrics: MetricsConfig = dc.field(default_factory=MetricsConfig)
+    output: OutputConfig = dc.field(default_factory=OutputConfig)
+    # Filled by load_scenario, not read from YAML.
+    name: str = ""
+    source_dir: str = ""
+
+
+_NOT_FROM_YAML = ("name", "source_dir")
+
+
+# --------------------------------------------------------------------------
+# Loading.
+
+
+def load_scenario(path, overrides=()):
+    """Loads a scenario file and applies dotted `KEY=VALUE` overrides."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"{path}: no such scenario file")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" (line {mark.line + 1})" if mark else ""
+        raise ScenarioError(f"{path}: not valid YAML{where}") from None
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{path}: the top level must be a mapping of keys")
+    for override in overrides:
+        _apply_override(data, override, path)
+    return scenario_from_data(data, origin=str(path), name=path.stem,
+                              source_dir=str(path.parent.resolve()))
+
+
+def scenario_from_data(data, *, origin="<data>", name="", source_dir="."):
+    """Builds and validates a Scenario from a plain dict (parsed YAML)."""
+    _check_tree(data, Scenario, "", origin)
+    scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(data))
+    scenario.name = name
+    scenario.source_dir = source_dir
+    if not scenario.reference.kind:
+        scenario.reference.kind = "velocity" if scenario.ball is None else (
+            "hold")
+    validate(scenario, origin)
+    return scenario
+
+
+def dump_scenario(scenario):
+    """YAML text of a scenario; `scenario_from_data` of it round-trips."""
+    text = yaml_dump_typed(scenario)
+    data = yaml.safe_load(text)
+    for key in _NOT_FROM_YAML:
+        data.pop(key, None)
+    return yaml.safe_dump(data, sort_keys=False)
+
+
+def _apply_override(data, override, path):
+    key, sep, text = override.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ScenarioError(
+            f"{path}: --set {override!r}: expected KEY=VALUE, e.g. "
+            "ball.mass=0.5")
+    try:
+        value = yaml.safe_load(text) if text.strip() else ""
+    except yaml.YAMLError:
+        raise ScenarioError(
+            f"{path}: --set {key}: {text!r} is not a YAML value") from None
+    node = data
+    parts = key.split(".")
+    for depth, part in enumerate(parts[:-1]):
+        child = node.get(part)
+        if child is None:
+            child = {}
+            node[part] = child
+        if not isinstance(child, dict):
+            raise ScenarioError(
+                f"{path}: --set {key}: {'.'.join(parts[:depth + 1])} is not "
+                "a section")
+        node = child
+    node[parts[-1]] = value
+
+
+def _schema_fields(schema):
+    return {f.name: f for f in dc.fields(schema) if f.name not in
+            _NOT_FROM_YAML}
+
+
+def _check_tree(data, schema, prefix, origin):
+    """Checks keys and types against the dataclass schema, naming the key."""
+    if not isinstance(data, dict):
+        raise ScenarioError(
+            f"{origin}: {prefix.rstrip('.') or 'scenario'} must be a mapping "
+            f"with keys {', '.join(_schema_fields(schema))}")
+    fields = _schema_fields(schema)
+    for key, value in data.items():
+        if key not in fields:
+            raise ScenarioError(
+                f"{origin}: unknown key '{prefix}{key}' (allowed: "
+                f"{', '.join(fields)})")
+        _check_value(value, _field_type(schema, key), prefix + key, origin)
+
+
+def _field_type(schema, key):
+    return typing.get_type_hints(schema)[key]
+
+
+def _check_value(value, kind, key, origin):
+    origin_kind = typing.get_origin(kind)
+    if origin_kind in (typing.Union, types.UnionType):
+        inner = [a for a in typing.get_args(kind) if a is not type(None)][0]
+        if value is None:
+            return
+        return _check_value(value, inner, key, origin)
+    if dc.is_dataclass(kind):
+        return _check_tree(value, kind, key + ".", origin)
+    if origin_kind is list:
+        (item_kind,) = typing.get_args(kind)
+        if not isinstance(value, list):
+            raise ScenarioError(
+                f"{origin}: {key} must be a list, got {value!r}")
+        for i, item in enumerate(value):
+            _check_value(item, item_kind, f"{key}[{i}]", origin)
+        return
+    ok = {
+        float: isinstance(value, (int, float)) and not isinstance(value,
+                                                                  bool),
+        int: isinstance(value, int) and not isinstance(value, bool),
+        bool: isinstance(value, bool),
+        str: isinstance(value, str),
+    }[kind]
+    if not ok:
+        raise ScenarioError(
+            f"{origin}: {key} must be {_KIND_NAMES[kind]}, got {value!r}")
+    if kind is float and not math.isfinite(value):
+        raise ScenarioError(f"{origin}: {key} must be finite, got {value!r}")
+
+
+_KIND_NAMES = {float: "a number", int: "an integer", bool: "true or false",
+               str: "a string"}
+
+
+# --------------------------------------------------------------------------
+# Value checks.
+
+
+def _require(condition, origin, key, value, allowed):
+    if not condition:
+        raise ScenarioError(f"{origin}: {key} = {value!r}: {allowed}")
+
+
+def _one_of(value, allowed, origin, key):
+    _require(value in allowed, origin, key, value,
+             f"allowed: {', '.join(allowed)}")
+
+
+def _positive(value, origin, key):
+    _require(value > 0, origin, key, value, "must be > 0")
+
+
+def _non_negative(value, origin, key):
+    _require(value >= 0, origin, key, value, "must be >= 0")
+
+
+def _length(value, n, origin, key):
+    _require(len(value) == n, origin, key, value, f"must have {n} numbers")
+
+
+def validate(s, origin="<scenario>"):
+    """Refuses impossible values with a one-line ScenarioError."""
+    _positive(s.duration, origin, "duration")
+    if s.ball is not None:
+        b = s.ball
+        _positive(b.radius, origin, "ball.radius")
+        _positive(b.mass, origin, "ball.mass")
+        _non_negative(b.friction, origin, "ball.friction")
+        _positive(b.hydroelastic_modulus, origin, "ball.hydroelastic_modulus")
+        _non_negative(b.resolution_hint, origin, "ball.resolution_hint")
+        _non_negative(b.dissipation, origin, "ball.dissipation")
+        _length(b.initial_position, 2, origin, "ball.initial_position")
+    _non_negative(s.ground.friction, origin, "ground.friction")
+    p = s.plant
+    _positive(p.time_step, origin, "plant.time_step")
+    _one_of(p.discrete_contact_approximation, CONTACT_APPROXIMATIONS, origin,
+            "plant.discrete_contact_approximation")
+    _one_of(p.feet_contact, FEET_CONTACT_MODES, origin, "plant.feet_contact")
+    _positive(p.foot_stiffness, origin, "plant.foot_stiffness")
+    _non_negative(p.foot_dissipation, origin, "plant.foot_dissipation")
+    _positive(p.foot_hydroelastic_modulus, origin,
+              "plant.foot_hydroelastic_modulus")
+    _length(s.initial.robot_offset, 2, origin, "initial.robot_offset")
+    _require(0.15 <= s.initial.stance_height <= 0.38, origin,
+             "initial.stance_height", s.initial.stance_height,
+             "must be between 0.15 and 0.38 (the legs' reach)")
+    _validate_controller(s.controller, origin)
+    _validate_reference(s, origin)
+    for i, push in enumerate(s.disturbances):
+        key = f"disturbances[{i}]"
+        _non_negative(push.time, origin, f"{key}.time")
+        _length(push.impulse, 3, origin, f"{key}.impulse")
+        _one_of(push.body, PUSH_BODIES, origin, f"{key}.body")
+        _positive(push.duration, origin, f"{key}.duration")
+        _require(push.body != "ball" or s.ball is not None, origin,
+                 f"{key}.body", push.body, "there is no ball (flat ground)")
+    _positive(s.fall.max_tilt, origin, "fall.max_tilt")
+    _non_negative(s.fall.trunk_clearance, origin, "fall.trunk_clearance")
+    _non_negative(s.fall.off_ball_time, origin, "fall.off_ball_time")
+    _positive(s.fall.check_period, origin, "fall.check_period")
+    _non_negative(s.metrics.settle_time, origin, "metrics.settle_time")
+    _positive(s.metrics.force_mse_window, origin, "metrics.force_mse_window")
+    _positive(s.output.log_period, origin, "output.log_period")
+    _positive(s.output.replay_fps, origin, "output.replay_fps")
+
+
+def _validate_controller(c, origin):
+    _one_of(c.kind, CONTROLLER_KINDS, origin, "controller.kind")
+    _one_of(c.gait, GAITS, origin, "controller.gait")
+    _positive(c.gait_cycle, origin, "controller.gait_cycle")
+    _non_negative(c.gait_start, origin, "controller.gait_start")
+    m = c.mpc
+    _positive(m.period, origin, "controller.mpc.period")
+    _require(1 <= m.horizon <= 30, origin, "controller.mpc.horizon",
+             m.horizon, "must be between 1 and 30")
+    _positive(m.mu, origin, "controller.mpc.mu")
+    _positive(m.f_max, origin, "controller.mpc.f_max")
+    _positive(m.mass, origin, "controller.mpc.mass")
+    _length(m.inertia, 3, origin, "controller.mpc.inertia")
+    _require(min(m.inertia) > 0, origin, "controller.mpc.inertia", m.inertia,
+             "must be > 0")
+    _positive(m.body_height, origin, "controller.mpc.body_height")
+    _length(m.state_weights, 12, origin, "controller.mpc.state_weights")
+    _require(min(m.state_weights) >= 0, origin, "controller.mpc.state_weights",
+             m.state_weights, "must be >= 0")
+    _positive(m.force_weight, origin, "controller.mpc.force_weight")
+    _non_negative(m.force_reference_weight, origin,
+                  "controller.mpc.force_reference_weight")
+    _positive(m.eps_abs, origin, "controller.mpc.eps_abs")
+    _positive(m.eps_rel, origin, "controller.mpc.eps_rel")
+    _positive(m.max_iter, origin, "controller.mpc.max_iter")
+    w = c.wbic
+    _positive(w.period, origin, "controller.wbic.period")
+    for key in ("kp_orientation", "kd_orientation", "kp_position",
+                "kd_position", "kp_foot", "kd_foot", "joint_kp", "joint_kd"):
+        value = getattr(w, key)
+        _length(value, 3, origin, f"controller.wbic.{key}")
+        _require(min(value) >= 0, origin, f"controller.wbic.{key}", value,
+                 "must be >= 0")
+    _positive(w.floating_base_weight, origin,
+              "controller.wbic.floating_base_weight")
+    _positive(w.reaction_force_weight, origin,
+              "controller.wbic.reaction_force_weight")
+    _positive(w.f_max, origin, "controller.wbic.f_max")
+    _non_negative(c.swing.height, origin, "controller.swing.height")
+    _non_negative(c.swing.max_offset, origin, "controller.swing.max_offset")
+    fp = c.foot_placement
+    for key in ("robot_torque_weight", "ball_torque_weight",
+                "displacement_weight", "force_weight", "max_displacement"):
+        _non_negative(getattr(fp, key), origin,
+                      f"controller.foot_placement.{key}")
+    _length(c.stand.kp, 3, origin, "controller.stand.kp")
+    _length(c.stand.kd, 3, origin, "controller.stand.kd")
+
+
+def _validate_reference(s, origin):
+    r = s.reference
+    if s.ball is None:
+        _one_of(r.kind, FLAT_REFERENCES, origin, "reference.kind")
+    else:
+        _require(r.kind in BALL_REFERENCES, origin, "reference.kind", r.kind,
+                 f"on the ball allowed: {', '.join(BALL_REFERENCES)} "
+                 "(velocity is for flat ground)")
+    _non_negative(r.ramp_time, origin, "reference.ramp_time")
+    for i, row in enumerate(r.profile):
+        _length(row, 4, origin, f"reference.profile[{i}]")
+    times = [row[0] for row in r.profile]
+    _require(times == sorted(times), origin, "reference.profile", times,
+             "rows must be in increasing time")
+    _non_negative(r.start_time, origin, "reference.start_time")
+    _non_negative(r.speed, origin, "reference.speed")
+    _positive(r.radius, origin, "reference.radius")
+    _non_negative(r.amplitude, origin, "reference.amplitude")
+    _positive(r.wavelength, origin, "reference.wavelength")
+    _non_negative(r.acceleration, origin, "reference.acceleration")
+    _non_negative(r.top_speed, origin, "reference.top_speed")
+    g = r.gains
+    for f in dc.fields(g):
+        _non_negative(getattr(g, f.name), origin, f"reference.gains.{f.name}")
+    if r.kind == "waypoints":
+        _require(bool(r.waypoints_file), origin, "reference.waypoints_file",
+                 r.waypoints_file, "a CSV file with columns t,x,y is needed "
+                 "for reference.kind waypoints")
+        path = waypoints_path(s)
+        _require(path.is_file(), origin, "reference.waypoints_file",
+                 r.waypoints_file, f"no such file ({path})")
+
+
+def waypoints_path(scenario):
+    """The waypoints CSV, resolved against the scenario file's folder."""
+    path = Path(scenario.reference.waypoints_file)
+    if not path.is_absolute():
+        path = Path(scenario.source_dir) / path
+    return path

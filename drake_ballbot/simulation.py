@@ -1,0 +1,242 @@
+"""Building and running the closed-loop diagram of a scenario.
+
+    build_simulation(scenario, meshcat=None) -> Simulation
+    simulate(scenario, ...) -> RunResult   (log arrays + summary figures)
+
+The Diagram holds the plant + SceneGraph (scene.py), the controller
+sub-diagram (control/controller.py), the fall monitor, the contact force
+reporter, pushes, loggers and, when a Meshcat is given, its visualizers.
+"""
+
+import dataclasses as dc
+import time
+
+import numpy as np
+from pydrake.geometry import (
+    Meshcat,
+    MeshcatParams,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Rgba,
+)
+from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
+from pydrake.multibody.tree import PdControllerGains
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from drake_ballbot import robot
+from drake_ballbot import scene as scene_module
+from drake_ballbot.contact_forces import ContactForceReporter
+from drake_ballbot.control.ball_model import BallParameters
+from drake_ballbot.control.controller import (
+    LOGGED_OUTPUTS,
+    joint_pd_gains,
+    make_controller,
+)
+from drake_ballbot.disturbances import PushGenerator
+from drake_ballbot.monitor import FALL_REASONS, FallMonitor
+
+
+@dc.dataclass
+class Simulation:
+    """A built diagram and handles into it."""
+    scenario: object
+    diagram: object
+    scene: object
+    controller: object       # ControllerParts
+    monitor: object
+    loggers: dict            # name -> VectorLogSink
+    labels: dict             # name -> list of column names
+    meshcat: object = None
+    visualizer: object = None
+
+
+@dc.dataclass
+class RunResult:
+    """What a run produced."""
+    scenario: object
+    log: dict                # name -> array (N, n); "time" -> (N,)
+    labels: dict
+    sim_time: float
+    wall_time: float
+    fell: bool
+    fall_time: float
+    fall_reason: str
+    summary: dict = dc.field(default_factory=dict)
+
+
+def ball_parameters(scenario):
+    if scenario.ball is None:
+        return None
+    return BallParameters(
+        radius=scenario.ball.radius, mass=scenario.ball.mass,
+        inertia=scene_module.ball_rotational_inertia(scenario.ball))
+
+
+def _set_joint_pd(plant, robot_instance, kp, kd):
+    names = [f"{leg}_{joint}" for leg in robot.LEGS for joint in robot.JOINTS]
+    for k, name in enumerate(names):
+        actuator = plant.GetJointActuatorByName(name, robot_instance)
+        plant.get_mutable_joint_actuator(actuator.index()).set_controller_gains(
+            PdControllerGains(p=kp[k], d=kd[k]))
+
+
+def build_simulation(scenario, *, meshcat=None):
+    """Builds the closed-loop Diagram of `scenario`."""
+    builder = DiagramBuilder()
+    kp, kd = joint_pd_gains(scenario.controller)
+    scene = scene_module.add_scene(
+        builder, scenario,
+        before_finalize=lambda plant, robot: _set_joint_pd(plant, robot, kp,
+                                                           kd))
+    plant = scene.plant
+    _, q_nominal = scene_module.nominal_stance(scenario)
+    ball = ball_parameters(scenario)
+    parts = make_controller(scenario, nominal_joints=q_nominal, ball=ball)
+    controller = builder.AddNamedSystem("controller", parts.diagram)
+    robot_state = plant.get_state_output_port(scene.robot)
+    builder.Connect(robot_state, controller.GetInputPort("robot_state"))
+    if scene.has_ball and controller.HasInputPort("ball_state"):
+        builder.Connect(plant.get_state_output_port(scene.ball),
+                        controller.GetInputPort("ball_state"))
+    builder.Connect(controller.GetOutputPort("actuation"),
+                    plant.get_actuation_input_port(scene.robot))
+    builder.Connect(controller.GetOutputPort("desired_state"),
+                    plant.get_desired_state_input_port(scene.robot))
+
+    off_ball = scenario.fall.off_ball_time or scenario.controller.gait_cycle
+    monitor = builder.AddNamedSystem("fall_monitor", FallMonitor(
+        scenario.fall, ball_radius=scene.ball_radius if scene.has_ball
+        else None, off_ball_time=off_ball))
+    builder.Connect(robot_state, monitor.GetInputPort("robot_state"))
+    if scene.has_ball:
+        builder.Connect(plant.get_state_output_port(scene.ball),
+                        monitor.GetInputPort("ball_state"))
+
+    reporter = builder.AddNamedSystem("contact_forces", ContactForceReporter(
+        plant, scene.foot_bodies, scene.ball_body))
+    builder.Connect(plant.get_contact_results_output_port(),
+                    reporter.get_input_port())
+
+    if scenario.disturbances:
+        bodies = {"trunk": scene.trunk_body.index()}
+        if scene.has_ball:
+            bodies["ball"] = scene.ball_body.index()
+        pushes = builder.AddNamedSystem("pushes", PushGenerator(
+            scenario.disturbances, bodies))
+        builder.Connect(pushes.get_output_port(),
+                        plant.get_applied_spatial_force_input_port())
+
+    loggers, labels = _add_loggers(builder, scenario, scene, controller,
+                                   reporter, monitor)
+    visualizer = None
+    if meshcat is not None:
+        period = 1.0 / scenario.output.replay_fps
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene.scene_graph, meshcat,
+            MeshcatVisualizerParams(publish_period=period))
+        ContactVisualizer.AddToBuilder(
+            builder, plant, meshcat,
+            ContactVisualizerParams(publish_period=period,
+                                    newtons_per_meter=200.0))
+    diagram = builder.Build()
+    diagram.set_name("ballbot")
+    return Simulation(scenario=scenario, diagram=diagram, scene=scene,
+                      controller=parts, monitor=monitor, loggers=loggers,
+                      labels=labels, meshcat=meshcat, visualizer=visualizer)
+
+
+def _add_loggers(builder, scenario, scene, controller, reporter, monitor):
+    plant = scene.plant
+    period = scenario.output.log_period
+    sources = {
+        "robot_state": (plant.get_state_output_port(scene.robot),
+                        plant.GetStateNames(scene.robot, False)),
+        "net_actuation": (plant.get_net_actuation_output_port(scene.robot),
+                          plant.GetActuatorNames(scene.robot, False)),
+        "foot_forces": (reporter.GetOutputPort("foot_forces"),
+                        _xyz_labels("foot_force")),
+        "fall_status": (monitor.get_output_port(),
+                        ["fell", "fall_time", "reason", "last_on_ball"]),
+    }
+    if scene.has_ball:
+        sources["ball_state"] = (plant.get_state_output_port(scene.ball),
+                                 plant.GetStateNames(scene.ball, False))
+        sources["foot_on_ball"] = (reporter.GetOutputPort("foot_on_ball"),
+                                   ["FR", "FL", "HR", "HL"])
+    for name in LOGGED_OUTPUTS:
+        if controller.HasOutputPort(name):
+            port = controller.GetOutputPort(name)
+            sources[name] = (port, [f"{name}_{i}" for i in range(port.size())])
+    loggers, labels = {}, {}
+    for name, (port, names) in sources.items():
+        loggers[name] = LogVectorOutput(port, builder, period)
+        labels[name] = list(names)
+    return loggers, labels
+
+
+def _xyz_labels(prefix):
+    return [f"{leg}_{prefix}_{axis}" for leg in ("FR", "FL", "HR", "HL")
+            for axis in "xyz"]
+
+
+def make_meshcat(port=None):
+    """A Meshcat server on localhost only."""
+    return Meshcat(MeshcatParams(host="localhost", port=port))
+
+
+def simulate(scenario, *, duration=None, meshcat=None, live=False,
+             progress=None, chunk=0.1):
+    """Runs `scenario` and returns a RunResult (summary included).
+
+    Args:
+        duration: simulated seconds (default: scenario.duration).
+        meshcat: a Meshcat to draw in and record (None: no visualization).
+        live: also update the Meshcat scene while simulating (otherwise it
+            only records, which is cheaper).
+        progress: callable(sim_time, wall_time) called after every chunk.
+        chunk: simulated seconds between progress calls.
+    """
+    from drake_ballbot.metrics import compute_summary
+    from drake_ballbot.viz import draw_reference
+
+    duration = scenario.duration if duration is None else duration
+    sim = build_simulation(scenario, meshcat=meshcat)
+    simulator = Simulator(sim.diagram)
+    context = simulator.get_mutable_context()
+    plant_context = sim.scene.plant.GetMyMutableContextFromRoot(context)
+    scene_module.set_initial_state(sim.scene, plant_context)
+    if meshcat is not None:
+        draw_reference(meshcat, scenario, duration)
+        sim.visualizer.StartRecording(set_transforms_while_recording=live)
+    start = time.perf_counter()
+    simulator.Initialize()
+    t = 0.0
+    while t < duration - 1e-9:
+        target = min(duration, t + chunk)
+        status = simulator.AdvanceTo(target)
+        t = context.get_time()
+        if progress is not None:
+            progress(t, time.perf_counter() - start)
+        if status.reason().name == "kReachedTerminationCondition":
+            break
+    wall = time.perf_counter() - start
+    if meshcat is not None:
+        sim.visualizer.StopRecording()
+        sim.visualizer.PublishRecording()
+    log = {"time": None}
+    for name, logger in sim.loggers.items():
+        data = logger.FindLog(context)
+        log[name] = data.data().T.copy()
+        log["time"] = data.sample_times().copy()
+    status = sim.monitor.get_output_port().Eval(
+        sim.monitor.GetMyContextFromRoot(context))
+    fell = bool(status[0] > 0)
+    result = RunResult(
+        scenario=scenario, log=log, labels=sim.labels, sim_time=t,
+        wall_time=wall, fell=fell, fall_time=float(status[1]) if fell
+        else None, fall_reason=FALL_REASONS[int(status[2])] if fell
+        else None)
+    result.summary = compute_summary(result)
+    return result
