@@ -108,6 +108,34 @@ def leg_inverse_kinematics(p_leg, leg):
     return np.array([q1, q2, q3])
 
 
+def legs_forward_kinematics(q_joints):
+    """Foot points in their leg frames (4x3) and the leg Jacobians (4x3x3)
+    of all four legs at once (the same formulas as above, vectorized)."""
+    q = np.asarray(q_joints).reshape(4, 3)
+    q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
+    l1, l2, l3, l4 = (ABAD_LINK_LENGTH, HIP_LINK_LENGTH, KNEE_LINK_LENGTH,
+                      KNEE_LINK_Y_OFFSET)
+    d = (l1 + l4) * SIDE_SIGN
+    s1, c1 = np.sin(q1), np.cos(q1)
+    s2, c2 = np.sin(q2), np.cos(q2)
+    s23, c23 = np.sin(q2 + q3), np.cos(q2 + q3)
+    reach = l2 * c2 + l3 * c23
+    dreach_dq2 = -l2 * s2 - l3 * s23
+    dreach_dq3 = -l3 * s23
+    p = np.column_stack([l3 * s23 + l2 * s2, d * c1 + s1 * reach,
+                         d * s1 - c1 * reach])
+    J = np.zeros((4, 3, 3))
+    J[:, 0, 1] = l3 * c23 + l2 * c2
+    J[:, 0, 2] = l3 * c23
+    J[:, 1, 0] = -d * s1 + c1 * reach
+    J[:, 1, 1] = s1 * dreach_dq2
+    J[:, 1, 2] = s1 * dreach_dq3
+    J[:, 2, 0] = d * c1 + s1 * reach
+    J[:, 2, 1] = -c1 * dreach_dq2
+    J[:, 2, 2] = -c1 * dreach_dq3
+    return p, J
+
+
 def feet_in_trunk(q_joints):
     """p_BF for the four feet (4x3) from the 12 joint angles."""
     q = np.asarray(q_joints).reshape(4, 3)

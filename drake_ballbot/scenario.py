@@ -149,7 +149,7 @@ class MpcConfig:
     state_weights: list[float] = dc.field(default_factory=lambda: [
         0.25, 0.25, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1])
     force_weight: float = 4e-5
-    force_reference_weight: float = 1e-3
+    force_reference_weight: float = 0.0
     eps_abs: float = 1e-4
     eps_rel: float = 1e-4
     max_iter: int = 400
@@ -266,8 +266,8 @@ class BallPdGains:
         kp_path, kd_path: feedback of the ball's position and velocity error
             into the reference ball velocity (1/s, -).
     """
-    kp_velocity: float = 1.0
-    kd_velocity: float = 0.0
+    kp_velocity: float = 3.0
+    kd_velocity: float = 1.0
     kp_force: float = 10.0
     kd_force: float = 5.0
     kp_torque: float = 10.0

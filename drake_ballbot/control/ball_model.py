@@ -21,7 +21,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import skew
+from drake_ballbot.control.robot_model import cross, skew
 
 # Singular values of J_b below this (relative) are treated as zero: one foot
 # cannot turn the ball about the line through itself and p_G.
@@ -53,7 +53,7 @@ def surface_jacobian(p_WF, p_WG):
 
 def surface_bias_acceleration(p_WF, v_WF, v_WC, w_WC):
     """Jdot_b w_b for each foot: w_b x (v_F - v_G), v_G = v_C, stacked."""
-    return np.concatenate([np.cross(w_WC, v - v_WC) for v in v_WF]) if len(
+    return np.concatenate([cross(w_WC, v - v_WC) for v in v_WF]) if len(
         p_WF) else np.zeros(0)
 
 

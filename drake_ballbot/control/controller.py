@@ -15,14 +15,16 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_ballbot.control.ball_model import BallParameters
+from drake_ballbot.control.ball_reference import BallReference
 from drake_ballbot.control.footstep import FootholdPlanner
 from drake_ballbot.control.gait import Gait, GaitScheduler
 from drake_ballbot.control.mpc import ConvexMpc
+from drake_ballbot.control.paths import read_waypoints
 from drake_ballbot.control.stand import StandController
 from drake_ballbot.control.swing import SwingController
 from drake_ballbot.control.velocity_reference import VelocityReference
 from drake_ballbot.control.wbic import Wbic
+from drake_ballbot.scenario import waypoints_path
 
 # Controller outputs that `simulation` logs when the controller has them.
 LOGGED_OUTPUTS = ("body_reference", "contact", "mpc_forces", "wbic_forces",
@@ -87,11 +89,14 @@ def _make_reference(scenario, ball):
         return VelocityReference(scenario.reference,
                                  scenario.initial.stance_height,
                                  c.wbic.period)
-    from drake_ballbot.control.ball_reference import BallReference
+    waypoints = (read_waypoints(waypoints_path(scenario))
+                 if scenario.reference.kind == "waypoints" else None)
     return BallReference(scenario.reference, ball=ball,
                          body_height=scenario.initial.stance_height,
                          period=c.wbic.period,
-                         start_yaw=scenario.initial.yaw)
+                         start_xy=scenario.ball.initial_position,
+                         start_yaw=scenario.initial.yaw, waypoints=waypoints,
+                         duration=scenario.duration)
 
 
 def _locomotion_controller(builder, scenario, ball):

@@ -36,6 +36,7 @@ from drake_ballbot.control.robot_model import (
     ROBOT_STATE_SIZE,
     BallState,
     RobotState,
+    cross,
     rotation_z,
     skew,
 )
@@ -73,7 +74,7 @@ def foot_placement_qp(f, r, r_b, p_b, tau_ref, config):
         M_robot[:, 3 * (n + i):3 * (n + i) + 3] = skew(r[i])  # r x df
         M_ball[:, 3 * i:3 * i + 3] = skew(f[i])            # dp x (-f)
         M_ball[:, 3 * (n + i):3 * (n + i) + 3] = -skew(r_b[i])
-        tau_b0 += np.cross(r_b[i], -f[i])
+        tau_b0 += cross(r_b[i], -f[i])
     H = (config.robot_torque_weight * M_robot.T @ M_robot
          + config.ball_torque_weight * M_ball.T @ M_ball)
     H[np.diag_indices(3 * n)] += config.displacement_weight
@@ -168,11 +169,11 @@ class FootholdPlanner(LeafSystem):
                 p = project_to_sphere(p, p_WC_td,
                                       self.ball.radius + robot.FOOT_RADIUS)
                 p_WG = ground_contact_point(p_WC_td, self.ball.radius)
-                v_support = np.cross(ball.w_WC, p - p_WG)
+                v_support = cross(ball.w_WC, p - p_WG)
                 v_support[2] = 0.0
             offset = ((v - v_support) * T_st / 2
                       + self.swing.velocity_gain * (v - v_ref)
-                      + 0.5 * np.sqrt(height / GRAVITY) * np.cross(v, w_ref))
+                      + 0.5 * np.sqrt(height / GRAVITY) * cross(v, w_ref))
             offset[2] = 0.0
             limit = self.swing.max_offset
             offset[:2] = np.clip(offset[:2], -limit, limit)

@@ -37,6 +37,7 @@ from drake_ballbot.control.robot_model import (
     ROBOT_STATE_SIZE,
     BallState,
     RobotState,
+    cross,
     rotation_z,
     skew,
 )
@@ -55,7 +56,7 @@ def contact_frame(normal):
     if np.linalg.norm(t1) < 1e-6:
         t1 = np.array([0.0, 1.0, 0.0]) - n[1] * n
     t1 /= np.linalg.norm(t1)
-    return np.array([t1, np.cross(n, t1), n])
+    return np.array([t1, cross(n, t1), n])
 
 
 def friction_pyramid_rows(normal, mu):

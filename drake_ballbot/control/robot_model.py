@@ -8,6 +8,7 @@ body-frame conversion happens anywhere (design note 6).
 """
 
 import dataclasses as dc
+import functools
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -56,48 +57,57 @@ def rotation_z(yaw):
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def cross(a, b):
+    """a x b for 3-vectors (numpy's cross costs ~10x more at this size)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def skew(v):
     """[v]x such that skew(v) @ u = v x u."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]],
                      [-v[1], v[0], 0.0]])
 
 
-@dc.dataclass
 class RobotState:
-    """The robot's state unpacked into named, world-frame quantities."""
-    q: np.ndarray          # 19, Drake order
-    v: np.ndarray          # 18, Drake order
-    R_WB: np.ndarray       # 3x3
-    rpy: np.ndarray        # roll, pitch, yaw
-    p_WB: np.ndarray       # trunk origin
-    w_WB: np.ndarray       # angular velocity, in W
-    v_WB: np.ndarray       # trunk origin velocity, in W
-    q_joints: np.ndarray   # 12
-    v_joints: np.ndarray   # 12
-    p_WF: np.ndarray       # 4x3 foot points
-    v_WF: np.ndarray       # 4x3 foot point velocities
+    """The robot's state unpacked into named, world-frame quantities.
+
+    Attributes: q (19) and v (18) in Drake's order, R_WB, rpy (roll, pitch,
+    yaw), p_WB (trunk origin), w_WB and v_WB (in W), q_joints, v_joints (12
+    each); p_WF and v_WF (4x3 foot points and their velocities) are computed
+    on first use.
+    """
+
+    def __init__(self, x):
+        x = np.asarray(x)
+        self.q, self.v = x[:NQ], x[NQ:]
+        self.R_WB = quaternion_to_rotation(self.q[:4])
+        self.rpy = rotation_to_rpy(self.R_WB)
+        self.p_WB = self.q[4:7]
+        self.w_WB, self.v_WB = self.v[:3], self.v[3:6]
+        self.q_joints, self.v_joints = self.q[7:], self.v[6:]
 
     @classmethod
     def from_vector(cls, x):
-        x = np.asarray(x)
-        q, v = x[:NQ], x[NQ:]
-        R_WB = quaternion_to_rotation(q[:4])
-        p_WB = q[4:7]
-        w_WB, v_WB = v[:3], v[3:6]
-        q_joints, v_joints = q[7:], v[6:]
-        p_WF = np.empty((4, 3))
-        v_WF = np.empty((4, 3))
-        for i in range(4):
-            q_leg = q_joints[3 * i:3 * i + 3]
-            p_BF = robot.p_BA[i] + robot.leg_forward_kinematics(q_leg, i)
-            p_BF_W = R_WB @ p_BF
-            p_WF[i] = p_WB + p_BF_W
-            v_WF[i] = (v_WB + np.cross(w_WB, p_BF_W) + R_WB
-                       @ robot.leg_jacobian(q_leg, i)
-                       @ v_joints[3 * i:3 * i + 3])
-        return cls(q=q, v=v, R_WB=R_WB, rpy=rotation_to_rpy(R_WB), p_WB=p_WB,
-                   w_WB=w_WB, v_WB=v_WB, q_joints=q_joints,
-                   v_joints=v_joints, p_WF=p_WF, v_WF=v_WF)
+        return cls(x)
+
+    @functools.cached_property
+    def _feet(self):
+        p_leg, J = robot.legs_forward_kinematics(self.q_joints)
+        p_BF_W = (robot.p_BA + p_leg) @ self.R_WB.T
+        v_leg = (J @ self.v_joints.reshape(4, 3, 1))[:, :, 0]
+        # w x p for each row p: p @ skew(w)^T.
+        v_WF = (self.v_WB + p_BF_W @ skew(self.w_WB).T
+                + v_leg @ self.R_WB.T)
+        return self.p_WB + p_BF_W, v_WF
+
+    @property
+    def p_WF(self):
+        return self._feet[0]
+
+    @property
+    def v_WF(self):
+        return self._feet[1]
 
 
 @dc.dataclass

@@ -43,6 +43,7 @@ from drake_ballbot.control.robot_model import (
     BallState,
     RobotModel,
     RobotState,
+    cross,
     rpy_to_rotation,
 )
 from drake_ballbot.control.signals import BodyReference, WbicDiagnostics
@@ -65,9 +66,20 @@ def rotation_error(R_des, R):
 
 
 def consistent_pinv(J, A_inv):
-    """Dynamically consistent pseudo-inverse A^-1 J^T (J A^-1 J^T)^+."""
+    """Dynamically consistent pseudo-inverse A^-1 J^T (J A^-1 J^T)^+.
+
+    J A^-1 J^T is inverted directly when it is well conditioned (the usual
+    case, and ~10x cheaper); otherwise its pseudo-inverse is used."""
     AJt = A_inv @ J.T
-    return AJt @ np.linalg.pinv(J @ AJt, rcond=PINV_RCOND, hermitian=True)
+    inertia_inv = J @ AJt
+    try:
+        L = np.linalg.cholesky(inertia_inv)
+        d = np.diag(L)
+        if d.min()**2 > PINV_RCOND * d.max()**2:
+            return AJt @ np.linalg.inv(inertia_inv)
+    except np.linalg.LinAlgError:
+        pass
+    return AJt @ np.linalg.pinv(inertia_inv, rcond=PINV_RCOND, hermitian=True)
 
 
 def prioritized_accelerations(A_inv, contact_J, contact_bias, tasks):
@@ -87,11 +99,12 @@ def prioritized_accelerations(A_inv, contact_J, contact_bias, tasks):
     else:
         qdd = np.zeros(NV)
         N = np.eye(NV)
-    for J, Jdv, xdd in tasks:
+    for k, (J, Jdv, xdd) in enumerate(tasks):
         J_pre = J @ N
         J_pre_bar = consistent_pinv(J_pre, A_inv)
         qdd = qdd + J_pre_bar @ (xdd - Jdv - J @ qdd)
-        N = N @ (np.eye(NV) - J_pre_bar @ J_pre)
+        if k + 1 < len(tasks):
+            N = N - (N @ J_pre_bar) @ J_pre
     return qdd
 
 
@@ -336,7 +349,7 @@ class Wbic(LeafSystem):
             else:
                 p_W, v_W = swing[0, i], swing[1, i]
             p_B = R_des.T @ (p_W - p_des)
-            v_B = R_des.T @ (v_W - v_body - np.cross(w_body, p_W - p_des))
+            v_B = R_des.T @ (v_W - v_body - cross(w_body, p_W - p_des))
             try:
                 q_leg = robot.leg_inverse_kinematics(p_B - robot.p_BA[i], i)
             except ValueError:
