@@ -37,7 +37,6 @@ from drake_ballbot.control.robot_model import (
     BallState,
     RobotState,
     cross,
-    rotation_z,
     skew,
 )
 from drake_ballbot.control.signals import BodyReference
@@ -144,41 +143,41 @@ class FootholdPlanner(LeafSystem):
     def heuristic_footholds(self, t, state, ref, ball):
         """Footholds (4x3) of the moving-support Raibert heuristic."""
         gait = self.gait
-        contact = gait.contact(t)
-        t_td = gait.time_to_touchdown(t)
-        # A leg in stance lands again after the rest of its stance and a swing.
-        stance_left = (1.0 - gait.phase(t)) * gait.stance_time
-        t_td = np.where(contact > 0, stance_left + gait.swing_time, t_td)
+        T_st = gait.stance_time
+        # Time to the next touch-down; a leg in stance lands again after the
+        # rest of its stance and a swing.
+        t_td = np.where(gait.contact(t) > 0,
+                        (1.0 - gait.phase(t)) * T_st + gait.swing_time,
+                        gait.time_to_touchdown(t))
         v_ref = np.array([ref.vx, ref.vy, 0.0])
-        w_ref = np.array([0.0, 0.0, ref.wz])
         v = np.array([state.v_WB[0], state.v_WB[1], 0.0])
-        yaw = state.rpy[2]
         height = max(state.p_WB[2] - self._support_height(state, ball), 0.05)
-        footholds = np.zeros((4, 3))
-        for i in range(4):
-            T_st = gait.stance_time[i]
-            hip_B = np.array([*robot.p_BF_nominal_xy[i], 0.0])
-            # Hip at touch-down, turned by the reference yaw rate so that the
-            # foot is under it at mid-stance.
-            turn = yaw + ref.wz * (t_td[i] + T_st / 2)
-            p_hip = state.p_WB + v_ref * t_td[i] + rotation_z(turn) @ hip_B
-            p = p_hip.copy()
-            v_support = np.zeros(3)
-            if ball is not None:
-                p_WC_td = ball.p_WC + ball.v_WC * t_td[i]
-                p = project_to_sphere(p, p_WC_td,
-                                      self.ball.radius + robot.FOOT_RADIUS)
-                p_WG = ground_contact_point(p_WC_td, self.ball.radius)
-                v_support = cross(ball.w_WC, p - p_WG)
-                v_support[2] = 0.0
-            offset = ((v - v_support) * T_st / 2
-                      + self.swing.velocity_gain * (v - v_ref)
-                      + 0.5 * np.sqrt(height / GRAVITY) * cross(v, w_ref))
-            offset[2] = 0.0
-            limit = self.swing.max_offset
-            offset[:2] = np.clip(offset[:2], -limit, limit)
-            footholds[i] = p_hip + offset
-        return footholds
+        # Hips at touch-down, turned by the reference yaw rate so that each
+        # foot is under its hip at mid-stance.
+        turn = state.rpy[2] + ref.wz * (t_td + T_st / 2)
+        c, s = np.cos(turn), np.sin(turn)
+        hx, hy = robot.p_BF_nominal_xy[:, 0], robot.p_BF_nominal_xy[:, 1]
+        p_hip = (state.p_WB + np.outer(t_td, v_ref)
+                 + np.column_stack([c * hx - s * hy, s * hx + c * hy,
+                                    np.zeros(4)]))
+        v_support = np.zeros((4, 3))
+        if ball is not None:
+            centre = ball.p_WC + np.outer(t_td, ball.v_WC)
+            d = p_hip - centre
+            on_ball = centre + d * ((self.ball.radius + robot.FOOT_RADIUS)
+                                    / np.linalg.norm(d, axis=1))[:, None]
+            r_G = on_ball - centre + np.array([0.0, 0.0, self.ball.radius])
+            # w_b x r_G for each foot: the surface velocity there.
+            v_support = r_G @ skew(ball.w_WC).T
+            v_support[:, 2] = 0.0
+        centrifugal = 0.5 * np.sqrt(height / GRAVITY) * cross(
+            v, [0.0, 0.0, ref.wz])
+        offset = ((v - v_support) * (T_st / 2)[:, None]
+                  + self.swing.velocity_gain * (v - v_ref) + centrifugal)
+        limit = self.swing.max_offset
+        offset[:, :2] = np.clip(offset[:, :2], -limit, limit)
+        offset[:, 2] = 0.0
+        return p_hip + offset
 
     def _support_height(self, state, ball):
         if ball is None:

@@ -75,28 +75,49 @@ class SrbModel:
 
     def continuous(self, yaw, r):
         """A_c (12x12) and B_c (12x12) for lever arms r (4x3)."""
+        return self._state_matrix(yaw), self._input_matrix(
+            self._world_inertia_inv(yaw), r)
+
+    def _world_inertia_inv(self, yaw):
         Rz = rotation_z(yaw)
+        return np.linalg.inv(Rz @ self.I_B @ Rz.T)
+
+    @staticmethod
+    def _state_matrix(yaw):
         A = np.zeros((NX, NX))
-        A[0:3, 6:9] = Rz.T
+        A[0:3, 6:9] = rotation_z(yaw).T
         A[3:6, 9:12] = np.eye(3)
-        I_W_inv = np.linalg.inv(Rz @ self.I_B @ Rz.T)
+        return A
+
+    def _input_matrix(self, I_W_inv, r):
         B = np.zeros((NX, NU))
         for i in range(4):
             B[6:9, 3 * i:3 * i + 3] = I_W_inv @ skew(r[i])
-            B[9:12, 3 * i:3 * i + 3] = np.eye(3) / self.mass
-        return A, B
+        B[9:12] = np.tile(np.eye(3) / self.mass, 4)
+        return B
 
     def discrete(self, yaw, r):
-        """A_d, B_d, c_d.  A_c^2 = 0 and A_c^2 B_c = 0 for this model, so the
-        truncated series below is the exact zero-order hold."""
-        A, B = self.continuous(yaw, r)
+        """A_d, B_d, c_d for lever arms r (4x3)."""
+        A_d, (B_d,), c_d = self.discrete_horizon(yaw, r[None])
+        return A_d, B_d, c_d
+
+    def discrete_horizon(self, yaw, lever_arms):
+        """A_d, [B_d(k)], c_d for lever arms (N, 4, 3), yaw frozen.
+
+        A_c^2 = 0 and A_c^2 B_c = 0 for this model, so the truncated series
+        below is the exact zero-order hold."""
         dt = self.dt
+        I_W_inv = self._world_inertia_inv(yaw)
+        A = self._state_matrix(yaw)
         A_d = np.eye(NX) + A * dt
-        B_d = B * dt + A @ B * (dt * dt / 2)
+        B_list = []
+        for r in lever_arms:
+            B = self._input_matrix(I_W_inv, r)
+            B_list.append(B * dt + A @ B * (dt * dt / 2))
         c_d = np.zeros(NX)
         c_d[5] = -GRAVITY * dt * dt / 2
         c_d[11] = -GRAVITY * dt
-        return A_d, B_d, c_d
+        return A_d, B_list, c_d
 
 
 def condense(A_d, B_list, c_d):
@@ -120,8 +141,48 @@ def condense(A_d, B_list, c_d):
     return Aqp, Bqp, Cqp
 
 
+class _PatternProgram:
+    """The QP for one contact pattern: variables for stance feet only."""
+
+    def __init__(self, contact, mu):
+        self.active_feet = np.argwhere(np.asarray(contact) > 0.5)  # (k, i)
+        self.index = np.array([NU * k + 3 * i + j
+                               for k, i in self.active_feet
+                               for j in range(3)], dtype=int)
+        n = self.index.size
+        self.prog = MathematicalProgram()
+        self.u = self.prog.NewContinuousVariables(n, "f")
+        self.cost = self.prog.AddQuadraticCost(np.eye(n), np.zeros(n), self.u,
+                                               is_convex=True)
+        rows = ROWS_PER_FOOT * len(self.active_feet)
+        self.A = np.zeros((rows, n))
+        self.lb = np.zeros(rows)
+        self.ub = np.full(rows, np.inf)
+        self.mu = mu
+        self.normals = None
+        self.constraint = self.prog.AddLinearConstraint(
+            self.A, self.lb, self.ub, self.u)
+
+    def set_constraints(self, normals, f_max):
+        """Friction pyramid about each stance foot's normal, 0 <= f.n <=
+        f_max; the matrix is only rebuilt when the normals change."""
+        active = normals[self.active_feet[:, 0], self.active_feet[:, 1]]
+        if self.normals is not None and np.array_equal(active, self.normals):
+            return
+        for m, n in enumerate(active):
+            self.A[ROWS_PER_FOOT * m:ROWS_PER_FOOT * (m + 1),
+                   3 * m:3 * m + 3] = friction_pyramid_rows(n, self.mu)
+        self.ub[ROWS_PER_FOOT - 1::ROWS_PER_FOOT] = f_max
+        self.constraint.evaluator().UpdateCoefficients(self.A, self.lb,
+                                                       self.ub)
+        self.normals = active.copy()
+
+
 class MpcProblem:
-    """The condensed QP, built once; `solve` updates it and calls OSQP."""
+    """The condensed QP.  One program per contact pattern over the horizon
+    is built on first use (a gait has at most ~10) with variables for the
+    stance feet only, as MIT eliminates swing feet; `solve` updates its
+    coefficients and calls OSQP."""
 
     def __init__(self, config):
         self.config = config
@@ -129,17 +190,7 @@ class MpcProblem:
         self.model = SrbModel(config.mass, config.inertia, config.period)
         self.n = NU * self.N
         self.S = np.tile(np.asarray(config.state_weights, float), self.N)
-        self.prog = MathematicalProgram()
-        self.u = self.prog.NewContinuousVariables(self.n, "f")
-        self.cost = self.prog.AddQuadraticCost(
-            np.eye(self.n), np.zeros(self.n), self.u, is_convex=True)
-        rows = ROWS_PER_FOOT * 4 * self.N
-        self._A = np.zeros((rows, self.n))
-        self._lb = np.zeros(rows)
-        self._ub = np.full(rows, np.inf)
-        self.constraint = self.prog.AddLinearConstraint(
-            self._A_for(np.tile([0.0, 0.0, 1.0], (self.N, 4, 1))),
-            self._lb, self._ub, self.u)
+        self._programs = {}
         self.solver = OsqpSolver()
         self.options = SolverOptions()
         for name, value in (("eps_abs", config.eps_abs),
@@ -148,20 +199,13 @@ class MpcProblem:
                             ("polishing", 0), ("verbose", 0),
                             ("adaptive_rho_interval", 25)):
             self.options.SetOption(OsqpSolver.id(), name, value)
-        self._last_normals = None
         self.last_prediction = None
 
-    def _A_for(self, normals):
-        """Constraint matrix for normals (N, 4, 3)."""
-        A = self._A
-        A[:] = 0.0
-        for k in range(self.N):
-            for i in range(4):
-                r0 = ROWS_PER_FOOT * (4 * k + i)
-                c0 = NU * k + 3 * i
-                A[r0:r0 + ROWS_PER_FOOT, c0:c0 + 3] = friction_pyramid_rows(
-                    normals[k, i], self.config.mu)
-        return A
+    def program(self, contact):
+        key = (np.asarray(contact) > 0.5).tobytes()
+        if key not in self._programs:
+            self._programs[key] = _PatternProgram(contact, self.config.mu)
+        return self._programs[key]
 
     def solve(self, x0, x_ref, lever_arms, contact, normals,
               force_reference=None, force_reference_weight=0.0,
@@ -177,36 +221,38 @@ class MpcProblem:
             force_reference: total horizontal force reference (3) or None.
             force_reference_weight: w_ref, extra weight on its horizontal
                 components.
-            initial_guess: previous plan (N*12) or None.
+            initial_guess: a plan (N*12) to start from, or None.
         Returns:
             (plan (N, 12) or None on failure, MathematicalProgramResult)
         """
         cfg = self.config
-        A_d, _, c_d = self.model.discrete(x0[2], lever_arms[0])
-        B_list = [self.model.discrete(x0[2], lever_arms[k])[1]
-                  for k in range(self.N)]
+        qp = self.program(contact)
+        idx = qp.index
+        A_d, B_list, c_d = self.model.discrete_horizon(x0[2], lever_arms)
         Aqp, Bqp, Cqp = condense(A_d, B_list, c_d)
         free = Aqp @ x0 + Cqp - x_ref.ravel()
-        SB = Bqp * self.S[:, None]
-        u_ref = self.force_reference_plan(contact, force_reference)
+        B_a = Bqp[:, idx]
+        SB = B_a * self.S[:, None]
+        u_ref = self.force_reference_plan(contact, force_reference)[idx]
         r_diag = np.tile([cfg.force_weight + force_reference_weight,
                           cfg.force_weight + force_reference_weight,
-                          cfg.force_weight], 4 * self.N)
-        H = 2.0 * (Bqp.T @ SB)
-        H[np.diag_indices(self.n)] += 2.0 * r_diag
+                          cfg.force_weight], 4 * self.N)[idx]
+        H = 2.0 * (B_a.T @ SB)
+        H[np.diag_indices(idx.size)] += 2.0 * r_diag
         g = 2.0 * SB.T @ free - 2.0 * r_diag * u_ref
         # OSQP's tolerances are absolute on the cost's gradient; normalizing
         # the Hessian's diagonal to ~1 makes eps mean the same at any weight.
         scale = 1.0 / np.mean(np.diag(H))
-        self.cost.evaluator().UpdateCoefficients(scale * H, scale * g,
-                                                 is_convex=True)
-        self._update_constraints(contact, normals)
-        guess = (initial_guess if initial_guess is not None
-                 else np.full(self.n, np.nan))
-        result = self.solver.Solve(self.prog, guess, self.options)
+        qp.cost.evaluator().UpdateCoefficients(scale * H, scale * g,
+                                               is_convex=True)
+        qp.set_constraints(normals, cfg.f_max)
+        guess = (np.asarray(initial_guess)[idx] if initial_guess is not None
+                 else np.full(idx.size, np.nan))
+        result = self.solver.Solve(qp.prog, guess, self.options)
         if not result.is_success():
             return None, result
-        u = result.get_x_val()
+        u = np.zeros(self.n)
+        u[idx] = result.get_x_val()
         if not np.all(np.isfinite(u)):
             return None, result
         self.last_prediction = (Aqp @ x0 + Bqp @ u + Cqp).reshape(self.N, NX)
@@ -224,19 +270,6 @@ class MpcProblem:
             if n_stance[k] > 0:
                 u_ref[k, contact[k] > 0] = total / n_stance[k]
         return u_ref.ravel()
-
-    def _update_constraints(self, contact, normals):
-        ub = self._ub
-        ub[:] = np.inf
-        normal_rows = np.arange(ROWS_PER_FOOT - 1, ub.size, ROWS_PER_FOOT)
-        ub[normal_rows] = self.config.f_max * np.asarray(contact).ravel()
-        if self._last_normals is not None and np.array_equal(
-                normals, self._last_normals):
-            self.constraint.evaluator().set_bounds(self._lb, ub)
-        else:
-            self.constraint.evaluator().UpdateCoefficients(
-                self._A_for(normals), self._lb, ub)
-            self._last_normals = np.array(normals, copy=True)
 
 
 def mpc_state(state):
@@ -326,25 +359,31 @@ class ConvexMpc(LeafSystem):
         output.SetFromVector(plan[:NU])
 
     def _update(self, context, discrete_state):
-        start = time.perf_counter()
         cfg = self.config
         N = cfg.horizon
         state = RobotState.from_vector(self._robot.Eval(context))
-        x0 = mpc_state(state)
-        x_ref = reference_trajectory(self._reference.Eval(context), x0, N,
-                                     cfg.period)
+        reference = self._reference.Eval(context)
         table = self._table.Eval(context).reshape(N, 4)
-        feet = loaded_feet_over_horizon(
-            state.p_WF, self._footholds.Eval(context).reshape(4, 3), table)
+        footholds = self._footholds.Eval(context).reshape(4, 3)
+        force_reference = self._force_ref.Eval(context)
+        ball = (BallState.from_vector(self._ball.Eval(context))
+                if self._ball is not None else None)
+        # Timed from here: the inputs above are other systems' work.
+        start = time.perf_counter()
+        x0 = mpc_state(state)
+        x_ref = reference_trajectory(reference, x0, N, cfg.period)
+        feet = loaded_feet_over_horizon(state.p_WF, footholds, table)
         r = feet - x_ref[:, None, 3:6]
-        normals = self._normals(context, feet)
+        normals = self._normals(ball, feet)
         previous = context.get_discrete_state(self._plan).value()
         diag = MpcDiagnostics(
             context.get_discrete_state(self._diag).value().copy())
-        guess = previous if diag.solves > 0 else None
+        # The previous plan, one step later, is the initial guess.
+        guess = (np.concatenate([previous[NU:], previous[-NU:]])
+                 if diag.solves > 0 else None)
         plan, result = self.problem.solve(
             x0, x_ref, r, table, normals,
-            force_reference=self._force_ref.Eval(context),
+            force_reference=force_reference,
             force_reference_weight=(cfg.force_reference_weight
                                     if self._use_force_reference else 0.0),
             initial_guess=guess)
@@ -360,12 +399,12 @@ class ConvexMpc(LeafSystem):
         discrete_state.set_value(self._plan, plan.ravel())
         discrete_state.set_value(self._diag, diag[:])
 
-    def _normals(self, context, feet):
+    @staticmethod
+    def _normals(ball, feet):
         """Contact normals at the loaded feet (N, 4, 3): world z on flat
         ground, from the ball centre through the foot on the ball."""
-        if self._ball is None:
+        if ball is None:
             return np.tile([0.0, 0.0, 1.0], feet.shape[:2] + (1,))
-        ball = BallState.from_vector(self._ball.Eval(context))
         n = feet - ball.p_WC
         return n / np.linalg.norm(n, axis=2, keepdims=True)
 

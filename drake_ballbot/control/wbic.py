@@ -181,7 +181,6 @@ class Wbic(LeafSystem):
                                  np.zeros((3, NV - 6))])
 
     def _update(self, context, discrete_state):
-        start = time.perf_counter()
         state = RobotState.from_vector(self._robot.Eval(context))
         contact = self._contact.Eval(context) > 0.5
         ref = BodyReference(self._reference.Eval(context))
@@ -189,6 +188,8 @@ class Wbic(LeafSystem):
         f_mpc_all = self._forces.Eval(context).reshape(4, 3)
         ball = (BallState.from_vector(self._ball.Eval(context))
                 if self._ball is not None else None)
+        # Timed from here: the inputs above are other systems' work.
+        start = time.perf_counter()
 
         m = self.model
         m.update(state.q, state.v)

@@ -1,0 +1,38 @@
+# One command sets everything up and runs something:
+#   make demo        the main demo (ball_circle), outputs in runs/ball_circle/
+#   make test        the test suite (fast; what CI runs)
+#   make acceptance  the slow acceptance runs (the issues' figures)
+#   make bench       timing figures (benchmarks/)
+# Each creates .venv (with a Python >= 3.12 found by scripts/find_python.sh)
+# and installs the package into it when missing or out of date.
+
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test acceptance bench venv clean
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || { PYTHON=$$(scripts/find_python.sh) && \
+		echo "creating $(VENV) with $$PYTHON" && \
+		"$$PYTHON" -m venv $(VENV); }
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	@touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/ballbot run diagrams/ball_circle.yaml
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+acceptance: $(STAMP)
+	$(PY) -m pytest -q -m slow
+
+bench: $(STAMP)
+	$(PY) benchmarks/flat_trot_timing.py
+
+clean:
+	rm -rf $(VENV) runs .pytest_cache
