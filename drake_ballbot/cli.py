@@ -12,6 +12,7 @@ summary), 2 for bad input (one line naming the file, key and allowed values),
 import argparse
 import json
 import logging
+import math
 from pathlib import Path
 import sys
 import time
@@ -112,8 +113,9 @@ def _list(directory):
 def _run(args):
     scenario = load_scenario(resolve_scenario_path(args.scenario),
                              args.overrides)
-    if args.duration is not None and not args.duration > 0:
-        raise BadInput(f"ballbot: --duration {args.duration}: must be > 0")
+    if args.duration is not None and not 0 < args.duration < math.inf:
+        raise BadInput(f"ballbot: --duration {args.duration}: must be a "
+                       "finite number > 0")
     duration = args.duration or scenario.duration
     out = args.output or Path("runs") / scenario.name
     try:

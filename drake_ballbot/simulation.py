@@ -82,8 +82,11 @@ def _set_joint_pd(plant, robot_instance, kp, kd):
             PdControllerGains(p=kp[k], d=kd[k]))
 
 
-def build_simulation(scenario, *, meshcat=None):
-    """Builds the closed-loop Diagram of `scenario`."""
+def build_simulation(scenario, *, meshcat=None, replace=None):
+    """Builds the closed-loop Diagram of `scenario`.
+
+    `replace` ({part name: LeafSystem}) swaps parts of the controller, see
+    control.controller.make_controller."""
     builder = DiagramBuilder()
     kp, kd = joint_pd_gains(scenario.controller)
     scene = scene_module.add_scene(
@@ -93,7 +96,8 @@ def build_simulation(scenario, *, meshcat=None):
     plant = scene.plant
     _, q_nominal = scene_module.nominal_stance(scenario)
     ball = ball_parameters(scenario)
-    parts = make_controller(scenario, nominal_joints=q_nominal, ball=ball)
+    parts = make_controller(scenario, nominal_joints=q_nominal, ball=ball,
+                            replace=replace)
     controller = builder.AddNamedSystem("controller", parts.diagram)
     robot_state = plant.get_state_output_port(scene.robot)
     builder.Connect(robot_state, controller.GetInputPort("robot_state"))
@@ -187,7 +191,7 @@ def make_meshcat(port=None):
 
 
 def simulate(scenario, *, duration=None, meshcat=None, live=False,
-             progress=None, chunk=0.1):
+             progress=None, chunk=0.1, replace=None):
     """Runs `scenario` and returns a RunResult (summary included).
 
     Args:
@@ -197,12 +201,13 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
             only records, which is cheaper).
         progress: callable(sim_time, wall_time) called after every chunk.
         chunk: simulated seconds between progress calls.
+        replace: {part name: LeafSystem} swapping controller parts.
     """
     from drake_ballbot.metrics import compute_summary
     from drake_ballbot.viz import draw_reference
 
     duration = scenario.duration if duration is None else duration
-    sim = build_simulation(scenario, meshcat=meshcat)
+    sim = build_simulation(scenario, meshcat=meshcat, replace=replace)
     simulator = Simulator(sim.diagram)
     context = simulator.get_mutable_context()
     plant_context = sim.scene.plant.GetMyMutableContextFromRoot(context)
@@ -214,7 +219,8 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
     simulator.Initialize()
     t = 0.0
     while t < duration - 1e-9:
-        target = min(duration, t + chunk)
+        # The last chunk ends exactly at `duration` (no rounding drift).
+        target = duration if t + chunk > duration - 1e-9 else t + chunk
         status = simulator.AdvanceTo(target)
         t = context.get_time()
         if progress is not None:

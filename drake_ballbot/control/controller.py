@@ -58,7 +58,7 @@ def friction_coefficient(scenario):
     return min(scenario.controller.mpc.mu, surface)
 
 
-def make_controller(scenario, *, nominal_joints, ball=None):
+def make_controller(scenario, *, nominal_joints, ball=None, replace=None):
     """Builds the controller Diagram for `scenario`.
 
     Args:
@@ -66,6 +66,10 @@ def make_controller(scenario, *, nominal_joints, ball=None):
         nominal_joints: the 12 joint angles of the starting stance (the stand
             controller holds them).
         ball: BallParameters when the robot is on a ball.
+        replace: optional {name: LeafSystem} used instead of the default part
+            of that name ("gait", "reference", "mpc", "footholds", "swing",
+            "wbic"); it must have the same named ports as the part it
+            replaces (ports it lacks are left unconnected).
     Returns a ControllerParts.
     """
     c = scenario.controller
@@ -80,7 +84,7 @@ def make_controller(scenario, *, nominal_joints, ball=None):
         diagram = builder.Build()
         diagram.set_name("controller")
         return ControllerParts(diagram=diagram, systems={"stand": stand})
-    return _locomotion_controller(builder, scenario, ball)
+    return _locomotion_controller(builder, scenario, ball, replace or {})
 
 
 def _make_reference(scenario, ball):
@@ -99,36 +103,45 @@ def _make_reference(scenario, ball):
                          duration=scenario.duration)
 
 
-def _locomotion_controller(builder, scenario, ball):
+def _locomotion_controller(builder, scenario, ball, replace):
     c = scenario.controller
     proposed = c.kind == "proposed" and ball is not None
     mu = friction_coefficient(scenario)
     mpc_cfg = dc.replace(c.mpc, mu=mu)
     gait = Gait.named(c.gait, cycle=c.gait_cycle, start=c.gait_start)
     has_ball = ball is not None
-    add = builder.AddNamedSystem
-    systems = {
-        "gait": add("gait", GaitScheduler(gait, mpc_cfg.horizon,
-                                          mpc_cfg.period)),
-        "reference": add("reference", _make_reference(scenario, ball)),
-        "mpc": add("mpc", ConvexMpc(mpc_cfg, has_ball=has_ball,
-                                    use_force_reference=proposed)),
-        "footholds": add("footholds", FootholdPlanner(
+    defaults = {
+        "gait": lambda: GaitScheduler(gait, mpc_cfg.horizon, mpc_cfg.period),
+        "reference": lambda: _make_reference(scenario, ball),
+        "mpc": lambda: ConvexMpc(
+            mpc_cfg, ball_radius=ball.radius if has_ball else None,
+            use_force_reference=proposed),
+        "footholds": lambda: FootholdPlanner(
             gait, c.swing, ball=ball, mpc_config=mpc_cfg,
             foot_placement=c.foot_placement if proposed else None,
-            body_height=scenario.initial.stance_height)),
-        "swing": add("swing", SwingController(gait, c.swing, c.wbic.period)),
-        "wbic": add("wbic", Wbic(c.wbic, mu=mu, ball=ball,
-                                 equivalent_mass=proposed)),
+            body_height=scenario.initial.stance_height),
+        "swing": lambda: SwingController(gait, c.swing, c.wbic.period),
+        "wbic": lambda: Wbic(c.wbic, mu=mu, ball=ball,
+                             equivalent_mass=proposed),
     }
+    unknown = set(replace) - set(defaults)
+    if unknown:
+        raise ValueError(f"replace: unknown part(s) {sorted(unknown)}; "
+                         f"allowed: {', '.join(defaults)}")
+    systems = {name: builder.AddNamedSystem(
+        name, replace[name] if name in replace else make())
+        for name, make in defaults.items()}
     _fan_out(builder, systems, "robot_state")
     if has_ball:
         _fan_out(builder, systems, "ball_state")
 
     def connect(source, output, destination, input_name=None):
-        builder.Connect(systems[source].GetOutputPort(output),
-                        systems[destination].GetInputPort(input_name or
-                                                          output))
+        source, destination = systems[source], systems[destination]
+        input_name = input_name or output
+        if source.HasOutputPort(output) and destination.HasInputPort(
+                input_name):
+            builder.Connect(source.GetOutputPort(output),
+                            destination.GetInputPort(input_name))
 
     connect("gait", "contact_table", "mpc")
     connect("gait", "contact", "swing")
@@ -138,16 +151,17 @@ def _locomotion_controller(builder, scenario, ball):
         connect("reference", "body_reference", name)
     connect("footholds", "footholds", "mpc")
     connect("footholds", "footholds", "swing")
+    connect("footholds", "foothold_velocities", "swing")
     connect("mpc", "forces", "wbic")
     connect("swing", "swing_reference", "wbic")
-    if has_ball:
+    if systems["reference"].HasOutputPort("force_reference"):
         connect("reference", "force_reference", "mpc")
-    else:
-        zero = systems["mpc"].GetInputPort("force_reference")
-        zero_source = builder.AddNamedSystem(
-            "no_force_reference", ConstantVectorSource(np.zeros(3)))
-        builder.Connect(zero_source.get_output_port(), zero)
-    if systems["footholds"].qp is not None:
+    elif systems["mpc"].HasInputPort("force_reference"):
+        zero = builder.AddNamedSystem("no_force_reference",
+                                      ConstantVectorSource(np.zeros(3)))
+        builder.Connect(zero.get_output_port(),
+                        systems["mpc"].GetInputPort("force_reference"))
+    if systems["footholds"].HasInputPort("force_plan"):
         connect("mpc", "force_plan", "footholds")
         connect("gait", "contact_table", "footholds")
         connect("reference", "ball_torque_reference", "footholds")
@@ -172,7 +186,8 @@ def _locomotion_controller(builder, scenario, ball):
             "ball_torque_reference": ("reference", "ball_torque_reference"),
         })
     for name, (system, port) in exported.items():
-        builder.ExportOutput(systems[system].GetOutputPort(port), name)
+        if systems[system].HasOutputPort(port):
+            builder.ExportOutput(systems[system].GetOutputPort(port), name)
     diagram = builder.Build()
     diagram.set_name("controller")
     return ControllerParts(diagram=diagram, gait=gait, systems=systems)

@@ -105,6 +105,8 @@ class FootholdPlanner(LeafSystem):
     State (discrete, 12): the QP's foothold displacements (zero without QP).
     Output ports:
         footholds (12): next touch-down point of each leg (W).
+        foothold_velocities (12): the support's velocity at each foothold at
+            touch-down (W; zero on flat ground), for the swing to land with.
     """
 
     def __init__(self, gait, swing_config, *, ball=None, mpc_config=None,
@@ -137,7 +139,10 @@ class FootholdPlanner(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(
                 mpc_config.period, min(0.002, mpc_config.period / 2),
                 self._solve_qp)
-        self.DeclareVectorOutputPort("footholds", 12, self._calc_footholds)
+        self._footholds_port = self.DeclareVectorOutputPort(
+            "footholds", 12, self._calc_footholds)
+        self.DeclareVectorOutputPort("foothold_velocities", 12,
+                                     self._calc_foothold_velocities)
 
     # ----------------------------------------------------------------- Raibert
     def heuristic_footholds(self, t, state, ref, ball):
@@ -207,6 +212,18 @@ class FootholdPlanner(LeafSystem):
         footholds += context.get_discrete_state(self._dp).value().reshape(4,
                                                                           3)
         output.SetFromVector(self._land(footholds, t, ball).ravel())
+
+    def _calc_foothold_velocities(self, context, output):
+        if self._ball is None:
+            output.SetZero()
+            return
+        footholds = self._footholds_port.Eval(context).reshape(4, 3)
+        ball = BallState.from_vector(self._ball.Eval(context))
+        t_td = self.gait.time_to_touchdown(context.get_time())
+        p_WG = (ball.p_WC + np.outer(t_td, ball.v_WC)
+                - np.array([0.0, 0.0, self.ball.radius]))
+        v = (footholds - p_WG) @ skew(ball.w_WC).T
+        output.SetFromVector(v.ravel())
 
     # ------------------------------------------------------------------- QP
     def _solve_qp(self, context, discrete_state):

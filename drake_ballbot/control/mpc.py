@@ -295,14 +295,30 @@ def reference_trajectory(reference, x0, horizon, dt):
     return x_ref
 
 
-def loaded_feet_over_horizon(p_WF, footholds, contact):
+def loaded_feet_over_horizon(p_WF, footholds, contact, dt=None,
+                             support_velocity=None):
     """Where each foot bears load at each step, shape (N, 4, 3).
 
     A leg in stance now keeps its current foot until its first scheduled
     swing inside the horizon; after that (or if it swings now) it is at its
-    planned foothold."""
+    planned foothold.  With a moving support (`support_velocity(points)`
+    giving the surface velocity at points (n, 3), e.g. on the ball) each
+    loaded foot is carried along from the time it is on the support: the
+    current feet from now, the footholds from their touch-down step."""
+    N = contact.shape[0]
     swung = np.cumsum(contact == 0, axis=0) > 0
-    return np.where(swung[:, :, None], footholds[None], p_WF[None])
+    feet = np.where(swung[:, :, None], footholds[None], p_WF[None])
+    if support_velocity is None:
+        return feet
+    t_mid = (np.arange(N) + 0.5) * dt
+    # Touch-down step of each leg's next stance (N if none in the horizon).
+    landed = swung & (contact > 0)
+    touchdown = np.where(landed.any(axis=0), landed.argmax(axis=0), N)
+    t_on = np.where(swung, (touchdown * dt)[None, :], 0.0)
+    v_now = support_velocity(p_WF)
+    v_next = support_velocity(footholds)
+    v = np.where(swung[:, :, None], v_next[None], v_now[None])
+    return feet + v * np.maximum(t_mid[:, None] - t_on, 0.0)[:, :, None]
 
 
 class ConvexMpc(LeafSystem):
@@ -315,8 +331,9 @@ class ConvexMpc(LeafSystem):
         footholds (12): each leg's next touch-down point (W).
         force_reference (3): total horizontal force reference f_ref on the
             robot (R-MPC; ignored when the weight is zero).
-        ball_state (13): only with a ball; contact normals point from the
-            ball centre through each foot.
+        ball_state (13): only with a ball (`ball_radius` given): contact
+            normals point from the ball centre through each foot, and loaded
+            feet are carried by the rolling surface over the horizon.
     Output ports:
         forces (12): first step of the plan, force on the robot at each
             foot, in W (zero for swing feet).
@@ -327,8 +344,11 @@ class ConvexMpc(LeafSystem):
     previous plan, shifted by one step and with swing feet zeroed, is used.
     """
 
-    def __init__(self, config, *, has_ball=False, use_force_reference=False):
+    def __init__(self, config, *, ball_radius=None,
+                 use_force_reference=False):
         super().__init__()
+        has_ball = ball_radius is not None
+        self._ball_radius = ball_radius
         self.config = config
         self.problem = MpcProblem(config)
         self._use_force_reference = use_force_reference
@@ -372,7 +392,9 @@ class ConvexMpc(LeafSystem):
         start = time.perf_counter()
         x0 = mpc_state(state)
         x_ref = reference_trajectory(reference, x0, N, cfg.period)
-        feet = loaded_feet_over_horizon(state.p_WF, footholds, table)
+        feet = loaded_feet_over_horizon(
+            state.p_WF, footholds, table, cfg.period,
+            None if ball is None else self._surface_velocity(ball))
         r = feet - x_ref[:, None, 3:6]
         normals = self._normals(ball, feet)
         previous = context.get_discrete_state(self._plan).value()
@@ -398,6 +420,14 @@ class ConvexMpc(LeafSystem):
         diag.solve_ms = 1e3 * (time.perf_counter() - start)
         discrete_state.set_value(self._plan, plan.ravel())
         discrete_state.set_value(self._diag, diag[:])
+
+    def _surface_velocity(self, ball):
+        """v(points) of the ball's surface, rolling without slip."""
+        p_WG = ball.p_WC - np.array([0.0, 0.0, self._ball_radius])
+
+        def velocity(points):
+            return (points - p_WG) @ skew(ball.w_WC).T
+        return velocity
 
     @staticmethod
     def _normals(ball, feet):

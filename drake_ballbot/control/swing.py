@@ -1,10 +1,14 @@
 """Swing-foot trajectories and the SwingController LeafSystem.
 
 Per leg, from the lift-off point p0 (latched while the leg is in stance) to
-the foothold pf (re-planned every tick), with phase s = 3 phi^2 - 2 phi^3:
-the horizontal path is p0 + (pf - p0) s(phi); the height rises from p0_z to
-the apex max(p0_z, pf_z) + h over the first half of the swing and descends to
-pf_z over the second half (MIT Cheetah-Software's FootSwingTrajectory).
+the foothold pf (re-planned every tick).  The horizontal path is the cubic
+Hermite curve leaving p0 with the foot's lift-off velocity v0 and arriving
+at pf with the support's velocity vf there; with v0 = vf = 0 (flat ground)
+it is MIT Cheetah-Software's p0 + (pf - p0)(3 phi^2 - 2 phi^3).  On the ball
+the support moves (design note 1): a foot that lands at rest would hit a
+surface moving at up to twice the ball's speed, so it lands moving with it.
+The height rises from p0_z to the apex max(p0_z, pf_z) + h over the first
+half of the swing and descends to pf_z over the second half (as MIT).
 """
 
 import numpy as np
@@ -12,19 +16,40 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot.control.robot_model import ROBOT_STATE_SIZE, RobotState
 
+MAX_LIFTOFF_SPEED = 2.0  # m/s
+
 
 def smoothstep(phi):
     """s, ds/dphi, d2s/dphi2 of the cubic 3 phi^2 - 2 phi^3."""
     return (3 * phi**2 - 2 * phi**3, 6 * phi * (1 - phi), 6 - 12 * phi)
 
 
-def swing_point(p0, pf, phi, duration, height):
-    """Position, velocity, acceleration (3 each) of a swing at phase phi."""
+def hermite(phi):
+    """Cubic Hermite basis (h00, h10, h01, h11) and its first and second
+    derivatives in phi."""
+    p2, p3 = phi * phi, phi * phi * phi
+    value = np.array([2 * p3 - 3 * p2 + 1, p3 - 2 * p2 + phi, -2 * p3 + 3 * p2,
+                      p3 - p2])
+    first = np.array([6 * p2 - 6 * phi, 3 * p2 - 4 * phi + 1,
+                      -6 * p2 + 6 * phi, 3 * p2 - 2 * phi])
+    second = np.array([12 * phi - 6, 6 * phi - 4, -12 * phi + 6,
+                       6 * phi - 2])
+    return value, first, second
+
+
+def swing_point(p0, pf, phi, duration, height, v0=None, vf=None):
+    """Position, velocity, acceleration (3 each) of a swing at phase phi.
+
+    v0, vf: horizontal velocities at lift-off and touch-down (default 0)."""
     phi = float(np.clip(phi, 0.0, 1.0))
-    s, ds, dds = smoothstep(phi)
-    p = p0 + (pf - p0) * s
-    v = (pf - p0) * ds / duration
-    a = (pf - p0) * dds / duration**2
+    T = duration
+    v0 = np.zeros(3) if v0 is None else np.asarray(v0, float)
+    vf = np.zeros(3) if vf is None else np.asarray(vf, float)
+    h, dh, ddh = hermite(phi)
+    knots = np.array([p0, T * v0, pf, T * vf])
+    p = h @ knots
+    v = dh @ knots / T
+    a = ddh @ knots / T**2
     apex = max(p0[2], pf[2]) + height
     if phi < 0.5:
         z0, z1, half_phase = p0[2], apex, 2 * phi
@@ -45,7 +70,10 @@ class SwingController(LeafSystem):
         contact (4): scheduled stance legs.
         phase (4): progress through the current stance or swing.
         footholds (12): each leg's next touch-down point (W).
-    State (discrete, 12): lift-off points, tracking the feet while in stance.
+        foothold_velocities (12): the support's velocity at each foothold
+            (W; zero on flat ground).
+    State (discrete, 24): lift-off points and velocities, tracking the feet
+        while in stance.
     Output ports:
         swing_reference (36): position (12), velocity (12), acceleration
             (12) of each foot (W); stance feet get their lift-off point and
@@ -61,31 +89,39 @@ class SwingController(LeafSystem):
         self._contact = self.DeclareVectorInputPort("contact", 4)
         self._phase = self.DeclareVectorInputPort("phase", 4)
         self._footholds = self.DeclareVectorInputPort("footholds", 12)
-        self._liftoff = self.DeclareDiscreteState(12)
+        self._foothold_velocities = self.DeclareVectorInputPort(
+            "foothold_velocities", 12)
+        self._liftoff = self.DeclareDiscreteState(24)
         self.DeclareInitializationDiscreteUpdateEvent(self._latch)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._latch)
         self.DeclareVectorOutputPort("swing_reference", 36, self._calc)
 
     def _latch(self, context, discrete_state):
-        p_WF = RobotState.from_vector(self._robot.Eval(context)).p_WF
+        state = RobotState.from_vector(self._robot.Eval(context))
         contact = self._contact.Eval(context)
         liftoff = context.get_discrete_state(self._liftoff).value().reshape(
-            4, 3).copy()
+            2, 4, 3).copy()
         stance = contact > 0.5
-        liftoff[stance] = p_WF[stance]
+        liftoff[0, stance] = state.p_WF[stance]
+        # Horizontal lift-off velocity, bounded against impact spikes.
+        v = state.v_WF[stance].copy()
+        v[:, 2] = 0.0
+        liftoff[1, stance] = np.clip(v, -MAX_LIFTOFF_SPEED, MAX_LIFTOFF_SPEED)
         discrete_state.set_value(self._liftoff, liftoff.ravel())
 
     def _calc(self, context, output):
         liftoff = context.get_discrete_state(self._liftoff).value().reshape(
-            4, 3)
+            2, 4, 3)
         contact = self._contact.Eval(context)
         phase = self._phase.Eval(context)
         footholds = self._footholds.Eval(context).reshape(4, 3)
+        v_land = self._foothold_velocities.Eval(context).reshape(4, 3)
         reference = np.zeros((3, 4, 3))
         for i in range(4):
             if contact[i] > 0.5:
-                reference[0, i] = liftoff[i]
+                reference[0, i] = liftoff[0, i]
                 continue
-            reference[:, i] = swing_point(liftoff[i], footholds[i], phase[i],
-                                          self._swing_time[i], self._height)
+            reference[:, i] = swing_point(
+                liftoff[0, i], footholds[i], phase[i], self._swing_time[i],
+                self._height, v0=liftoff[1, i], vf=v_land[i])
         output.SetFromVector(reference.ravel())

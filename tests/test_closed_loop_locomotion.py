@@ -1,0 +1,80 @@
+"""Short closed-loop locomotion runs (drake_ballbot.simulation.simulate):
+the baseline trot on flat ground tracks 0.5 m/s, and the proposed controller
+trots on the ball and stays on it.  Full-length runs are marked slow."""
+
+import numpy as np
+import pytest
+
+from drake_ballbot.control.signals import MpcDiagnostics
+from drake_ballbot.scenario import load_scenario
+from drake_ballbot.simulation import simulate
+
+from conftest import DIAGRAMS
+
+
+@pytest.fixture(scope="module")
+def flat_trot():
+    scenario = load_scenario(DIAGRAMS / "flat_trot.yaml")
+    return scenario, simulate(scenario, duration=3.0)
+
+
+@pytest.fixture(scope="module")
+def ball_hold():
+    scenario = load_scenario(DIAGRAMS / "ball_hold.yaml")
+    return scenario, simulate(scenario, duration=5.0)
+
+
+def _check_trots(result):
+    contact = result.log["contact"]
+    # Diagonal pairs alternate: both stance patterns occur.
+    patterns = {tuple(row) for row in np.round(contact).astype(int)}
+    assert (1, 0, 0, 1) in patterns and (0, 1, 1, 0) in patterns
+
+
+def test_flat_trot_tracks_forward_speed(flat_trot):
+    scenario, result = flat_trot
+    assert scenario.reference.vx == pytest.approx(0.5)
+    assert not result.fell, result.fall_reason
+    assert result.sim_time == pytest.approx(3.0, abs=1e-6)
+    summary = result.summary
+    assert summary["mean_forward_speed_mps"] == pytest.approx(0.5, rel=0.2)
+    _check_trots(result)
+    x = result.log["robot_state"]
+    # Walked forward (x), not sideways, roughly at the commanded height.
+    assert x[-1, 4] - x[0, 4] > 0.8
+    assert abs(x[-1, 5] - x[0, 5]) < 0.2
+    assert summary["height_rmse_m"] < 0.03
+    assert summary["mpc_failures"] == 0
+
+
+def test_ball_hold_stays_on_ball(ball_hold):
+    scenario, result = ball_hold
+    assert not result.fell, (result.fall_time, result.fall_reason)
+    summary = result.summary
+    assert summary["on_ball"] is True
+    assert summary["fell"] is False
+    assert summary["sim_time_s"] == pytest.approx(5.0, abs=1e-6)
+    _check_trots(result)
+    # Feet touch the ball throughout (after the first sample, at which the
+    # feet touch it with zero penetration).
+    assert result.log["foot_on_ball"][1:].max(axis=1).min() == 1.0
+    # The ball is held near its start, under the robot.
+    p_ball = result.log["ball_state"][:, 4:7]
+    start = np.array([*scenario.ball.initial_position, scenario.ball.radius])
+    assert np.linalg.norm(p_ball[:, :2] - start[:2], axis=1).max() < 0.25
+    trunk = result.log["robot_state"][:, 4:7]
+    assert np.linalg.norm(trunk[-1, :2] - p_ball[-1, :2]) < 0.2
+    diagnostics = MpcDiagnostics(result.log["mpc_diagnostics"][-1])
+    assert diagnostics.solves > 100
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["flat_trot", "ball_hold", "ball_line",
+                                  "ball_circle"])
+def test_full_length_runs_do_not_fall(name):
+    scenario = load_scenario(DIAGRAMS / f"{name}.yaml")
+    result = simulate(scenario)
+    assert not result.fell, (result.fall_time, result.fall_reason)
+    assert result.sim_time == pytest.approx(scenario.duration, abs=1e-6)
+    if scenario.ball is not None:
+        assert result.summary["on_ball"] is True

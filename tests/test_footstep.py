@@ -1,0 +1,150 @@
+"""Foot placement (control/footstep.py): the paper's foot placement QP
+produces a reachable commanded ball torque with displacements tangent to the
+sphere, project_to_sphere puts points on the sphere, and the Raibert
+footholds of a standing robot are under its hips."""
+
+import dataclasses as dc
+
+import numpy as np
+import pytest
+
+from drake_ballbot import robot
+from drake_ballbot.control.footstep import (
+    TOUCHDOWN_DEPTH,
+    FootholdPlanner,
+    foot_placement_qp,
+    project_to_sphere,
+)
+from drake_ballbot.control.gait import Gait
+from drake_ballbot.control.signals import BodyReference
+from drake_ballbot.scenario import FootPlacementConfig, SwingConfig
+
+RADIUS = 1.0
+CENTRE = np.array([0.1, -0.2, RADIUS])
+GROUND = CENTRE - [0.0, 0.0, RADIUS]
+
+
+def _feet_on_ball(legs):
+    hips = np.column_stack([robot.p_BF_nominal_xy + CENTRE[:2],
+                            np.full(4, 3.0)])
+    feet = np.array([project_to_sphere(h, CENTRE,
+                                       RADIUS + robot.FOOT_RADIUS)
+                     for h in hips])
+    return feet[legs]
+
+
+def _problem(legs, seed):
+    rng = np.random.default_rng(seed)
+    feet = _feet_on_ball(legs)
+    com = np.array([*CENTRE[:2], feet[:, 2].mean() + 0.28])
+    f = np.column_stack([rng.uniform(-2, 2, size=(len(legs), 2)),
+                         np.full(len(legs), 88.0 / len(legs))])
+    return feet, com, f
+
+
+def _ball_torque(r_b, f):
+    return np.cross(r_b, -f).sum(axis=0)
+
+
+LEG_SETS = [[1, 2], [0, 3], [0, 1, 2, 3], [0, 1, 2]]
+
+
+@pytest.mark.parametrize("legs", LEG_SETS)
+def test_displacements_produce_the_ball_torque(legs):
+    """With no weight on the robot's torque and force slacks made expensive,
+    the displacements alone produce the commanded (reachable) torque."""
+    feet, com, f = _problem(legs, 1)
+    r, r_b, p_b = feet - com, feet - GROUND, feet - CENTRE
+    tau0 = _ball_torque(r_b, f)
+    delta = np.array([1.2, -0.8, 0.0])
+    errors = []
+    for weight in (1e-2, 1e-4):
+        config = dc.replace(FootPlacementConfig(), robot_torque_weight=0.0,
+                            displacement_weight=weight, force_weight=1e6)
+        dp, df = foot_placement_qp(f, r, r_b, p_b, tau0 + delta, config)
+        np.testing.assert_allclose(np.sum(dp * p_b, axis=1), 0.0,
+                                   atol=1e-10)
+        assert np.abs(df).max() < 1e-3
+        errors.append(np.linalg.norm(_ball_torque(r_b + dp, f)
+                                     - (tau0 + delta)))
+        assert np.linalg.norm(dp) > 0.005
+    # The error shrinks with the proximity weight and is small at 1e-4.
+    assert errors[1] < errors[0]
+    assert errors[1] < 1e-3 * np.linalg.norm(delta)
+
+
+@pytest.mark.parametrize("legs", LEG_SETS)
+def test_torque_reached_without_changing_robot_torque(legs):
+    """With both torque terms weighted and small proximity weights: the
+    ball gets its (horizontal, hence reachable) torque and the torque on the
+    robot does not change, footholds and force slacks together."""
+    feet, com, f = _problem(legs, 2)
+    r, r_b, p_b = feet - com, feet - GROUND, feet - CENTRE
+    tau0 = _ball_torque(r_b, f)
+    delta = np.array([-0.7, 1.5, 0.0])
+    config = dc.replace(FootPlacementConfig(), displacement_weight=1e-6,
+                        force_weight=1e-7)
+    dp, df = foot_placement_qp(f, r, r_b, p_b, tau0 + delta, config)
+    np.testing.assert_allclose(np.sum(dp * p_b, axis=1), 0.0, atol=1e-10)
+    tau_b = _ball_torque(r_b + dp, f) + np.cross(r_b, -df).sum(axis=0)
+    d_tau_r = (np.cross(dp, f) + np.cross(r, df)).sum(axis=0)
+    np.testing.assert_allclose(tau_b, tau0 + delta, atol=1e-4)
+    np.testing.assert_allclose(d_tau_r, 0.0, atol=1e-4)
+
+
+def test_no_torque_change_no_displacement():
+    feet, com, f = _problem([0, 1, 2, 3], 3)
+    r, r_b, p_b = feet - com, feet - GROUND, feet - CENTRE
+    dp, df = foot_placement_qp(f, r, r_b, p_b, _ball_torque(r_b, f),
+                               FootPlacementConfig())
+    np.testing.assert_allclose(dp, 0.0, atol=1e-12)
+    np.testing.assert_allclose(df, 0.0, atol=1e-12)
+
+
+def test_large_displacement_weight_keeps_feet_close():
+    feet, com, f = _problem([1, 2], 4)
+    r, r_b, p_b = feet - com, feet - GROUND, feet - CENTRE
+    tau_ref = _ball_torque(r_b, f) + [1.0, 1.0, 0.0]
+    small = foot_placement_qp(f, r, r_b, p_b, tau_ref, dc.replace(
+        FootPlacementConfig(), robot_torque_weight=0.0, force_weight=1e6,
+        displacement_weight=1e-4))[0]
+    large = foot_placement_qp(f, r, r_b, p_b, tau_ref, dc.replace(
+        FootPlacementConfig(), robot_torque_weight=0.0, force_weight=1e6,
+        displacement_weight=1e7))[0]
+    assert np.linalg.norm(large) < 0.01 * np.linalg.norm(small)
+
+
+def test_project_to_sphere():
+    rng = np.random.default_rng(5)
+    centre = np.array([0.3, -1.0, 0.8])
+    for p in rng.normal(scale=2.0, size=(20, 3)):
+        q = project_to_sphere(p, centre, 0.75)
+        assert np.linalg.norm(q - centre) == pytest.approx(0.75, abs=1e-12)
+        # Along the same ray from the centre.
+        d, e = p - centre, q - centre
+        np.testing.assert_allclose(np.cross(d, e), 0.0, atol=1e-12)
+        assert d @ e > 0
+
+
+def test_flat_footholds_of_standing_robot_under_hips():
+    gait = Gait.named("trot", 0.26)
+    planner = FootholdPlanner(gait, SwingConfig())
+    context = planner.CreateDefaultContext()
+    q = np.zeros(19)
+    q[0] = 1.0
+    q[4:7] = [0.5, -0.2, 0.30]
+    q[7:] = np.tile(robot.STAND_JOINT_ANGLES, 4)
+    x = np.concatenate([q, np.zeros(18)])
+    ref = BodyReference(np.zeros(12))
+    ref.x, ref.y, ref.z = q[4:7]
+    planner.GetInputPort("robot_state").FixValue(context, x)
+    planner.GetInputPort("body_reference").FixValue(context, ref[:])
+    for t in (0.0, 0.05, 0.2):
+        context.SetTime(t)
+        footholds = planner.GetOutputPort("footholds").Eval(context).reshape(
+            4, 3)
+        np.testing.assert_allclose(footholds[:, :2],
+                                   q[4:6] + robot.p_BF_nominal_xy,
+                                   atol=1e-12)
+        np.testing.assert_allclose(footholds[:, 2],
+                                   robot.FOOT_RADIUS - TOUCHDOWN_DEPTH)

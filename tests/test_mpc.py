@@ -1,0 +1,314 @@
+"""Convex MPC (control/mpc.py): weight support at a standing state, friction
+pyramids and swing feet, the condensed prediction against a step-by-step
+rollout, the discretization against integration of the continuous model,
+and the ConvexMpc LeafSystem driven through its input ports."""
+
+import dataclasses as dc
+import inspect
+
+import numpy as np
+import pytest
+
+from drake_ballbot import robot
+from drake_ballbot.control.mpc import (
+    GRAVITY,
+    NU,
+    NX,
+    ConvexMpc,
+    MpcProblem,
+    SrbModel,
+    condense,
+    contact_frame,
+    friction_pyramid_rows,
+    loaded_feet_over_horizon,
+    reference_trajectory,
+)
+from drake_ballbot.control.robot_model import RobotState
+from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
+from drake_ballbot.scenario import MpcConfig
+
+FEET = np.array([[0.19, -0.115, 0.0], [0.19, 0.115, 0.0],
+                 [-0.19, -0.115, 0.0], [-0.19, 0.115, 0.0]])
+HEIGHT = 0.29
+TROT = np.array([[1, 0, 0, 1]] * 5 + [[0, 1, 1, 0]] * 5, float)
+# Friction/normal rows may be violated by about OSQP's tolerance (N).
+FORCE_TOL = 1e-2
+
+
+@pytest.fixture(scope="module")
+def config():
+    return MpcConfig()
+
+
+@pytest.fixture(scope="module")
+def problem(config):
+    return MpcProblem(config)
+
+
+def _standing(config, feet=FEET, normal=(0.0, 0.0, 1.0)):
+    N = config.horizon
+    x0 = np.zeros(NX)
+    x0[5] = HEIGHT
+    x_ref = np.tile(x0, (N, 1))
+    r = np.tile(feet - x0[3:6], (N, 1, 1))
+    normals = np.tile(np.asarray(normal, float), (N, 4, 1))
+    return x0, x_ref, r, normals
+
+
+def test_standing_state_supports_the_weight(problem, config):
+    N = config.horizon
+    x0, x_ref, r, normals = _standing(config)
+    plan, result = problem.solve(x0, x_ref, r, np.ones((N, 4)), normals)
+    assert plan is not None and result.is_success()
+    assert plan.shape == (N, NU)
+    f = plan[0].reshape(4, 3)
+    weight = config.mass * GRAVITY
+    total = f.sum(axis=0)
+    assert total[2] == pytest.approx(weight, rel=0.01)
+    np.testing.assert_allclose(total[:2], 0.0, atol=0.01 * weight)
+    moment = np.cross(r[0], f).sum(axis=0)
+    np.testing.assert_allclose(moment, 0.0, atol=0.01)
+    # Symmetric stance: each foot carries a quarter.
+    np.testing.assert_allclose(f[:, 2], weight / 4, rtol=0.02)
+    # The whole plan holds the weight (no taper at the horizon's end).
+    np.testing.assert_allclose(plan.reshape(N, 4, 3)[:, :, 2].sum(axis=1),
+                               weight, rtol=0.01)
+    # The predicted states stay at the reference.
+    np.testing.assert_allclose(problem.last_prediction, x_ref, atol=1e-3)
+
+
+def _check_forces(plan, contact, normals, mu, f_max):
+    N = contact.shape[0]
+    forces = plan.reshape(N, 4, 3)
+    for k in range(N):
+        for i in range(4):
+            f = forces[k, i]
+            if contact[k, i] == 0:
+                np.testing.assert_allclose(f, 0.0, atol=FORCE_TOL,
+                                           err_msg=f"swing foot {i} step {k}")
+                continue
+            t1, t2, n = contact_frame(normals[k, i])
+            fn = f @ n
+            assert fn >= -FORCE_TOL
+            assert fn <= f_max + FORCE_TOL
+            assert abs(f @ t1) <= mu * fn + FORCE_TOL, (k, i, f)
+            assert abs(f @ t2) <= mu * fn + FORCE_TOL, (k, i, f)
+    return forces
+
+
+def test_trot_with_velocity_error_respects_pyramids(problem, config):
+    x0, _, r, normals = _standing(config)
+    ref = BodyReference(np.zeros(12))
+    ref.z, ref.vx, ref.vy = HEIGHT, 0.6, -0.4
+    x_ref = reference_trajectory(ref[:], x0, config.horizon, config.period)
+    plan, _ = problem.solve(x0, x_ref, r, TROT, normals)
+    assert plan is not None
+    forces = _check_forces(plan, TROT, normals, config.mu, config.f_max)
+    # The horizontal forces are non-trivial and push towards the command.
+    horizontal = forces[0].sum(axis=0)[:2]
+    assert horizontal[0] > 5.0 and horizontal[1] < -3.0
+    # Some stance foot is at (or near) its friction limit.
+    fn = forces[..., 2]
+    ratio = np.linalg.norm(forces[..., :2], axis=2)[fn > 1] / fn[fn > 1]
+    assert ratio.max() > 0.3
+
+
+def test_tilted_normals_on_a_sphere(config):
+    """Feet on a ball of radius 1 centred below the trunk; the pyramid is
+    about each foot's own normal."""
+    centre = np.array([0.0, 0.0, -1.0])
+    feet = FEET.copy()
+    feet[:, 2] = centre[2] + np.sqrt(1.02**2 - np.sum(feet[:, :2]**2, axis=1))
+    N = config.horizon
+    cfg = dc.replace(config, mu=0.3)
+    problem = MpcProblem(cfg)
+    x0 = np.zeros(NX)
+    x0[5] = feet[:, 2].mean() + HEIGHT
+    ref = BodyReference(np.zeros(12))
+    ref.z, ref.vx, ref.vy = x0[5], -0.5, 0.5
+    x_ref = reference_trajectory(ref[:], x0, N, cfg.period)
+    r = np.tile(feet - x0[3:6], (N, 1, 1))
+    n = (feet - centre) / np.linalg.norm(feet - centre, axis=1,
+                                         keepdims=True)
+    normals = np.tile(n, (N, 1, 1))
+    assert np.all(n[:, 2] < 0.99)  # really tilted
+    for contact in (np.ones((N, 4)), TROT):
+        plan, _ = problem.solve(x0, x_ref, r, contact, normals)
+        assert plan is not None
+        forces = _check_forces(plan, contact, normals, cfg.mu, cfg.f_max)
+        assert np.abs(forces[0, :, :2]).max() > 1.0
+        rows = np.array([friction_pyramid_rows(normals[0, i], cfg.mu)
+                         @ forces[0, i] for i in range(4)])
+        assert rows.min() >= -FORCE_TOL
+
+
+def test_f_max_bounds_the_normal_force(config):
+    cfg = dc.replace(config, f_max=30.0)
+    problem = MpcProblem(cfg)
+    x0, x_ref, r, normals = _standing(cfg)
+    plan, _ = problem.solve(x0, x_ref, r, TROT, normals)
+    assert plan is not None
+    forces = _check_forces(plan, TROT, normals, cfg.mu, cfg.f_max)
+    assert forces[..., 2].max() <= 30.0 + FORCE_TOL
+
+
+def test_contact_frame_is_orthonormal():
+    rng = np.random.default_rng(5)
+    for n in list(rng.normal(size=(20, 3))) + [np.array([1.0, 0, 0]),
+                                                np.array([0, 0, 1.0])]:
+        F = contact_frame(n)
+        np.testing.assert_allclose(F @ F.T, np.eye(3), atol=1e-12)
+        np.testing.assert_allclose(F[2], n / np.linalg.norm(n), atol=1e-12)
+        assert np.linalg.det(F) == pytest.approx(1.0)
+
+
+def test_friction_pyramid_rows():
+    rows = friction_pyramid_rows(np.array([0.0, 0.0, 2.0]), 0.5)
+    assert np.all(rows @ np.array([0.4, -0.4, 1.0]) >= 0)
+    assert np.any(rows @ np.array([0.6, 0.0, 1.0]) < 0)
+    assert np.any(rows @ np.array([0.0, 0.6, 1.0]) < 0)
+    assert np.any(rows @ np.array([0.0, 0.0, -1.0]) < 0)
+
+
+def test_condensed_prediction_matches_rollout(config):
+    rng = np.random.default_rng(42)
+    N = config.horizon
+    model = SrbModel(config.mass, config.inertia, config.period)
+    yaw = 0.7
+    lever_arms = FEET[None] + rng.normal(scale=0.05, size=(N, 4, 3))
+    lever_arms[..., 2] -= HEIGHT
+    A_d, _, c_d = model.discrete(yaw, lever_arms[0])
+    B_list = [model.discrete(yaw, lever_arms[k])[1] for k in range(N)]
+    Aqp, Bqp, Cqp = condense(A_d, B_list, c_d)
+    assert Aqp.shape == (NX * N, NX) and Bqp.shape == (NX * N, NU * N)
+    for _ in range(5):
+        x0 = rng.normal(size=NX)
+        U = rng.normal(scale=20.0, size=(N, NU))
+        x = x0.copy()
+        rollout = []
+        for k in range(N):
+            x = A_d @ x + B_list[k] @ U[k] + c_d
+            rollout.append(x)
+        predicted = Aqp @ x0 + Bqp @ U.ravel() + Cqp
+        np.testing.assert_allclose(predicted, np.ravel(rollout), rtol=1e-10,
+                                   atol=1e-10)
+
+
+def test_discretization_matches_integration(config):
+    """A_d x + B_d u + c_d equals RK4 integration of the continuous model
+    x_dot = A_c x + B_c u + g over one period (zero-order hold on u)."""
+    rng = np.random.default_rng(8)
+    model = SrbModel(config.mass, config.inertia, config.period)
+    yaw = -0.4
+    r = FEET - [0.0, 0.0, HEIGHT]
+    A, B = model.continuous(yaw, r)
+    A_d, B_d, c_d = model.discrete(yaw, r)
+    gravity = np.zeros(NX)
+    gravity[11] = -GRAVITY
+    x0 = rng.normal(size=NX)
+    u = rng.normal(scale=20.0, size=NU)
+
+    def f(x):
+        return A @ x + B @ u + gravity
+
+    x, steps = x0.copy(), 200
+    h = config.period / steps
+    for _ in range(steps):
+        k1 = f(x)
+        k2 = f(x + h / 2 * k1)
+        k3 = f(x + h / 2 * k2)
+        k4 = f(x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    np.testing.assert_allclose(A_d @ x0 + B_d @ u + c_d, x, atol=1e-10)
+
+
+def test_continuous_model_is_the_srb_dynamics(config):
+    model = SrbModel(config.mass, config.inertia, config.period)
+    yaw = 0.3
+    r = FEET - [0.01, -0.02, HEIGHT]
+    A, B = model.continuous(yaw, r)
+    f = np.random.default_rng(2).normal(scale=10.0, size=(4, 3))
+    xdot = B @ f.ravel()
+    c, s = np.cos(yaw), np.sin(yaw)
+    Rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    I_W = Rz @ np.diag(config.inertia) @ Rz.T
+    np.testing.assert_allclose(
+        xdot[6:9], np.linalg.solve(I_W, np.cross(r, f).sum(axis=0)))
+    np.testing.assert_allclose(xdot[9:12], f.sum(axis=0) / config.mass)
+    x = np.arange(NX, dtype=float)
+    np.testing.assert_allclose((A @ x)[3:6], x[9:12])
+    np.testing.assert_allclose((A @ x)[0:3], Rz.T @ x[6:9])
+
+
+def test_loaded_feet_over_horizon():
+    p = np.arange(12, dtype=float).reshape(4, 3)
+    footholds = -p
+    contact = np.array([[1, 0, 1, 1], [0, 0, 1, 1], [1, 1, 1, 0]], float)
+    feet = loaded_feet_over_horizon(p, footholds, contact)
+    np.testing.assert_array_equal(feet[:, 0], [p[0], -p[0], -p[0]])
+    np.testing.assert_array_equal(feet[:, 1], [-p[1]] * 3)
+    np.testing.assert_array_equal(feet[:, 2], [p[2]] * 3)
+    np.testing.assert_array_equal(feet[:, 3], [p[3], p[3], -p[3]])
+
+
+def _standing_robot_state(z=None, v_noise=0.0, seed=0):
+    q = np.zeros(19)
+    q[0] = 1.0
+    q[7:] = np.tile(robot.STAND_JOINT_ANGLES, 4)
+    p_BF = robot.feet_in_trunk(q[7:])
+    q[6] = -p_BF[:, 2].mean() + robot.FOOT_RADIUS if z is None else z
+    v = np.random.default_rng(seed).normal(scale=v_noise, size=18)
+    return np.concatenate([q, v])
+
+
+def _make_convex_mpc(config, ball_radius):
+    """ConvexMpc with or without a ball (its keyword changed from has_ball
+    to ball_radius while this suite was written; accept either)."""
+    parameters = inspect.signature(ConvexMpc.__init__).parameters
+    if "ball_radius" in parameters:
+        return ConvexMpc(config, ball_radius=ball_radius)
+    return ConvexMpc(config, has_ball=ball_radius is not None)
+
+
+@pytest.mark.parametrize("has_ball", [False, True])
+def test_convex_mpc_system(config, has_ball):
+    N = config.horizon
+    system = _make_convex_mpc(config, 1.0 if has_ball else None)
+    context = system.CreateDefaultContext()
+    x = _standing_robot_state(v_noise=0.02)
+    state = RobotState.from_vector(x)
+    ref = BodyReference(np.zeros(12))
+    ref.x, ref.y, ref.z = state.p_WB
+    ref.vx = 0.3
+    table = TROT
+    system.GetInputPort("robot_state").FixValue(context, x)
+    system.GetInputPort("body_reference").FixValue(context, ref[:])
+    system.GetInputPort("contact_table").FixValue(context, table.ravel())
+    system.GetInputPort("footholds").FixValue(context, state.p_WF.ravel())
+    system.GetInputPort("force_reference").FixValue(context, np.zeros(3))
+    if has_ball:
+        ball = np.zeros(13)
+        ball[0] = 1.0
+        ball[4:7] = [0.0, 0.0, state.p_WF[:, 2].mean() - 1.02]
+        system.GetInputPort("ball_state").FixValue(context, ball)
+    updated = system.EvalUniquePeriodicDiscreteUpdate(context)
+    context.SetDiscreteState(updated)
+    forces = system.GetOutputPort("forces").Eval(context)
+    plan = system.GetOutputPort("force_plan").Eval(context)
+    diag = MpcDiagnostics(system.GetOutputPort("diagnostics").Eval(context))
+    assert forces.shape == (12,) and plan.shape == (12 * N,)
+    assert np.all(np.isfinite(forces)) and np.all(np.isfinite(plan))
+    np.testing.assert_array_equal(forces, plan[:12])
+    assert diag.success == 1.0 and diag.solves == 1 and diag.failures == 0
+    f = forces.reshape(4, 3)
+    # Swing feet (FL, HR at step 0) carry nothing; stance feet the weight.
+    np.testing.assert_allclose(f[[1, 2]], 0.0, atol=FORCE_TOL)
+    assert f[:, 2].sum() == pytest.approx(config.mass * GRAVITY, rel=0.05)
+    assert f[0, 2] > 0 and f[3, 2] > 0
+    # The forward command asks for a forward push.
+    assert f[:, 0].sum() > 5.0
+    if has_ball:
+        normals = state.p_WF - ball[4:7]
+    else:
+        normals = np.tile([0.0, 0.0, 1.0], (4, 1))
+    _check_forces(forces, table[:1], normals[None], config.mu, config.f_max)

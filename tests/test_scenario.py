@@ -1,0 +1,224 @@
+"""Scenario loading (drake_ballbot.scenario): the diagrams load, dotted
+overrides apply, dump/load round-trips, and every bad input raises a one-line
+ScenarioError naming the key and what is allowed."""
+
+import dataclasses as dc
+
+import pytest
+import yaml
+
+from drake_ballbot import scenario as sc
+from drake_ballbot.scenario import (
+    Scenario,
+    ScenarioError,
+    dump_scenario,
+    load_scenario,
+    scenario_from_data,
+)
+
+from conftest import DIAGRAMS
+
+DIAGRAM_FILES = sorted(DIAGRAMS.glob("*.yaml"))
+BALL_FILE = DIAGRAMS / "ball_hold.yaml"
+FLAT_FILE = DIAGRAMS / "stand_flat.yaml"
+
+
+def _comparable(scenario):
+    data = dc.asdict(scenario)
+    data.pop("name")
+    data.pop("source_dir")
+    return data
+
+
+def test_there_are_diagrams():
+    names = {p.stem for p in DIAGRAM_FILES}
+    assert {"stand_flat", "ball_passive", "flat_trot", "ball_hold"} <= names
+
+
+@pytest.mark.parametrize("path", DIAGRAM_FILES, ids=lambda p: p.stem)
+def test_every_diagram_loads(path):
+    s = load_scenario(path)
+    assert isinstance(s, Scenario)
+    assert s.name == path.stem
+    assert s.description
+    raw = yaml.safe_load(path.read_text())
+    assert (s.ball is None) == (raw.get("ball") is None)
+    assert s.duration == pytest.approx(raw.get("duration", 10.0))
+    assert s.reference.kind  # defaulted when empty
+
+
+@pytest.mark.parametrize("path", DIAGRAM_FILES, ids=lambda p: p.stem)
+def test_dump_round_trips(path):
+    s = load_scenario(path)
+    text = dump_scenario(s)
+    # source_dir is not part of the YAML; waypoints files resolve against it.
+    again = scenario_from_data(yaml.safe_load(text), source_dir=s.source_dir)
+    assert _comparable(again) == _comparable(s)
+
+
+def test_dump_round_trips_non_defaults():
+    s = load_scenario(BALL_FILE, [
+        "ball.mass=0.5", "ball.shell=true", "ball.initial_position=[0.1, 2]",
+        "controller.mpc.horizon=12", "reference.kind=circle",
+        "disturbances=[{time: 2.0, impulse: [1, 2, 3], body: ball}]",
+        "initial.robot_offset=[0.05, -0.02]"])
+    again = scenario_from_data(yaml.safe_load(dump_scenario(s)))
+    assert _comparable(again) == _comparable(s)
+    assert again.disturbances[0].body == "ball"
+    assert again.controller.mpc.horizon == 12
+
+
+def test_defaults_of_reference_kind():
+    assert scenario_from_data({}).reference.kind == "velocity"
+    assert scenario_from_data({"ball": {}}).reference.kind == "hold"
+
+
+def test_overrides_apply():
+    s = load_scenario(BALL_FILE, ["ball.mass=0.5", "duration=3",
+                                  "controller.mpc.horizon=8",
+                                  "controller.gait=pronk",
+                                  "initial.robot_offset=[0.1, -0.05]"])
+    assert s.ball.mass == 0.5
+    assert s.ball.radius == 1.0  # untouched keys keep the file's values
+    assert s.duration == 3.0
+    assert s.controller.mpc.horizon == 8
+    assert s.controller.gait == "pronk"
+    assert s.initial.robot_offset == [0.1, -0.05]
+    assert load_scenario(BALL_FILE).ball.mass == 2.0
+
+
+def test_override_creates_ball_section_on_flat_scenario():
+    assert load_scenario(FLAT_FILE).ball is None
+    s = load_scenario(FLAT_FILE, ["ball.mass=0.5"])
+    assert s.ball is not None
+    assert s.ball.mass == 0.5
+    assert s.ball.radius == sc.BallConfig().radius
+    assert s.reference.kind == "hold"
+
+
+def test_override_ball_null_removes_ball():
+    s = load_scenario(BALL_FILE, ["ball=null", "reference.kind=velocity"])
+    assert s.ball is None
+    assert s.controller.kind == "proposed"
+
+
+def test_loaded_scenario_records_its_source(tmp_path):
+    path = tmp_path / "mine.yaml"
+    path.write_text("duration: 2.5\n")
+    s = load_scenario(path)
+    assert s.name == "mine"
+    assert s.source_dir == str(tmp_path.resolve())
+    assert s.duration == 2.5
+
+
+def _assert_one_line(error, *fragments):
+    message = str(error.value)
+    assert "\n" not in message, message
+    for fragment in fragments:
+        assert fragment in message, (fragment, message)
+
+
+# (overrides, fragments the message must contain)
+BAD_OVERRIDES = [
+    (["foo=1"], ["'foo'", "allowed", "duration", "ball"]),
+    (["ball.mas=1"], ["'ball.mas'", "allowed", "mass", "radius"]),
+    (["controller.mpc.horizn=3"], ["controller.mpc.horizn", "horizon"]),
+    (["duration=abc"], ["duration", "a number", "abc"]),
+    (["controller.mpc.horizon=1.5"], ["controller.mpc.horizon",
+                                      "an integer"]),
+    (["ball.shell=3"], ["ball.shell", "true or false"]),
+    (["ball.radius=0"], ["ball.radius", "> 0"]),
+    (["ball.radius=-0.5"], ["ball.radius", "> 0"]),
+    (["ball.mass=0"], ["ball.mass", "> 0"]),
+    (["ball.mass=-2"], ["ball.mass", "> 0"]),
+    (["ball.friction=-0.1"], ["ball.friction", ">= 0"]),
+    (["ground.friction=-0.1"], ["ground.friction", ">= 0"]),
+    (["controller.gait=gallop"], ["controller.gait", "gallop", "trot",
+                                  "bound", "pronk", "pace", "stand"]),
+    (["controller.kind=pid"], ["controller.kind", "pid", "proposed",
+                               "baseline", "stand"]),
+    (["reference.kind=waypoints"], ["reference.waypoints_file", "CSV"]),
+    (["reference.kind=waypoints", "reference.waypoints_file=nope.csv"],
+     ["reference.waypoints_file", "nope.csv", "no such file"]),
+    (["reference.kind=velocity"], ["reference.kind", "velocity", "hold"]),
+    (["duration=-1"], ["duration", "> 0"]),
+    (["duration=.inf"], ["duration", "finite"]),
+    (["ball=3"], ["ball", "mapping"]),
+    (["ball.initial_position=[1]"], ["ball.initial_position", "2 numbers"]),
+]
+
+
+@pytest.mark.parametrize("overrides, fragments", BAD_OVERRIDES,
+                         ids=[";".join(o) for o, _ in BAD_OVERRIDES])
+def test_bad_values_raise_one_line_error(overrides, fragments):
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(BALL_FILE, overrides)
+    _assert_one_line(error, str(BALL_FILE), *fragments)
+
+
+def test_unknown_nested_key_in_file(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("ball:\n  radius: 1.0\n  mas: 2.0\n")
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(path)
+    _assert_one_line(error, str(path), "'ball.mas'", "allowed", "mass")
+
+
+def test_flat_reference_kind_rejected_on_flat_ground():
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(FLAT_FILE, ["reference.kind=hold"])
+    _assert_one_line(error, "reference.kind", "hold", "velocity")
+
+
+def test_missing_scenario_file(tmp_path):
+    path = tmp_path / "nope.yaml"
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(path)
+    _assert_one_line(error, str(path), "no such scenario file")
+
+
+def test_invalid_yaml_file(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("duration: [1, 2\n")
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(path)
+    _assert_one_line(error, str(path), "not valid YAML")
+
+
+def test_top_level_must_be_a_mapping(tmp_path):
+    path = tmp_path / "list.yaml"
+    path.write_text("- 1\n- 2\n")
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(path)
+    _assert_one_line(error, str(path), "mapping")
+
+
+@pytest.mark.parametrize("override", ["ballmass", "=3", "ball.mass"])
+def test_malformed_set(override):
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(BALL_FILE, [override])
+    _assert_one_line(error, "--set", "KEY=VALUE")
+
+
+def test_override_through_a_value_is_refused():
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(BALL_FILE, ["ball.mass.x=3"])
+    _assert_one_line(error, "ball.mass", "not a section")
+
+
+def test_waypoints_file_resolved_against_scenario_folder(tmp_path):
+    (tmp_path / "path.csv").write_text("t,x,y\n0,0,0\n1,1,0\n")
+    scenario_file = tmp_path / "wp.yaml"
+    scenario_file.write_text(
+        "ball: {}\nreference:\n  kind: waypoints\n  waypoints_file: path.csv\n")
+    s = load_scenario(scenario_file)
+    assert sc.waypoints_path(s) == tmp_path.resolve() / "path.csv"
+
+
+def test_scenario_from_data_errors_are_one_line():
+    with pytest.raises(ScenarioError) as error:
+        scenario_from_data({"ball": {"radius": 0.0}})
+    _assert_one_line(error, "ball.radius", "> 0")
+    with pytest.raises(ScenarioError) as error:
+        scenario_from_data({"duration": "abc"})
+    _assert_one_line(error, "duration", "a number")
