@@ -265,6 +265,9 @@ class BallPdGains:
         kp_torque, kd_torque: reference ball torque tau_b_ref (N, N s).
         kp_path, kd_path: feedback of the ball's position and velocity error
             into the reference ball velocity (1/s, -).
+        ka_path: feedback of the ball's velocity error (against the
+            commanded velocity) into the commanded ball acceleration, which
+            sets how far the robot leans ahead of the ball (1/s).
     """
     kp_velocity: float = 3.0
     kd_velocity: float = 1.0
@@ -274,6 +277,7 @@ class BallPdGains:
     kd_torque: float = 5.0
     kp_path: float = 0.5
     kd_path: float = 0.0
+    ka_path: float = 0.0
 
 
 @dc.dataclass

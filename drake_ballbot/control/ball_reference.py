@@ -4,15 +4,27 @@ From the ball path (paths.py) at time t, with e_p = p_b_ref - p_b and
 e_v = v_b_ref - v_b (xy):
 
     v_b_cmd  = v_b_ref + sat(kp_path e_p + kd_path e_v)       ball velocity
-    v_r_ref  = v_b_cmd - kp_v (p_r - p_b) - kd_v (v_r - v_b)  robot velocity
+    v_r_ref  = v_b_cmd - kp_v (p_r - p_b - lean) - kd_v (v_r - v_b)
+                                                             robot velocity
     f_ref    = -kp_f e_p - kd_f e_v                            force on robot
     tau_b_ref = z x (kp_tau e_p + kd_tau e_v)                  torque on ball
 
-p_r is the robot's centre of mass.  The paper prints the last line as
+p_r is the robot's centre of mass.  Two departures from the paper, both
+found necessary on a light ball (README "Control design"):
+  * the damping term acts on the robot-ball relative velocity (the paper
+    damps the robot's own velocity ṗ_r); without it the ball oscillates
+    under a standing robot at sqrt(M g / (R m_eff)) rad/s, ~5.6 rad/s here.
+  * `lean` is where the centre of mass must be, ahead of the ball centre,
+    for the pair to accelerate at a_cmd: a robot pushing the ball's top
+    backwards with M a while its weight rolls the ball forward needs
+    lean = a_cmd (R m_eff + (2R + h) M) / (M g), m_eff = m_b + I_b/R^2, h the
+    centre of mass's height above the feet.  a_cmd = a_b_ref + ka_path
+    (v_b_cmd - v_b), bounded by MAX_ACCELERATION.  The paper prints the last line as
 z x (-kp e_p - kd e_v); with its own definitions (tau_b is the torque the
 feet put on the ball about the ground contact point, e_p = p_ref - p_b) that
 sign would roll the ball away from its reference, so we use the sign that
-rolls it towards it.  `sat` bounds the path feedback at `max_correction`.
+rolls it towards it.  `sat` bounds the path feedback at MAX_CORRECTION, and
+the feedback fades in over `ramp_time` after `start_time`.
 The robot's desired xy is v_r_ref integrated (held within POSITION_LEASH of
 the trunk), its height the support under the hips plus `body_height`, roll
 and pitch zero, yaw from the path.
@@ -36,7 +48,16 @@ from drake_ballbot.control.signals import BodyReference
 
 POSITION_LEASH = 0.1  # m
 MAX_CORRECTION = 0.3  # m/s, bound on the path feedback velocity
+MAX_ACCELERATION = 0.5  # m/s^2, bound on the commanded ball acceleration
+ROBOT_MASS = robot.TOTAL_MASS
+GRAVITY = 9.81
+FINITE_DIFFERENCE_STEP = 0.01  # s, for the path's acceleration
 Z = np.array([0.0, 0.0, 1.0])
+
+
+def _bounded(v, limit):
+    norm = np.linalg.norm(v)
+    return v * (limit / norm) if norm > limit else v
 
 
 def com_offset_in_trunk(q_joints=None):
@@ -83,6 +104,11 @@ class BallReference(LeafSystem):
                               duration=duration)
         self._period = period
         self._p_BCm = com_offset_in_trunk()
+        m_eff = ball.mass + ball.inertia / ball.radius**2
+        com_height = body_height - self._p_BCm[2]
+        self.lean_per_acceleration = (
+            (ball.radius * m_eff + (2 * ball.radius + com_height) * ROBOT_MASS)
+            / (ROBOT_MASS * GRAVITY))
         self._robot = self.DeclareVectorInputPort("robot_state",
                                                   ROBOT_STATE_SIZE)
         self._ball = self.DeclareVectorInputPort("ball_state",
@@ -105,15 +131,33 @@ class BallReference(LeafSystem):
         e_v = point.v - ball.v_WC[:2]
         return state, ball, point, e_p, e_v
 
-    def robot_velocity(self, state, ball, point, e_p, e_v):
+    def _ease(self, t):
+        """Path feedback fades in from start_time over ramp_time, so that a
+        path that starts away from the ball (the paper's circle) is joined
+        gently."""
+        tau = t - self.config.start_time
+        if tau <= 0:
+            return 0.0
+        ramp = self.config.ramp_time
+        return 1.0 if ramp <= 0 else min(1.0, tau / ramp)
+
+    def path_acceleration(self, t):
+        h = FINITE_DIFFERENCE_STEP
+        return (self.path(t + h).v - self.path(max(t - h, 0.0)).v) / (
+            t + h - max(t - h, 0.0))
+
+    def robot_velocity(self, state, ball, point, e_p, e_v, t):
         g = self.gains
-        correction = g.kp_path * e_p + g.kd_path * e_v
-        norm = np.linalg.norm(correction)
-        if norm > MAX_CORRECTION:
-            correction *= MAX_CORRECTION / norm
-        p_com = state.p_WB + state.R_WB @ self._p_BCm
+        correction = self._ease(t) * (g.kp_path * e_p + g.kd_path * e_v)
+        correction = _bounded(correction, MAX_CORRECTION)
         v_ball_cmd = point.v + correction
-        return (v_ball_cmd - g.kp_velocity * (p_com[:2] - ball.p_WC[:2])
+        a_cmd = _bounded(self.path_acceleration(t) + self._ease(t)
+                         * g.ka_path * (v_ball_cmd - ball.v_WC[:2]),
+                         MAX_ACCELERATION)
+        lean = self.lean_per_acceleration * a_cmd
+        p_com = state.p_WB + state.R_WB @ self._p_BCm
+        return (v_ball_cmd
+                - g.kp_velocity * (p_com[:2] - ball.p_WC[:2] - lean)
                 - g.kd_velocity * (state.v_WB[:2] - ball.v_WC[:2]))
 
     def _initialize(self, context, discrete_state):
@@ -124,7 +168,7 @@ class BallReference(LeafSystem):
         state, ball, point, e_p, e_v = self._inputs(context)
         p = (context.get_discrete_state(self._state).value()
              + self._period * self.robot_velocity(state, ball, point, e_p,
-                                                  e_v))
+                                                  e_v, context.get_time()))
         p = np.clip(p, state.p_WB[:2] - POSITION_LEASH,
                     state.p_WB[:2] + POSITION_LEASH)
         discrete_state.set_value(self._state, p)
@@ -132,7 +176,8 @@ class BallReference(LeafSystem):
     def _calc_body(self, context, output):
         state, ball, point, e_p, e_v = self._inputs(context)
         xy = context.get_discrete_state(self._state).value()
-        v = self.robot_velocity(state, ball, point, e_p, e_v)
+        v = self.robot_velocity(state, ball, point, e_p, e_v,
+                                context.get_time())
         ref = BodyReference(np.zeros(12))
         ref.x, ref.y = xy
         ref.z = support_height(xy, point.yaw, ball.p_WC,
