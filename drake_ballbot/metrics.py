@@ -19,7 +19,7 @@ from drake_ballbot.control.signals import (
 COMMON_KEYS = ("scenario", "sim_time_s", "wall_time_s", "real_time_factor",
                "fell", "fall_time_s", "fall_reason", "mpc_solve_ms_p50",
                "mpc_solve_ms_p95", "wbic_ms_p50", "wbic_ms_p95",
-               "mpc_failures")
+               "mpc_failures", "wbic_failures")
 FLAT_KEYS = ("mean_forward_speed_mps", "velocity_rmse_mps",
              "yaw_rate_rmse_radps", "height_rmse_m")
 BALL_KEYS = ("on_ball", "ball_position_rmse_m", "ball_speed_max_mps",
@@ -113,6 +113,8 @@ def compute_summary(result):
                               fields)
         summary["wbic_ms_p50"] = _percentile(ticks, 50)
         summary["wbic_ms_p95"] = _percentile(ticks, 95)
+        summary["wbic_failures"] = int(
+            log["wbic_diagnostics"][-1, fields.index("failures")])
     trunk = trunk_kinematics(log["robot_state"])
     settled = t >= scenario.metrics.settle_time
     if scenario.ball is None:

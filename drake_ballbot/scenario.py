@@ -13,6 +13,7 @@ frame W unless a name says otherwise.
 import dataclasses as dc
 import math
 from pathlib import Path
+import re
 import types
 import typing
 from typing import Optional
@@ -32,6 +33,21 @@ PUSH_BODIES = ("trunk", "ball")
 
 class ScenarioError(ValueError):
     """Bad scenario input; the message is one line meant for the user."""
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's SafeLoader, but reading 1e-4 as a number (YAML 1.2) rather
+    than as the string '1e-4' (YAML 1.1 wants 1.0e-4)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"""),
+    list("-+0123456789"))
+
+
+def _parse_yaml(text):
+    return yaml.load(text, Loader=_Loader)
 
 
 # --------------------------------------------------------------------------
@@ -180,7 +196,9 @@ class WbicConfig:
         kp_foot, kd_foot: swing-foot task gains.
         joint_kp, joint_kd: joint PD gains (abad, hip, knee) sent with the
             feed-forward torques; executed by the plant at every step.
-        floating_base_weight: Q of the floating-base acceleration relaxation.
+        floating_base_weight: Q of the floating-base acceleration relaxation
+            (MIT uses 0.1; 1.0 keeps more of the body tasks, which the ball
+            needs and flat ground tolerates).
         reaction_force_weight: Q of the reaction-force relaxation.
         f_max: normal-force bound in the QP (N).
     """
@@ -193,7 +211,7 @@ class WbicConfig:
     kd_foot: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
     joint_kp: list[float] = dc.field(default_factory=lambda: [3.0, 3.0, 3.0])
     joint_kd: list[float] = dc.field(default_factory=lambda: [1.0, 0.2, 0.2])
-    floating_base_weight: float = 0.1
+    floating_base_weight: float = 1.0
     reaction_force_weight: float = 1.0
     f_max: float = 1500.0
 
@@ -238,13 +256,14 @@ class ControllerConfig:
         kind: proposed, baseline or stand.
         gait: stand, trot, bound, pronk or pace.
         gait_cycle: gait period (s).
-        gait_start: time the gait starts; before it all feet stand (s).
+        gait_start: time the gait starts; before it all four feet stand, so
+            that the contacts settle before the first lift-off (s).
         mpc, swing, wbic, foot_placement, stand: the parts' parameters.
     """
     kind: str = "proposed"
     gait: str = "trot"
     gait_cycle: float = 0.26
-    gait_start: float = 0.0
+    gait_start: float = 0.3
     mpc: MpcConfig = dc.field(default_factory=MpcConfig)
     swing: SwingConfig = dc.field(default_factory=SwingConfig)
     wbic: WbicConfig = dc.field(default_factory=WbicConfig)
@@ -427,7 +446,7 @@ def load_scenario(path, overrides=()):
     if not path.is_file():
         raise ScenarioError(f"{path}: no such scenario file")
     try:
-        data = yaml.safe_load(path.read_text()) or {}
+        data = _parse_yaml(path.read_text()) or {}
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark else ""
@@ -470,7 +489,7 @@ def _apply_override(data, override, path):
             f"{path}: --set {override!r}: expected KEY=VALUE, e.g. "
             "ball.mass=0.5")
     try:
-        value = yaml.safe_load(text) if text.strip() else ""
+        value = _parse_yaml(text) if text.strip() else ""
     except yaml.YAMLError:
         raise ScenarioError(
             f"{path}: --set {key}: {text!r} is not a YAML value") from None

@@ -39,8 +39,8 @@ from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
     ROBOT_STATE_SIZE,
     BallState,
-    RobotModel,
     RobotState,
+    com_offset_in_trunk,
     cross,
     rotation_z,
 )
@@ -58,18 +58,6 @@ Z = np.array([0.0, 0.0, 1.0])
 def _bounded(v, limit):
     norm = np.linalg.norm(v)
     return v * (limit / norm) if norm > limit else v
-
-
-def com_offset_in_trunk(q_joints=None):
-    """p_BCm: the whole robot's centre of mass in the trunk frame at a pose
-    (the stand pose by default)."""
-    model = RobotModel()
-    q = np.zeros(19)
-    q[0] = 1.0
-    q[7:] = (np.tile(robot.STAND_JOINT_ANGLES, 4) if q_joints is None
-             else q_joints)
-    model.update(q, np.zeros(18))
-    return model.plant.CalcCenterOfMassPositionInWorld(model.context)
 
 
 def support_height(p_WB_xy, yaw, p_WC, radius):

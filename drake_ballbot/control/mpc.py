@@ -37,8 +37,10 @@ from drake_ballbot.control.robot_model import (
     ROBOT_STATE_SIZE,
     BallState,
     RobotState,
+    com_offset_in_trunk,
     cross,
     rotation_z,
+    rpy_to_rotation,
     skew,
 )
 from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
@@ -272,9 +274,13 @@ class MpcProblem:
         return u_ref.ravel()
 
 
-def mpc_state(state):
-    """The MPC's 12-vector from a RobotState."""
-    return np.concatenate([state.rpy, state.p_WB, state.w_WB, state.v_WB])
+def mpc_state(state, p_BCm=np.zeros(3)):
+    """The MPC's 12-vector from a RobotState: the body's orientation and
+    angular velocity, and its centre of mass Cm (at p_BCm in the trunk
+    frame) position and velocity."""
+    p_BCm_W = state.R_WB @ p_BCm
+    return np.concatenate([state.rpy, state.p_WB + p_BCm_W, state.w_WB,
+                           state.v_WB + cross(state.w_WB, p_BCm_W)])
 
 
 def unwrap_to(angle, near):
@@ -282,15 +288,20 @@ def unwrap_to(angle, near):
     return near + np.mod(angle - near + np.pi, 2 * np.pi) - np.pi
 
 
-def reference_trajectory(reference, x0, horizon, dt):
-    """x_ref(1..N) (N, 12) extrapolated from the body reference at time t."""
+def reference_trajectory(reference, x0, horizon, dt, p_BCm=np.zeros(3)):
+    """x_ref(1..N) (N, 12) extrapolated from the body reference at time t
+    (a reference for the trunk origin, turned into one for the centre of
+    mass at p_BCm)."""
     ref = BodyReference(np.asarray(reference))
     yaw0 = unwrap_to(ref.yaw, x0[2])
     x_ref = np.zeros((horizon, NX))
     for k in range(horizon):
         tau = (k + 1) * dt
-        x_ref[k] = [ref.roll, ref.pitch, yaw0 + ref.wz * tau,
-                    ref.x + ref.vx * tau, ref.y + ref.vy * tau, ref.z,
+        yaw = yaw0 + ref.wz * tau
+        offset = rpy_to_rotation([ref.roll, ref.pitch, yaw]) @ p_BCm
+        x_ref[k] = [ref.roll, ref.pitch, yaw,
+                    ref.x + ref.vx * tau + offset[0],
+                    ref.y + ref.vy * tau + offset[1], ref.z + offset[2],
                     ref.wx, ref.wy, ref.wz, ref.vx, ref.vy, ref.vz]
     return x_ref
 
@@ -349,6 +360,11 @@ class ConvexMpc(LeafSystem):
         super().__init__()
         has_ball = ball_radius is not None
         self._ball_radius = ball_radius
+        # The single rigid body sits at the robot's centre of mass (7 mm
+        # behind and 9 mm below the trunk origin at the stand pose), not at
+        # the trunk origin as in MIT's MPC: that offset alone tilts the
+        # trunk nose-up when the plan balances moments about the origin.
+        self._p_BCm = com_offset_in_trunk()
         self.config = config
         self.problem = MpcProblem(config)
         self._use_force_reference = use_force_reference
@@ -390,8 +406,9 @@ class ConvexMpc(LeafSystem):
                 if self._ball is not None else None)
         # Timed from here: the inputs above are other systems' work.
         start = time.perf_counter()
-        x0 = mpc_state(state)
-        x_ref = reference_trajectory(reference, x0, N, cfg.period)
+        x0 = mpc_state(state, self._p_BCm)
+        x_ref = reference_trajectory(reference, x0, N, cfg.period,
+                                     self._p_BCm)
         feet = loaded_feet_over_horizon(
             state.p_WF, footholds, table, cfg.period,
             None if ball is None else self._surface_velocity(ball))

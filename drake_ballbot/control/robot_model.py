@@ -169,3 +169,15 @@ class RobotModel:
         return self.plant.CalcBiasTranslationalAcceleration(
             self.context, JacobianWrtVariable.kV, self.foot_frames[leg],
             self._zero, self.world, self.world).ravel()
+
+
+def com_offset_in_trunk(q_joints=None):
+    """p_BCm: the whole robot's centre of mass in the trunk frame at a pose
+    (the stand pose by default)."""
+    model = RobotModel()
+    q = np.zeros(19)
+    q[0] = 1.0
+    q[7:] = (np.tile(robot.STAND_JOINT_ANGLES, 4) if q_joints is None
+             else q_joints)
+    model.update(q, np.zeros(18))
+    return model.plant.CalcCenterOfMassPositionInWorld(model.context)

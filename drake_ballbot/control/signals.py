@@ -21,4 +21,4 @@ MpcDiagnostics = namedview("MpcDiagnostics", [
 
 # WBIC diagnostics (the last tick).
 WbicDiagnostics = namedview("WbicDiagnostics", [
-    "tick_ms", "qp_active", "ticks"])
+    "tick_ms", "qp_active", "ticks", "failures"])

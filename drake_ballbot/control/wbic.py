@@ -62,6 +62,11 @@ def rotation_error(R_des, R):
                      R_err[1, 0] - R_err[0, 1]])
     if angle < 1e-6:
         return 0.5 * axis
+    if angle > np.pi - 1e-3:
+        # Near a half turn sin(angle) ~ 0: take the axis from R_err + I.
+        k = int(np.argmax(np.diag(R_err)))
+        column = (R_err + np.eye(3))[:, k]
+        return angle * column / np.linalg.norm(column)
     return angle / (2.0 * np.sin(angle)) * axis
 
 
@@ -229,11 +234,18 @@ class Wbic(LeafSystem):
         forces = np.zeros((4, 3))
         forces[stance] = f.reshape(-1, 3)
         q_des, v_des = self._joint_targets(state, ref, swing, contact)
-        discrete_state.set_value(self._command,
-                                 np.concatenate([tau, q_des, v_des]))
-        discrete_state.set_value(self._wbic_forces, forces.ravel())
+        command = np.concatenate([tau, q_des, v_des])
         diag = WbicDiagnostics(context.get_discrete_state(self._diag)
                                .value().copy())
+        if not (np.all(np.isfinite(command)) and np.all(np.isfinite(forces))):
+            # Never send NaN to the plant: no feed-forward, hold the joints
+            # where they are (the joint PD damps), and count the failure.
+            diag.failures += 1
+            command = np.concatenate([np.zeros(12), state.q_joints,
+                                      np.zeros(12)])
+            forces = np.zeros((4, 3))
+        discrete_state.set_value(self._command, command)
+        discrete_state.set_value(self._wbic_forces, forces.ravel())
         diag.ticks += 1
         diag.qp_active = float(qp_active)
         diag.tick_ms = 1e3 * (time.perf_counter() - start)
