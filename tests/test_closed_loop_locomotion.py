@@ -1,6 +1,7 @@
 """Short closed-loop locomotion runs (drake_ballbot.simulation.simulate):
 the baseline trot on flat ground tracks 0.5 m/s, and the proposed controller
-trots on the ball and stays on it.  Full-length runs are marked slow."""
+trots on the ball and stays on it.  Full-length runs are in
+test_acceptance.py (slow)."""
 
 import numpy as np
 import pytest
@@ -80,15 +81,3 @@ def _longest_gap(t, touching):
     assert np.linalg.norm(trunk[-1, :2] - p_ball[-1, :2]) < 0.2
     diagnostics = MpcDiagnostics(result.log["mpc_diagnostics"][-1])
     assert diagnostics.solves > 100
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", ["flat_trot", "ball_hold", "ball_line",
-                                  "ball_circle"])
-def test_full_length_runs_do_not_fall(name):
-    scenario = load_scenario(DIAGRAMS / f"{name}.yaml")
-    result = simulate(scenario)
-    assert not result.fell, (result.fall_time, result.fall_reason)
-    assert result.sim_time == pytest.approx(scenario.duration, abs=1e-6)
-    if scenario.ball is not None:
-        assert result.summary["on_ball"] is True

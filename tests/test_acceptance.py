@@ -1,0 +1,150 @@
+"""Acceptance runs: the figures the issues ask for, on full-length runs.
+
+Slow (about 15 minutes on a 2-core machine): `make acceptance` or
+`pytest -m slow tests/test_acceptance.py`.  Each test runs one scenario from
+diagrams/ with the issue's overrides and checks the issue's thresholds; the
+measured figures are printed (`pytest -s`) so that a run doubles as the
+report.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from drake_ballbot.metrics import trunk_kinematics
+from drake_ballbot.scenario import load_scenario
+from drake_ballbot.simulation import simulate
+
+from conftest import DIAGRAMS
+
+pytestmark = pytest.mark.slow
+
+_RUNS = {}
+
+
+def run(name, duration, *overrides):
+    """Simulates diagrams/<name>.yaml once per (name, duration, overrides)."""
+    key = (name, duration, overrides)
+    if key not in _RUNS:
+        scenario = load_scenario(DIAGRAMS / f"{name}.yaml", list(overrides))
+        result = simulate(scenario, duration=duration)
+        figures = {k: v for k, v in result.summary.items() if v is not None}
+        print(f"\n{name} {' '.join(overrides)}: {json.dumps(figures)}")
+        _RUNS[key] = result
+    return _RUNS[key]
+
+
+def heading_frame_velocity(result, since):
+    """Mean trunk velocity (forward, left) in its heading frame after
+    `since` seconds."""
+    trunk = trunk_kinematics(result.log["robot_state"])
+    t = result.log["time"]
+    yaw = trunk["rpy"][:, 2]
+    v = trunk["v"][:, :2]
+    forward = v[:, 0] * np.cos(yaw) + v[:, 1] * np.sin(yaw)
+    left = -v[:, 0] * np.sin(yaw) + v[:, 1] * np.cos(yaw)
+    late = t >= since
+    return forward[late].mean(), left[late].mean()
+
+
+# --------------------------------------------------------- flat ground (#3)
+
+
+@pytest.mark.parametrize("vx", [0.5, 1.0])
+def test_flat_trot_forward(vx):
+    result = run("flat_trot", 20.0, f"reference.vx={vx}")
+    s = result.summary
+    assert not s["fell"], s["fall_reason"]
+    assert s["mean_forward_speed_mps"] == pytest.approx(vx, rel=0.10)
+    assert s["velocity_rmse_mps"] <= 0.15
+    assert s["height_rmse_m"] <= 0.02
+
+
+def test_flat_trot_sideways():
+    result = run("flat_trot", 20.0, "reference.vx=0", "reference.vy=0.3")
+    assert not result.fell, result.fall_reason
+    _, left = heading_frame_velocity(result, since=10.0)
+    assert left == pytest.approx(0.3, rel=0.15)
+
+
+def test_flat_trot_curve():
+    result = run("flat_trot", 20.0, "reference.vx=0.5",
+                 "reference.yaw_rate=0.5")
+    assert not result.fell, result.fall_reason
+    forward, _ = heading_frame_velocity(result, since=10.0)
+    assert forward == pytest.approx(0.5, rel=0.15)
+
+
+def test_flat_turn_in_place():
+    result = run("flat_turn", 20.0)
+    s = result.summary
+    assert not s["fell"], s["fall_reason"]
+    assert s["yaw_rate_rmse_radps"] <= 0.2
+
+
+@pytest.mark.parametrize("gait,vx", [("bound", 0.0), ("bound", 0.5),
+                                     ("pronk", 0.0), ("pronk", 0.5),
+                                     ("pace", 0.0)])
+def test_flat_other_gaits(gait, vx):
+    result = run(f"flat_{gait}", 10.0, f"reference.vx={vx}")
+    assert not result.fell, result.fall_reason
+
+
+# ------------------------------------------------------------- the ball (#4)
+
+
+def test_ball_hold():
+    s = run("ball_hold", 60.0).summary
+    assert s["on_ball"], s["fall_reason"]
+    assert s["ball_position_rmse_m"] <= 0.05
+
+
+def test_ball_circle():
+    s = run("ball_circle", 40.0).summary
+    assert s["on_ball"], s["fall_reason"]
+    assert s["ball_position_rmse_m"] <= 0.10
+    assert s["robot_yaw_rmse_rad"] <= 0.15
+
+
+@pytest.mark.parametrize("name,duration", [("ball_line", 20.0),
+                                           ("ball_sinusoid", 30.0)])
+def test_ball_paths(name, duration):
+    s = run(name, duration).summary
+    assert s["on_ball"], s["fall_reason"]
+    assert s["ball_position_rmse_m"] <= 0.10
+
+
+def test_ball_turn():
+    s = run("ball_turn", 20.0).summary
+    assert s["on_ball"], s["fall_reason"]
+    assert s["ball_position_rmse_m"] <= 0.15
+    assert s["robot_yaw_rmse_rad"] <= 0.15
+
+
+def test_ball_ramp_top_speed():
+    proposed = run("ball_ramp", 20.0).summary
+    baseline = run("ball_ramp", 20.0, "controller.kind=baseline").summary
+    print(f"\nramp: proposed sustains {proposed['ball_speed_max_mps']:.3f} "
+          f"m/s, baseline {baseline['ball_speed_max_mps']:.3f} m/s "
+          f"(baseline fell: {baseline['fell']} at {baseline['fall_time_s']})")
+    assert proposed["ball_speed_max_mps"] >= 0.75
+    # "while staying on": the proposed controller did not fall before the
+    # end of the run in which it reached that speed.
+    assert proposed["on_ball"], proposed["fall_reason"]
+
+
+@pytest.mark.parametrize("name", ["ball_bound", "ball_pronk"])
+def test_ball_other_gaits(name):
+    s = run(name, 20.0).summary
+    assert s["on_ball"], s["fall_reason"]
+
+
+def test_circle_contact_force_error_proposed_below_baseline():
+    proposed = run("ball_circle", 40.0).summary
+    baseline = run("ball_circle", 40.0, "controller.kind=baseline").summary
+    print(f"\ncircle contact-force MSE, first 10 s: proposed "
+          f"{proposed['contact_force_mse_n2']:.1f} N^2, baseline "
+          f"{baseline['contact_force_mse_n2']:.1f} N^2 (baseline fell: "
+          f"{baseline['fell']} at {baseline['fall_time_s']})")
+    assert proposed["contact_force_mse_n2"] < baseline["contact_force_mse_n2"]
