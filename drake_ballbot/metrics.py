@@ -53,6 +53,16 @@ def unique_events(diagnostics, counter_field, value_field, fields):
     return values[changed]
 
 
+def _timing_figures(diagnostics, fields, counter, value, prefix):
+    """p50/p95 of a per-event time, and the failure count."""
+    times = unique_events(diagnostics, counter, value, fields)
+    system = prefix.split("_")[0]
+    return {f"{prefix}_p50": _percentile(times, 50),
+            f"{prefix}_p95": _percentile(times, 95),
+            f"{system}_failures": int(diagnostics[-1,
+                                                  fields.index("failures")])}
+
+
 def trunk_kinematics(robot_state):
     """Yaw, pitch, roll (N each), position (N, 3), velocity (N, 3),
     angular velocity (N, 3) from the logged robot state."""
@@ -99,22 +109,14 @@ def compute_summary(result):
         "fall_time_s": result.fall_time,
         "fall_reason": result.fall_reason,
     })
-    if "mpc_diagnostics" in log:
-        fields = list(MpcDiagnostics._fields)
-        solves = unique_events(log["mpc_diagnostics"], "solves", "solve_ms",
-                               fields)
-        summary["mpc_solve_ms_p50"] = _percentile(solves, 50)
-        summary["mpc_solve_ms_p95"] = _percentile(solves, 95)
-        summary["mpc_failures"] = int(
-            log["mpc_diagnostics"][-1, fields.index("failures")])
-    if "wbic_diagnostics" in log:
-        fields = list(WbicDiagnostics._fields)
-        ticks = unique_events(log["wbic_diagnostics"], "ticks", "tick_ms",
-                              fields)
-        summary["wbic_ms_p50"] = _percentile(ticks, 50)
-        summary["wbic_ms_p95"] = _percentile(ticks, 95)
-        summary["wbic_failures"] = int(
-            log["wbic_diagnostics"][-1, fields.index("failures")])
+    for name, fields, counter, value, prefix in (
+            ("mpc_diagnostics", MpcDiagnostics._fields, "solves", "solve_ms",
+             "mpc_solve_ms"),
+            ("wbic_diagnostics", WbicDiagnostics._fields, "ticks", "tick_ms",
+             "wbic_ms")):
+        if name in log:
+            summary.update(_timing_figures(log[name], list(fields), counter,
+                                           value, prefix))
     trunk = trunk_kinematics(log["robot_state"])
     settled = t >= scenario.metrics.settle_time
     if scenario.ball is None:

@@ -47,22 +47,35 @@ def add_mini_cheetah(plant, model_name="mini_cheetah"):
 
 def leg_forward_kinematics(q_leg, leg):
     """Foot point in the leg frame for joint angles (abad, hip, knee)."""
-    q1, q2, q3 = q_leg
-    side = SIDE_SIGN[leg]
-    l1, l2, l3, l4 = (ABAD_LINK_LENGTH, HIP_LINK_LENGTH, KNEE_LINK_LENGTH,
-                      KNEE_LINK_Y_OFFSET)
-    reach = l2 * np.cos(q2) + l3 * np.cos(q2 + q3)
-    return np.array([
-        l3 * np.sin(q2 + q3) + l2 * np.sin(q2),
-        (l1 + l4) * side * np.cos(q1) + np.sin(q1) * reach,
-        (l1 + l4) * side * np.sin(q1) - np.cos(q1) * reach,
-    ])
+    p, _ = _leg_kinematics(np.asarray(q_leg, float).reshape(1, 3),
+                           SIDE_SIGN[leg:leg + 1])
+    return p[0]
 
 
 def leg_jacobian(q_leg, leg):
     """d(foot point in leg frame)/d(q_leg), 3x3."""
-    q1, q2, q3 = q_leg
-    side = SIDE_SIGN[leg]
+    _, J = _leg_kinematics(np.asarray(q_leg, float).reshape(1, 3),
+                           SIDE_SIGN[leg:leg + 1])
+    return J[0]
+
+
+def legs_forward_kinematics(q_joints):
+    """Foot points in their leg frames (4x3) and the leg Jacobians (4x3x3)
+    of all four legs at once."""
+    return _leg_kinematics(np.asarray(q_joints, float).reshape(4, 3),
+                           SIDE_SIGN)
+
+
+def _leg_kinematics(q, side):
+    """MIT's closed-form leg kinematics for n legs: q (n x 3) joint angles,
+    side (n) side signs; returns foot points (n x 3) and Jacobians
+    (n x 3 x 3) in the leg frames:
+
+        p_x = l3 sin(q2 + q3) + l2 sin q2
+        p_y = (l1 + l4) s cos q1 + sin q1 (l2 cos q2 + l3 cos(q2 + q3))
+        p_z = (l1 + l4) s sin q1 - cos q1 (l2 cos q2 + l3 cos(q2 + q3))
+    """
+    q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
     l1, l2, l3, l4 = (ABAD_LINK_LENGTH, HIP_LINK_LENGTH, KNEE_LINK_LENGTH,
                       KNEE_LINK_Y_OFFSET)
     d = (l1 + l4) * side
@@ -72,11 +85,18 @@ def leg_jacobian(q_leg, leg):
     reach = l2 * c2 + l3 * c23
     dreach_dq2 = -l2 * s2 - l3 * s23
     dreach_dq3 = -l3 * s23
-    return np.array([
-        [0.0, l3 * c23 + l2 * c2, l3 * c23],
-        [-d * s1 + c1 * reach, s1 * dreach_dq2, s1 * dreach_dq3],
-        [d * c1 + s1 * reach, -c1 * dreach_dq2, -c1 * dreach_dq3],
-    ])
+    p = np.column_stack([l3 * s23 + l2 * s2, d * c1 + s1 * reach,
+                         d * s1 - c1 * reach])
+    J = np.zeros((q.shape[0], 3, 3))
+    J[:, 0, 1] = l3 * c23 + l2 * c2
+    J[:, 0, 2] = l3 * c23
+    J[:, 1, 0] = -d * s1 + c1 * reach
+    J[:, 1, 1] = s1 * dreach_dq2
+    J[:, 1, 2] = s1 * dreach_dq3
+    J[:, 2, 0] = d * c1 + s1 * reach
+    J[:, 2, 1] = -c1 * dreach_dq2
+    J[:, 2, 2] = -c1 * dreach_dq3
+    return p, J
 
 
 def leg_inverse_kinematics(p_leg, leg):
@@ -106,34 +126,6 @@ def leg_inverse_kinematics(p_leg, leg):
     q2 = np.arctan2(px, reach) - np.arctan2(l3 * np.sin(q3),
                                              l2 + l3 * np.cos(q3))
     return np.array([q1, q2, q3])
-
-
-def legs_forward_kinematics(q_joints):
-    """Foot points in their leg frames (4x3) and the leg Jacobians (4x3x3)
-    of all four legs at once (the same formulas as above, vectorized)."""
-    q = np.asarray(q_joints).reshape(4, 3)
-    q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
-    l1, l2, l3, l4 = (ABAD_LINK_LENGTH, HIP_LINK_LENGTH, KNEE_LINK_LENGTH,
-                      KNEE_LINK_Y_OFFSET)
-    d = (l1 + l4) * SIDE_SIGN
-    s1, c1 = np.sin(q1), np.cos(q1)
-    s2, c2 = np.sin(q2), np.cos(q2)
-    s23, c23 = np.sin(q2 + q3), np.cos(q2 + q3)
-    reach = l2 * c2 + l3 * c23
-    dreach_dq2 = -l2 * s2 - l3 * s23
-    dreach_dq3 = -l3 * s23
-    p = np.column_stack([l3 * s23 + l2 * s2, d * c1 + s1 * reach,
-                         d * s1 - c1 * reach])
-    J = np.zeros((4, 3, 3))
-    J[:, 0, 1] = l3 * c23 + l2 * c2
-    J[:, 0, 2] = l3 * c23
-    J[:, 1, 0] = -d * s1 + c1 * reach
-    J[:, 1, 1] = s1 * dreach_dq2
-    J[:, 1, 2] = s1 * dreach_dq3
-    J[:, 2, 0] = d * c1 + s1 * reach
-    J[:, 2, 1] = -c1 * dreach_dq2
-    J[:, 2, 2] = -c1 * dreach_dq3
-    return p, J
 
 
 def feet_in_trunk(q_joints):

@@ -25,7 +25,6 @@ from pydrake.geometry import (
     GeometrySet,
     HalfSpace,
     ProximityProperties,
-    Role,
     RoleAssign,
     Sphere,
 )

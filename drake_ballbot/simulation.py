@@ -11,13 +11,11 @@ reporter, pushes, loggers and, when a Meshcat is given, its visualizers.
 import dataclasses as dc
 import time
 
-import numpy as np
 from pydrake.geometry import (
     Meshcat,
     MeshcatParams,
     MeshcatVisualizer,
     MeshcatVisualizerParams,
-    Rgba,
 )
 from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
 from pydrake.multibody.tree import PdControllerGains

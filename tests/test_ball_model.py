@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 from drake_ballbot.control import ball_model as bm
-from drake_ballbot.control.robot_model import RobotModel, skew
-from drake_ballbot import robot
+from drake_ballbot.control.robot_model import RobotModel
 from drake_ballbot import scene as scene_module
 from drake_ballbot.scenario import scenario_from_data
 

@@ -63,6 +63,15 @@ def test_ball_hold_stays_on_ball(ball_hold):
     t = result.log["time"]
     assert _longest_gap(t, on_ball.max(axis=1) > 0) < 0.02
     assert on_ball.sum(axis=1).mean() >= 2.0
+    # The ball is held near its start, under the robot.
+    p_ball = result.log["ball_state"][:, 4:7]
+    start = np.array([*scenario.ball.initial_position, scenario.ball.radius])
+    assert np.linalg.norm(p_ball[:, :2] - start[:2], axis=1).max() < 0.25
+    trunk = result.log["robot_state"][:, 4:7]
+    assert np.linalg.norm(trunk[-1, :2] - p_ball[-1, :2]) < 0.2
+    diagnostics = MpcDiagnostics(result.log["mpc_diagnostics"][-1])
+    assert diagnostics.solves > 100
+
 
 
 def _longest_gap(t, touching):
@@ -73,11 +82,3 @@ def _longest_gap(t, touching):
         elif on and start is not None:
             longest, start = max(longest, time - start), None
     return longest if start is None else max(longest, t[-1] - start)
-    # The ball is held near its start, under the robot.
-    p_ball = result.log["ball_state"][:, 4:7]
-    start = np.array([*scenario.ball.initial_position, scenario.ball.radius])
-    assert np.linalg.norm(p_ball[:, :2] - start[:2], axis=1).max() < 0.25
-    trunk = result.log["robot_state"][:, 4:7]
-    assert np.linalg.norm(trunk[-1, :2] - p_ball[-1, :2]) < 0.2
-    diagnostics = MpcDiagnostics(result.log["mpc_diagnostics"][-1])
-    assert diagnostics.solves > 100

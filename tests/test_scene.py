@@ -5,7 +5,6 @@ its own rolls without slip after a horizontal push."""
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
