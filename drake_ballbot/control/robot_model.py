@@ -69,6 +69,10 @@ def skew(v):
                      [-v[1], v[0], 0.0]])
 
 
+_RECENT_STATES = {}
+_RECENT_STATES_SIZE = 8
+
+
 class RobotState:
     """The robot's state unpacked into named, world-frame quantities.
 
@@ -89,7 +93,17 @@ class RobotState:
 
     @classmethod
     def from_vector(cls, x):
-        return cls(x)
+        """The RobotState of x.  Several systems unpack the same state in a
+        control tick, so recent ones are memoized (treat them as
+        read-only)."""
+        key = np.asarray(x).tobytes()
+        state = _RECENT_STATES.get(key)
+        if state is None:
+            state = cls(x)
+            if len(_RECENT_STATES) >= _RECENT_STATES_SIZE:
+                _RECENT_STATES.pop(next(iter(_RECENT_STATES)))
+            _RECENT_STATES[key] = state
+        return state
 
     @functools.cached_property
     def _feet(self):

@@ -356,19 +356,22 @@ class Wbic(LeafSystem):
         w_body = np.array([ref.wx, ref.wy, ref.wz])
         q_des = state.q_joints.copy()
         v_des = np.zeros(12)
+        v_B = np.zeros((4, 3))
+        reachable = np.ones(4, dtype=bool)
         for i in range(4):
             if contact[i]:
                 p_W, v_W = state.p_WF[i], state.v_WF[i]
             else:
                 p_W, v_W = swing[0, i], swing[1, i]
             p_B = R_des.T @ (p_W - p_des)
-            v_B = R_des.T @ (v_W - v_body - cross(w_body, p_W - p_des))
+            v_B[i] = R_des.T @ (v_W - v_body - cross(w_body, p_W - p_des))
             try:
-                q_leg = robot.leg_inverse_kinematics(p_B - robot.p_BA[i], i)
+                q_des[3 * i:3 * i + 3] = robot.leg_inverse_kinematics(
+                    p_B - robot.p_BA[i], i)
             except ValueError:
-                continue  # unreachable target: hold the measured angles
-            J_leg = robot.leg_jacobian(q_leg, i)
-            q_des[3 * i:3 * i + 3] = q_leg
-            if abs(np.linalg.det(J_leg)) > 1e-6:
-                v_des[3 * i:3 * i + 3] = np.linalg.solve(J_leg, v_B)
+                reachable[i] = False  # hold the measured angles, at rest
+        _, J_legs = robot.legs_forward_kinematics(q_des)
+        for i, J_leg in enumerate(J_legs):
+            if reachable[i] and abs(np.linalg.det(J_leg)) > 1e-6:
+                v_des[3 * i:3 * i + 3] = np.linalg.solve(J_leg, v_B[i])
         return q_des, v_des
