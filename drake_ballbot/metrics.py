@@ -180,20 +180,22 @@ def _ball_figures(result, log, t, trunk, settled):
         err = np.sum((f_sim - f_cmd)**2, axis=2)[stance]
         out["contact_force_mse_n2"] = float(np.mean(err)) if err.size else (
             None)
-    if "ball_torque_reference" in log:
+    if "ball_torque_reference" in log and "mpc_forces" in log:
         tau_ref = log["ball_torque_reference"]
-        tau = achieved_ball_torque(log, scenario.ball.radius)
+        tau = ball_torque(log, scenario.ball.radius, "mpc_forces")
         out["ball_torque_rmse_nm"] = _rms(np.linalg.norm(
             (tau - tau_ref)[settled, :2], axis=1))
     return out
 
 
-def achieved_ball_torque(log, radius):
-    """Torque on the ball about its ground contact point from the simulated
-    foot forces (N, 3)."""
+def ball_torque(log, radius, forces="mpc_forces"):
+    """Torque on the ball about its ground contact point (N, 3) from the
+    feet at their current positions and the given forces on the robot:
+    "mpc_forces" (the plan, the paper's definition of the torque "exerted on
+    the ball from the R-MPC") or "foot_forces" (the simulated ones)."""
     p_feet = feet_positions(log["robot_state"])
     p_ground = log["ball_state"][:, 4:7] - np.array([0.0, 0.0, radius])
-    f = log["foot_forces"].reshape(-1, 4, 3)
+    f = log[forces].reshape(-1, 4, 3)
     r = p_feet - p_ground[:, None, :]
     return np.sum(np.cross(r, -f), axis=1)
 

@@ -10,7 +10,7 @@ import numpy as np  # noqa: E402
 
 from drake_ballbot.control.signals import BallPath, BodyReference  # noqa
 from drake_ballbot.metrics import (  # noqa: E402
-    achieved_ball_torque,
+    ball_torque,
     trunk_kinematics,
 )
 
@@ -151,13 +151,28 @@ def plot_ball_speed(result, out):
     return _save(fig, out / "ball_speed.png")
 
 
+def _moving_average(x, n):
+    kernel = np.ones(n) / n
+    return np.column_stack([np.convolve(x[:, j], kernel, mode="same")
+                            for j in range(x.shape[1])])
+
+
 def plot_ball_torque(result, out):
+    """The paper's Fig. "ball torque": command vs the torque of the planned
+    forces; the simulated forces' torque averaged over 50 ms for context
+    (unaveraged it is dominated by touch-down impulses)."""
     log, t = result.log, result.log["time"]
-    tau = achieved_ball_torque(log, result.scenario.ball.radius)
+    radius = result.scenario.ball.radius
+    planned = ball_torque(log, radius, "mpc_forces")
+    samples = max(1, int(round(0.05 / result.scenario.output.log_period)))
+    simulated = _moving_average(ball_torque(log, radius, "foot_forces"),
+                                samples)
     fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     for i, ax in enumerate(axes):
-        ax.plot(t, tau[:, i], color="tab:blue", lw=0.6,
-                label="achieved (simulated forces)")
+        ax.plot(t, simulated[:, i], color="tab:gray", lw=0.6,
+                label="simulated forces (50 ms mean)")
+        ax.plot(t, planned[:, i], color="tab:blue", lw=0.8,
+                label="from the MPC's forces")
         ax.plot(t, log["ball_torque_reference"][:, i], **REF_STYLE)
         ax.set_ylabel(f"tau_b {'xy'[i]} (N m)")
     axes[0].legend(loc="best")
