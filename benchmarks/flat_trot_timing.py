@@ -56,8 +56,12 @@ def main(argv=None):
     plant_per_second = plant_run.wall_time / max(plant_run.sim_time, 1e-9)
 
     wall = result.wall_time
-    mpc_total = mpc.sum() / 1e3
-    wbic_total = wbic.sum() / 1e3
+    # The log samples every `output.log_period`; totals scale the sampled
+    # mean by the systems' own event counters.
+    n_solves = MpcDiagnostics(result.log["mpc_diagnostics"][-1]).solves
+    n_ticks = WbicDiagnostics(result.log["wbic_diagnostics"][-1]).ticks
+    mpc_total = mpc.mean() * n_solves / 1e3
+    wbic_total = wbic.mean() * n_ticks / 1e3
     plant_total = plant_per_second * result.sim_time
     rest = wall - mpc_total - wbic_total - plant_total
     print(f"scenario {scenario.name}, {result.sim_time:.1f} s simulated"
@@ -65,9 +69,11 @@ def main(argv=None):
     print(f"  real-time factor        {s['real_time_factor']:.2f}  "
           f"(wall {wall:.2f} s)")
     print(f"  MPC solve  p50 / p95    {np.percentile(mpc, 50):.2f} / "
-          f"{np.percentile(mpc, 95):.2f} ms  ({mpc.size} solves)")
+          f"{np.percentile(mpc, 95):.2f} ms  ({int(n_solves)} solves, "
+          f"{mpc.size} sampled)")
     print(f"  WBIC tick  p50 / p95    {np.percentile(wbic, 50):.2f} / "
-          f"{np.percentile(wbic, 95):.2f} ms  ({wbic.size} ticks)")
+          f"{np.percentile(wbic, 95):.2f} ms  ({int(n_ticks)} ticks, "
+          f"{wbic.size} sampled)")
     print("  share of wall time:")
     for name, seconds in (("plant (stand-controller run)", plant_total),
                           ("MPC", mpc_total), ("WBIC", wbic_total),

@@ -398,7 +398,7 @@ class OutputConfig:
         replay: write replay.html.
         plots: write the PNG plots.
     """
-    log_period: float = 0.002
+    log_period: float = 0.004
     replay_fps: float = 32.0
     replay: bool = True
     plots: bool = True
