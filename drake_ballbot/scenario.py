@@ -263,7 +263,7 @@ class ControllerConfig:
     kind: str = "proposed"
     gait: str = "trot"
     gait_cycle: float = 0.26
-    gait_start: float = 0.3
+    gait_start: float = 0.1
     mpc: MpcConfig = dc.field(default_factory=MpcConfig)
     swing: SwingConfig = dc.field(default_factory=SwingConfig)
     wbic: WbicConfig = dc.field(default_factory=WbicConfig)
