@@ -637,6 +637,19 @@ def validate(s, origin="<scenario>"):
     _positive(s.metrics.force_mse_window, origin, "metrics.force_mse_window")
     _positive(s.output.log_period, origin, "output.log_period")
     _positive(s.output.replay_fps, origin, "output.replay_fps")
+    _validate_initial_stance(s, origin)
+
+
+def _validate_initial_stance(s, origin):
+    """The starting stance must exist: feet on the ball, legs in reach."""
+    from drake_ballbot.scene import nominal_stance
+    try:
+        nominal_stance(s)
+    except ValueError as e:
+        raise ScenarioError(
+            f"{origin}: initial.robot_offset = {s.initial.robot_offset} "
+            f"(initial.stance_height {s.initial.stance_height}): no starting "
+            f"stance: {e}") from None
 
 
 def _validate_controller(c, origin):
@@ -719,6 +732,12 @@ def _validate_reference(s, origin):
         path = waypoints_path(s)
         _require(path.is_file(), origin, "reference.waypoints_file",
                  r.waypoints_file, f"no such file ({path})")
+        from drake_ballbot.control.paths import read_waypoints
+        try:
+            read_waypoints(path)
+        except ValueError as e:
+            raise ScenarioError(f"{origin}: reference.waypoints_file = "
+                                f"{r.waypoints_file!r}: {e}") from None
 
 
 def waypoints_path(scenario):

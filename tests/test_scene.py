@@ -12,7 +12,7 @@ from drake_ballbot import robot
 from drake_ballbot import scene as scene_module
 from drake_ballbot.control.robot_model import BallState, RobotState
 from drake_ballbot.monitor import fall_reason
-from drake_ballbot.scenario import FallConfig, scenario_from_data
+from drake_ballbot.scenario import FallConfig, ScenarioError, scenario_from_data
 
 CONTACT_TOLERANCE = 1e-6
 
@@ -147,10 +147,11 @@ def test_yawed_stance_feet_on_ball():
 
 
 def test_offset_beyond_the_ball_is_refused():
-    scenario = scenario_from_data({"ball": {"radius": 0.2},
-                                   "initial": {"robot_offset": [0.3, 0.0]}})
-    with pytest.raises(ValueError):
-        scene_module.nominal_stance(scenario)
+    # Refused when the scenario is loaded (a one-line ScenarioError naming
+    # the key), before any scene is built.
+    with pytest.raises(ScenarioError, match="initial.robot_offset"):
+        scenario_from_data({"ball": {"radius": 0.2},
+                            "initial": {"robot_offset": [0.3, 0.0]}})
 
 
 def test_scene_contact_properties():
