@@ -258,12 +258,19 @@ class ControllerConfig:
         gait_cycle: gait period (s).
         gait_start: time the gait starts; before it all four feet stand, so
             that the contacts settle before the first lift-off (s).
+        moving_support: on the ball, account for the rolling surface under
+            the stance feet (MPC lever arms carried by the surface, Raibert
+            foothold relative to the surface, swing feet leaving and landing
+            with it).  null (default): on for the proposed controller, off
+            for the baseline (the flat-ground stack, as the paper's baseline);
+            true/false force it either way.
         mpc, swing, wbic, foot_placement, stand: the parts' parameters.
     """
     kind: str = "proposed"
     gait: str = "trot"
     gait_cycle: float = 0.26
     gait_start: float = 0.1
+    moving_support: Optional[bool] = None
     mpc: MpcConfig = dc.field(default_factory=MpcConfig)
     swing: SwingConfig = dc.field(default_factory=SwingConfig)
     wbic: WbicConfig = dc.field(default_factory=WbicConfig)

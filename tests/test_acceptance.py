@@ -122,12 +122,22 @@ def test_ball_turn():
     assert s["robot_yaw_rmse_rad"] <= 0.15
 
 
+def _describe(summary):
+    fell = (f"fell at {summary['fall_time_s']:.2f} s" if summary["fell"]
+            else "stayed on")
+    return f"{fell}"
+
+
 def test_ball_ramp_top_speed():
     proposed = run("ball_ramp", 20.0).summary
     baseline = run("ball_ramp", 20.0, "controller.kind=baseline").summary
+    moving = run("ball_ramp", 20.0, "controller.kind=baseline",
+                 "controller.moving_support=true").summary
     print(f"\nramp: proposed sustains {proposed['ball_speed_max_mps']:.3f} "
-          f"m/s, baseline {baseline['ball_speed_max_mps']:.3f} m/s "
-          f"(baseline fell: {baseline['fell']} at {baseline['fall_time_s']})")
+          f"m/s ({_describe(proposed)}); baseline "
+          f"{baseline['ball_speed_max_mps']:.3f} m/s ({_describe(baseline)});"
+          f" baseline with the moving support "
+          f"{moving['ball_speed_max_mps']:.3f} m/s ({_describe(moving)})")
     assert proposed["ball_speed_max_mps"] >= 0.75
     # "while staying on": the proposed controller did not fall before the
     # end of the run in which it reached that speed.
@@ -143,8 +153,12 @@ def test_ball_other_gaits(name):
 def test_circle_contact_force_error_proposed_below_baseline():
     proposed = run("ball_circle", 40.0).summary
     baseline = run("ball_circle", 40.0, "controller.kind=baseline").summary
-    print(f"\ncircle contact-force MSE, first 10 s: proposed "
-          f"{proposed['contact_force_mse_n2']:.1f} N^2, baseline "
-          f"{baseline['contact_force_mse_n2']:.1f} N^2 (baseline fell: "
-          f"{baseline['fell']} at {baseline['fall_time_s']})")
+    moving = run("ball_circle", 40.0, "controller.kind=baseline",
+                 "controller.moving_support=true").summary
+    print(f"\ncircle contact-force MSE over the first 10 s (or until a "
+          f"fall): proposed {proposed['contact_force_mse_n2']:.1f} N^2 "
+          f"({_describe(proposed)}), baseline "
+          f"{baseline['contact_force_mse_n2']:.1f} N^2 ({_describe(baseline)})"
+          f", baseline with the moving support "
+          f"{moving['contact_force_mse_n2']:.1f} N^2 ({_describe(moving)})")
     assert proposed["contact_force_mse_n2"] < baseline["contact_force_mse_n2"]

@@ -106,6 +106,7 @@ def _make_reference(scenario, ball):
 def _locomotion_controller(builder, scenario, ball, replace):
     c = scenario.controller
     proposed = c.kind == "proposed" and ball is not None
+    moving = proposed if c.moving_support is None else c.moving_support
     mu = friction_coefficient(scenario)
     mpc_cfg = dc.replace(c.mpc, mu=mu)
     gait = Gait.named(c.gait, cycle=c.gait_cycle, start=c.gait_start)
@@ -115,12 +116,14 @@ def _locomotion_controller(builder, scenario, ball, replace):
         "reference": lambda: _make_reference(scenario, ball),
         "mpc": lambda: ConvexMpc(
             mpc_cfg, ball_radius=ball.radius if has_ball else None,
-            use_force_reference=proposed),
+            use_force_reference=proposed, moving_support=moving),
         "footholds": lambda: FootholdPlanner(
             gait, c.swing, ball=ball, mpc_config=mpc_cfg,
             foot_placement=c.foot_placement if proposed else None,
-            body_height=scenario.initial.stance_height),
-        "swing": lambda: SwingController(gait, c.swing, c.wbic.period),
+            body_height=scenario.initial.stance_height,
+            moving_support=moving),
+        "swing": lambda: SwingController(gait, c.swing, c.wbic.period,
+                                         match_support=moving),
         "wbic": lambda: Wbic(c.wbic, mu=mu, ball=ball,
                              equivalent_mass=proposed),
     }

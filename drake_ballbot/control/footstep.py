@@ -110,8 +110,9 @@ class FootholdPlanner(LeafSystem):
     """
 
     def __init__(self, gait, swing_config, *, ball=None, mpc_config=None,
-                 foot_placement=None, body_height=0.28):
+                 foot_placement=None, body_height=0.28, moving_support=False):
         super().__init__()
+        self.moving_support = moving_support and ball is not None
         self.gait = gait
         self.swing = swing_config
         self.ball = ball
@@ -173,8 +174,9 @@ class FootholdPlanner(LeafSystem):
                                     / np.linalg.norm(d, axis=1))[:, None]
             r_G = on_ball - centre + np.array([0.0, 0.0, self.ball.radius])
             # w_b x r_G for each foot: the surface velocity there.
-            v_support = r_G @ skew(ball.w_WC).T
-            v_support[:, 2] = 0.0
+            if self.moving_support:
+                v_support = r_G @ skew(ball.w_WC).T
+                v_support[:, 2] = 0.0
         centrifugal = 0.5 * np.sqrt(height / GRAVITY) * cross(
             v, [0.0, 0.0, ref.wz])
         offset = ((v - v_support) * (T_st / 2)[:, None]
@@ -214,7 +216,7 @@ class FootholdPlanner(LeafSystem):
         output.SetFromVector(self._land(footholds, t, ball).ravel())
 
     def _calc_foothold_velocities(self, context, output):
-        if self._ball is None:
+        if not self.moving_support:
             output.SetZero()
             return
         footholds = self._footholds_port.Eval(context).reshape(4, 3)

@@ -343,8 +343,9 @@ class ConvexMpc(LeafSystem):
         force_reference (3): total horizontal force reference f_ref on the
             robot (R-MPC; ignored when the weight is zero).
         ball_state (13): only with a ball (`ball_radius` given): contact
-            normals point from the ball centre through each foot, and loaded
-            feet are carried by the rolling surface over the horizon.
+            normals point from the ball centre through each foot, and with
+            `moving_support` the loaded feet are carried by the rolling
+            surface over the horizon (otherwise they stay put, as MIT's).
     Output ports:
         forces (12): first step of the plan, force on the robot at each
             foot, in W (zero for swing feet).
@@ -356,10 +357,11 @@ class ConvexMpc(LeafSystem):
     """
 
     def __init__(self, config, *, ball_radius=None,
-                 use_force_reference=False):
+                 use_force_reference=False, moving_support=False):
         super().__init__()
         has_ball = ball_radius is not None
         self._ball_radius = ball_radius
+        self._moving_support = moving_support and has_ball
         # The single rigid body sits at the robot's centre of mass (7 mm
         # behind and 9 mm below the trunk origin at the stand pose), not at
         # the trunk origin as in MIT's MPC: that offset alone tilts the
@@ -411,7 +413,7 @@ class ConvexMpc(LeafSystem):
                                      self._p_BCm)
         feet = loaded_feet_over_horizon(
             state.p_WF, footholds, table, cfg.period,
-            None if ball is None else self._surface_velocity(ball))
+            self._surface_velocity(ball) if self._moving_support else None)
         r = feet - x_ref[:, None, 3:6]
         normals = self._normals(ball, feet)
         previous = context.get_discrete_state(self._plan).value()

@@ -6,7 +6,8 @@ Hermite curve leaving p0 with the foot's lift-off velocity v0 and arriving
 at pf with the support's velocity vf there; with v0 = vf = 0 (flat ground)
 it is MIT Cheetah-Software's p0 + (pf - p0)(3 phi^2 - 2 phi^3).  On the ball
 the support moves (design note 1): a foot that lands at rest would hit a
-surface moving at up to twice the ball's speed, so it lands moving with it.
+surface moving at up to twice the ball's speed, so with `match_support`
+(the proposed controller) it leaves and lands moving with it.
 The height rises from p0_z to the apex max(p0_z, pf_z) + h over the first
 half of the swing and descends to pf_z over the second half (as MIT).
 """
@@ -80,8 +81,9 @@ class SwingController(LeafSystem):
             zeros.
     """
 
-    def __init__(self, gait, config, period):
+    def __init__(self, gait, config, period, match_support=False):
         super().__init__()
+        self._match_support = match_support
         self._swing_time = gait.swing_time
         self._height = config.height
         self._robot = self.DeclareVectorInputPort("robot_state",
@@ -103,10 +105,12 @@ class SwingController(LeafSystem):
             2, 4, 3).copy()
         stance = contact > 0.5
         liftoff[0, stance] = state.p_WF[stance]
-        # Horizontal lift-off velocity, bounded against impact spikes.
-        v = state.v_WF[stance].copy()
-        v[:, 2] = 0.0
-        liftoff[1, stance] = np.clip(v, -MAX_LIFTOFF_SPEED, MAX_LIFTOFF_SPEED)
+        if self._match_support:
+            # Horizontal lift-off velocity, bounded against impact spikes.
+            v = state.v_WF[stance].copy()
+            v[:, 2] = 0.0
+            liftoff[1, stance] = np.clip(v, -MAX_LIFTOFF_SPEED,
+                                         MAX_LIFTOFF_SPEED)
         discrete_state.set_value(self._liftoff, liftoff.ravel())
 
     def _calc(self, context, output):
