@@ -9,7 +9,8 @@ under its hip at mid-stance when
 
 with p_hip(t_td) the hip predicted at touch-down under the reference
 velocity and yaw rate.  On flat ground v_s = 0 (Di Carlo 2018); on the ball
-v_s = w_b x (p_td - p_G), the surface velocity at the foothold, and the
+with `moving_support` v_s = w_b x (p_td - p_G), the surface velocity at the
+foothold (without it v_s = 0, the flat-ground heuristic); on the ball the
 foothold is projected onto the ball predicted at touch-down.
 
 The proposed controller adds the paper's foot placement QP, solved right

@@ -1,20 +1,23 @@
 """Convex single-rigid-body MPC (Di Carlo 2018) and the paper's R-MPC.
 
-State x = [roll, pitch, yaw, p_WB (3), w_WB (3), v_WB (3)], all in W; input
-u = the 12 foot forces on the robot, in W.  Per step k of the horizon
+State x = [roll, pitch, yaw, p_WCm (3), w_WB (3), v_WCm (3)], all in W, Cm
+the robot's centre of mass; input u = the 12 foot forces on the robot, in W.
+Per step k of the horizon
 
     x(k+1) = A x(k) + B(k) u(k) + c
 
-is the exact zero-order-hold discretization of the linearized model
-(yaw frozen at its current value, lever arms r_i(k) from the foot that will
-be on the ground at step k to the reference trunk position).  The condensed
-QP over the forces alone is
+is the exact zero-order-hold discretization of the linearized model (yaw
+frozen at its current value, lever arms r_i(k) from the foot that bears load
+at step k to the reference centre of mass; with a moving support the loaded
+feet are carried along by the rolling ball).  The condensed QP over the
+forces alone is
 
     min  sum_k |x(k+1) - x_ref(k+1)|_Q^2 + |u(k) - u_ref(k)|_R^2
     s.t. friction pyramid of each foot in its own contact frame (t1, t2, n),
          0 <= f_i . n <= f_max for stance feet, = 0 for swing feet,
 
-built once with MathematicalProgram's matrix API and solved with OsqpSolver.
+built with MathematicalProgram's matrix API (one program per contact
+pattern, built on first use) and solved with OsqpSolver.
 
 u_ref shares the reference force among the stance feet of each step: its
 vertical part is the weight m g, its horizontal part the paper's f_ref (zero
