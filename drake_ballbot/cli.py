@@ -73,18 +73,22 @@ def _parser():
 
 
 def resolve_scenario_path(text):
+    """A path to a file, else a name in diagrams/ (with or without .yaml)."""
     path = Path(text)
     if path.is_file():
         return path
-    candidate = DIAGRAMS_DIR / (text if text.endswith(".yaml")
-                                else f"{text}.yaml")
-    if not path.suffix and candidate.is_file():
-        return candidate
+    if path.parent == Path("."):
+        name = text if text.endswith(".yaml") else f"{text}.yaml"
+        if (DIAGRAMS_DIR / name).is_file():
+            return DIAGRAMS_DIR / name
     return path  # load_scenario reports it missing
 
 
+_DROP_MESSAGES = _DropMessages()
+
+
 def main(argv=None):
-    logging.getLogger("drake").addFilter(_DropMessages())
+    logging.getLogger("drake").addFilter(_DROP_MESSAGES)  # twice is a no-op
     try:
         args = _parser().parse_args(argv)
         if args.command == "list":
@@ -123,8 +127,7 @@ def _run(args):
     except OSError as e:
         raise BadInput(f"ballbot: --output {out}: {e.strerror}") from None
 
-    # Imported here so that bad input is reported without loading Drake's
-    # heavier modules.
+    # Imported here: `ballbot list` and bad input need none of it.
     from drake_ballbot.simulation import make_meshcat, simulate
 
     meshcat = None

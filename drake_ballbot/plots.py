@@ -152,6 +152,7 @@ def plot_ball_speed(result, out):
 
 
 def _moving_average(x, n):
+    n = max(1, min(n, len(x)))
     kernel = np.ones(n) / n
     return np.column_stack([np.convolve(x[:, j], kernel, mode="same")
                             for j in range(x.shape[1])])

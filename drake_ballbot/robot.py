@@ -45,6 +45,17 @@ def add_mini_cheetah(plant, model_name="mini_cheetah"):
     return instance
 
 
+def check_state_layout(plant, instance):
+    """The controllers read q = [quaternion, position, 12 joints in the
+    order FR, FL, HR, HL x (abad, hip, knee)]; refuse any other layout."""
+    names = plant.GetPositionNames(instance, add_model_instance_prefix=False)
+    expected = (["body_qw", "body_qx", "body_qy", "body_qz", "body_x",
+                 "body_y", "body_z"]
+                + [f"{leg}_{joint}_q" for leg in LEGS for joint in JOINTS])
+    if list(names) != expected:
+        raise RuntimeError(f"unexpected robot position layout {names}")
+
+
 def leg_forward_kinematics(q_leg, leg):
     """Foot point in the leg frame for joint angles (abad, hip, knee)."""
     p, _ = _leg_kinematics(np.asarray(q_leg, float).reshape(1, 3),

@@ -146,7 +146,6 @@ class MpcConfig:
         f_max: largest normal force per stance foot (N).
         mass: lumped mass of the model (kg).
         inertia: lumped body inertia diag in body axes (kg m^2).
-        body_height: reference trunk height above the support (m).
         state_weights: Q for [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy,
             vz].
         force_weight: alpha of R = alpha I on the forces.
@@ -161,7 +160,6 @@ class MpcConfig:
     mass: float = 9.0
     inertia: list[float] = dc.field(default_factory=lambda: [0.07, 0.26,
                                                              0.242])
-    body_height: float = 0.29
     state_weights: list[float] = dc.field(default_factory=lambda: [
         0.25, 0.25, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1])
     force_weight: float = 4e-5
@@ -285,7 +283,8 @@ class BallPdGains:
 
     Args:
         kp_velocity, kd_velocity: robot reference velocity feedback on the
-            robot-ball offset and on the robot velocity (1/s, -).
+            robot-ball offset and on the robot-ball relative velocity
+            (1/s, -).
         kp_force, kd_force: reference contact force f_ref from the ball's
             position and velocity error (N/m, N s/m).
         kp_torque, kd_torque: reference ball torque tau_b_ref (N, N s).
@@ -453,17 +452,40 @@ def load_scenario(path, overrides=()):
     if not path.is_file():
         raise ScenarioError(f"{path}: no such scenario file")
     try:
-        data = _parse_yaml(path.read_text()) or {}
+        data = _parse_yaml(path.read_text())
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark else ""
         raise ScenarioError(f"{path}: not valid YAML{where}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ScenarioError(f"{path}: cannot be read ({e})") from None
+    if data is None:  # an empty file: all defaults
+        data = {}
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: the top level must be a mapping of keys")
+    had_ball = data.get("ball") is not None
     for override in overrides:
         _apply_override(data, override, path)
+    _follow_support_change(data, had_ball, overrides)
     return scenario_from_data(data, origin=str(path), name=path.stem,
                               source_dir=str(path.parent.resolve()))
+
+
+def _follow_support_change(data, had_ball, overrides):
+    """When --set adds the ball to a flat scenario (or removes it) without
+    also setting reference.kind, the reference follows: a flat velocity
+    command becomes `hold`, a ball path becomes a velocity command."""
+    if any(o.split("=", 1)[0].strip() == "reference.kind" for o in overrides):
+        return
+    has_ball = data.get("ball") is not None
+    reference = data.get("reference")
+    if has_ball == had_ball or not isinstance(reference, dict):
+        return
+    kind = reference.get("kind")
+    if has_ball and kind in FLAT_REFERENCES:
+        reference["kind"] = "hold"
+    elif not has_ball and kind in BALL_REFERENCES:
+        reference["kind"] = "velocity"
 
 
 def scenario_from_data(data, *, origin="<data>", name="", source_dir="."):
@@ -566,8 +588,17 @@ def _check_value(value, kind, key, origin):
     if not ok:
         raise ScenarioError(
             f"{origin}: {key} must be {_KIND_NAMES[kind]}, got {value!r}")
-    if kind is float and not math.isfinite(value):
-        raise ScenarioError(f"{origin}: {key} must be finite, got {value!r}")
+    if kind is float:
+        try:
+            finite = math.isfinite(value)
+        except OverflowError:
+            finite = False
+        if not finite:
+            raise ScenarioError(
+                f"{origin}: {key} must be a finite number, got {value!r}")
+    if kind is int and abs(value) >= 2**31:
+        raise ScenarioError(
+            f"{origin}: {key} = {value}: must be below 2^31")
 
 
 _KIND_NAMES = {float: "a number", int: "an integer", bool: "true or false",
@@ -633,7 +664,10 @@ def validate(s, origin="<scenario>"):
         _non_negative(push.time, origin, f"{key}.time")
         _length(push.impulse, 3, origin, f"{key}.impulse")
         _one_of(push.body, PUSH_BODIES, origin, f"{key}.body")
-        _positive(push.duration, origin, f"{key}.duration")
+        _require(push.duration >= s.plant.time_step, origin,
+                 f"{key}.duration", push.duration,
+                 f"must be at least plant.time_step ({s.plant.time_step} s): "
+                 "the plant samples the force once per step")
         _require(push.body != "ball" or s.ball is not None, origin,
                  f"{key}.body", push.body, "there is no ball (flat ground)")
     _positive(s.fall.max_tilt, origin, "fall.max_tilt")
@@ -674,7 +708,6 @@ def _validate_controller(c, origin):
     _length(m.inertia, 3, origin, "controller.mpc.inertia")
     _require(min(m.inertia) > 0, origin, "controller.mpc.inertia", m.inertia,
              "must be > 0")
-    _positive(m.body_height, origin, "controller.mpc.body_height")
     _length(m.state_weights, 12, origin, "controller.mpc.state_weights")
     _require(min(m.state_weights) >= 0, origin, "controller.mpc.state_weights",
              m.state_weights, "must be >= 0")
@@ -704,8 +737,11 @@ def _validate_controller(c, origin):
                 "displacement_weight", "force_weight", "max_displacement"):
         _non_negative(getattr(fp, key), origin,
                       f"controller.foot_placement.{key}")
-    _length(c.stand.kp, 3, origin, "controller.stand.kp")
-    _length(c.stand.kd, 3, origin, "controller.stand.kd")
+    for key in ("kp", "kd"):
+        value = getattr(c.stand, key)
+        _length(value, 3, origin, f"controller.stand.{key}")
+        _require(min(value) >= 0, origin, f"controller.stand.{key}", value,
+                 "must be >= 0")
 
 
 def _validate_reference(s, origin):

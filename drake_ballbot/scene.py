@@ -87,6 +87,7 @@ def add_scene(builder, scenario, before_finalize=None):
     if before_finalize is not None:
         before_finalize(plant, robot_instance)
     plant.Finalize()
+    robot.check_state_layout(plant, robot_instance)
     return Scene(scenario=scenario, plant=plant, scene_graph=scene_graph,
                  robot=robot_instance, ball=ball_instance, trunk_body=trunk,
                  ball_body=ball_body, foot_bodies=feet)
@@ -244,10 +245,4 @@ def set_initial_state(scene, plant_context):
         plant.SetVelocities(plant_context, scene.ball, np.zeros(6))
 
 
-def robot_joint_indices(plant, robot_instance):
-    """Positions of the 12 joints inside the robot's q (after the 7 base)."""
-    names = plant.GetPositionNames(robot_instance, add_model_instance_prefix=False)
-    expected = [f"{leg}_{j}_q" for leg in robot.LEGS for j in robot.JOINTS]
-    if names[7:] != expected:
-        raise RuntimeError(f"unexpected joint order {names[7:]}")
-    return np.arange(7, 19)
+

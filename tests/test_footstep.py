@@ -148,3 +148,40 @@ def test_flat_footholds_of_standing_robot_under_hips():
                                    atol=1e-12)
         np.testing.assert_allclose(footholds[:, 2],
                                    robot.FOOT_RADIUS - TOUCHDOWN_DEPTH)
+
+
+@pytest.mark.parametrize("moving_support", [False, True])
+def test_ball_footholds_of_standing_robot_under_hips(moving_support):
+    """On a ball at rest, with the robot centred and at rest, each foothold
+    is straight below its hip on the sphere (as the starting stance), not
+    pulled towards the ball's centre."""
+    from drake_ballbot.control.ball_model import BallParameters
+    gait = Gait.named("trot", 0.26)
+    ball = BallParameters(radius=1.0, mass=2.0, inertia=0.8)
+    planner = FootholdPlanner(gait, SwingConfig(), ball=ball,
+                              moving_support=moving_support)
+    context = planner.CreateDefaultContext()
+    q = np.zeros(19)
+    q[0] = 1.0
+    q[4:7] = [0.3, 0.1, 2.3]
+    q[7:] = np.tile(robot.STAND_JOINT_ANGLES, 4)
+    ball_state = np.zeros(13)
+    ball_state[0] = 1.0
+    ball_state[4:7] = [0.3, 0.1, 1.0]
+    ref = BodyReference(np.zeros(12))
+    ref.x, ref.y, ref.z = q[4:7]
+    planner.GetInputPort("robot_state").FixValue(
+        context, np.concatenate([q, np.zeros(18)]))
+    planner.GetInputPort("body_reference").FixValue(context, ref[:])
+    planner.GetInputPort("ball_state").FixValue(context, ball_state)
+    context.SetTime(0.2)
+    footholds = planner.GetOutputPort("footholds").Eval(context).reshape(4, 3)
+    np.testing.assert_allclose(footholds[:, :2],
+                               q[4:6] + robot.p_BF_nominal_xy, atol=1e-9)
+    reach = 1.0 + robot.FOOT_RADIUS - TOUCHDOWN_DEPTH
+    np.testing.assert_allclose(
+        np.linalg.norm(footholds - ball_state[4:7], axis=1), reach,
+        atol=1e-9)
+    # At rest the support does not move.
+    velocities = planner.GetOutputPort("foothold_velocities").Eval(context)
+    np.testing.assert_allclose(velocities, 0.0, atol=1e-12)

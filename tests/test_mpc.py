@@ -4,7 +4,6 @@ rollout, the discretization against integration of the continuous model,
 and the ConvexMpc LeafSystem driven through its input ports."""
 
 import dataclasses as dc
-import inspect
 
 import numpy as np
 import pytest
@@ -262,12 +261,8 @@ def _standing_robot_state(z=None, v_noise=0.0, seed=0):
 
 
 def _make_convex_mpc(config, ball_radius):
-    """ConvexMpc with or without a ball (its keyword changed from has_ball
-    to ball_radius while this suite was written; accept either)."""
-    parameters = inspect.signature(ConvexMpc.__init__).parameters
-    if "ball_radius" in parameters:
-        return ConvexMpc(config, ball_radius=ball_radius)
-    return ConvexMpc(config, has_ball=ball_radius is not None)
+    """ConvexMpc with or without a ball."""
+    return ConvexMpc(config, ball_radius=ball_radius)
 
 
 @pytest.mark.parametrize("has_ball", [False, True])

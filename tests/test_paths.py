@@ -122,6 +122,23 @@ def test_sinusoid():
     _check_velocity_is_derivative(path, times[::6], atol=2e-3)
 
 
+def test_sinusoid_runs_past_its_planned_duration():
+    """A run longer than the duration the path was built for keeps moving
+    along the curve at the commanded speed."""
+    v, A, L = 0.3, 0.5, 4.0
+    path = make_path(_config(kind="sinusoid", speed=v, start_time=0.0,
+                             ramp_time=0.0, amplitude=A, wavelength=L),
+                     START, YAW0, duration=5.0)
+    for t in (20.0, 60.0, 200.0):
+        point = path(t)
+        assert np.linalg.norm(point.v) == pytest.approx(v, rel=1e-3)
+        a, lateral = point.p - START
+        assert lateral == pytest.approx(A * np.sin(2 * np.pi * a / L),
+                                        abs=1e-9)
+    later = path(200.0 + 1.0).p - path(200.0).p
+    assert np.linalg.norm(later) == pytest.approx(v, rel=1e-2)
+
+
 def test_ramp():
     v0, acc, top, t0 = 0.2, 0.05, 0.5, 1.0
     path = make_path(_config(kind="ramp", speed=v0, acceleration=acc,

@@ -204,6 +204,7 @@ def test_ball_alone_rolls_without_slip():
     assert ball.p_WC[2] == pytest.approx(R, abs=5e-3)
     assert abs(ball.v_WC[1]) < 1e-3
     assert ball.v_WC[0] == pytest.approx(5.0 / 7.0 * v0, rel=0.05)
-    # The robot never touched anything.
+    # The robot never touched anything: it is in free fall.
     robot_q = plant.GetPositions(plant_context, scene.robot)
-    assert robot_q[6] < 30.0 and np.hypot(*(robot_q[4:6] - 50.0)) < 1e-6
+    assert robot_q[6] == pytest.approx(30.0 - 0.5 * 9.81 * 1.0**2, abs=0.01)
+    assert np.hypot(*(robot_q[4:6] - 50.0)) < 1e-6

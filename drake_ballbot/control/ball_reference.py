@@ -93,7 +93,7 @@ class BallReference(LeafSystem):
         self._period = period
         self._p_BCm = com_offset_in_trunk()
         m_eff = ball.mass + ball.inertia / ball.radius**2
-        com_height = body_height - self._p_BCm[2]
+        com_height = body_height + self._p_BCm[2]  # p_BCm[2] < 0: below
         self.lean_per_acceleration = (
             (ball.radius * m_eff + (2 * ball.radius + com_height) * ROBOT_MASS)
             / (ROBOT_MASS * GRAVITY))

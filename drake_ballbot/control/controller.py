@@ -106,7 +106,8 @@ def _make_reference(scenario, ball):
 def _locomotion_controller(builder, scenario, ball, replace):
     c = scenario.controller
     proposed = c.kind == "proposed" and ball is not None
-    moving = proposed if c.moving_support is None else c.moving_support
+    moving = ball is not None and (proposed if c.moving_support is None
+                                   else c.moving_support)
     mu = friction_coefficient(scenario)
     mpc_cfg = dc.replace(c.mpc, mu=mu)
     gait = Gait.named(c.gait, cycle=c.gait_cycle, start=c.gait_start)
@@ -120,7 +121,6 @@ def _locomotion_controller(builder, scenario, ball, replace):
         "footholds": lambda: FootholdPlanner(
             gait, c.swing, ball=ball, mpc_config=mpc_cfg,
             foot_placement=c.foot_placement if proposed else None,
-            body_height=scenario.initial.stance_height,
             moving_support=moving),
         "swing": lambda: SwingController(gait, c.swing, c.wbic.period,
                                          match_support=moving),
@@ -166,7 +166,6 @@ def _locomotion_controller(builder, scenario, ball, replace):
                         systems["mpc"].GetInputPort("force_reference"))
     if systems["footholds"].HasInputPort("force_plan"):
         connect("mpc", "force_plan", "footholds")
-        connect("gait", "contact_table", "footholds")
         connect("reference", "ball_torque_reference", "footholds")
 
     builder.ExportOutput(systems["wbic"].GetOutputPort("actuation"),

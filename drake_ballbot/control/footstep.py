@@ -1,8 +1,8 @@
 """FootholdPlanner: where each foot lands next.
 
-Raibert heuristic with the moving support (design note 1): a foot landing at
-p_td is carried by the support at v_s during the stance T_st, so that it is
-under its hip at mid-stance when
+Raibert heuristic with the moving support (README "Control design", 3): a
+foot landing at p_td is carried by the support at v_s during the stance
+T_st, so that it is under its hip at mid-stance when
 
     p_td = p_hip(t_td) + (v - v_s) T_st / 2 + k (v - v_ref)
            + 1/2 sqrt(h/g) v x w_ref,
@@ -18,7 +18,8 @@ after each R-MPC solve: for the swing feet, displacements dp_i and force
 slacks df_i minimizing
 
     |d tau_r|_Qr^2 + |tau_b_ref - tau_b|_Qb^2 + |dp|_Rdp^2 + |df|_Rdf^2
-    s.t. dp_i . p_bi = 0   (tangent to the sphere, design note 5),
+    s.t. dp_i . p_bi = 0   (tangent to the sphere; the paper prints
+                            dp_i x p_bi = 0, README "Control design", 6),
 
 with d tau_r = sum dp_i x f_i + r_i x df_i and
 tau_b = sum (r_bi + dp_i) x (-f_i) + r_bi x (-df_i), f_i the R-MPC's force
@@ -37,6 +38,7 @@ from drake_ballbot.control.robot_model import (
     ROBOT_STATE_SIZE,
     BallState,
     RobotState,
+    com_offset_in_trunk,
     cross,
     skew,
 )
@@ -47,8 +49,24 @@ TOUCHDOWN_DEPTH = 0.003
 
 
 def project_to_sphere(p, centre, radius):
+    """The point of the sphere on the ray from its centre through p."""
     d = p - centre
     return centre + d * (radius / np.linalg.norm(d))
+
+
+def drop_onto_sphere(points, centre, radius):
+    """Points (n x 3) moved vertically onto the sphere's upper half, as a
+    foot is put down under its hip; points beyond the sphere's horizontal
+    extent go to the nearest point of its equator."""
+    points = np.array(points, dtype=float, copy=True)
+    d_xy = points[:, :2] - centre[:2]
+    d_sq = np.sum(d_xy**2, axis=1)
+    inside = d_sq < radius**2
+    points[inside, 2] = centre[2] + np.sqrt(radius**2 - d_sq[inside])
+    for i in np.flatnonzero(~inside):
+        points[i] = centre + np.array([*d_xy[i] * radius / np.sqrt(d_sq[i]),
+                                       0.0])
+    return points
 
 
 def foot_placement_qp(f, r, r_b, p_b, tau_ref, config):
@@ -56,7 +74,7 @@ def foot_placement_qp(f, r, r_b, p_b, tau_ref, config):
 
     Args:
         f: planned forces on the robot (n x 3).
-        r: feet relative to the robot's centre of mass (n x 3).
+        r: footholds relative to the robot's centre of mass (n x 3).
         r_b: feet relative to the ball's ground contact point (n x 3).
         p_b: feet relative to the ball centre (n x 3).
         tau_ref: commanded torque on the ball about its ground point (3).
@@ -99,8 +117,8 @@ class FootholdPlanner(LeafSystem):
         robot_state (37): the robot's plant state.
         body_reference (12): BodyReference.
         ball_state (13): only with a ball.
-        force_plan (12 * horizon), contact_table (4 * horizon),
-        ball_torque_reference (3): only with the foot placement QP.
+        force_plan (12 * horizon), ball_torque_reference (3): only with the
+            foot placement QP.
     The contact schedule comes from the `gait` given at construction (the
     same object the GaitScheduler publishes).
     State (discrete, 12): the QP's foothold displacements (zero without QP).
@@ -111,13 +129,12 @@ class FootholdPlanner(LeafSystem):
     """
 
     def __init__(self, gait, swing_config, *, ball=None, mpc_config=None,
-                 foot_placement=None, body_height=0.28, moving_support=False):
+                 foot_placement=None, moving_support=False):
         super().__init__()
         self.moving_support = moving_support and ball is not None
         self.gait = gait
         self.swing = swing_config
         self.ball = ball
-        self.body_height = body_height
         self.qp = foot_placement if (foot_placement is not None and
                                      foot_placement.enabled and
                                      ball is not None) else None
@@ -129,11 +146,10 @@ class FootholdPlanner(LeafSystem):
                       if ball is not None else None)
         self._dp = self.DeclareDiscreteState(12)
         if self.qp is not None:
-            N = mpc_config.horizon
-            self._horizon = N
-            self._mpc_dt = mpc_config.period
-            self._plan = self.DeclareVectorInputPort("force_plan", 12 * N)
-            self._table = self.DeclareVectorInputPort("contact_table", 4 * N)
+            self._horizon = mpc_config.horizon
+            self._p_BCm = com_offset_in_trunk()
+            self._plan = self.DeclareVectorInputPort(
+                "force_plan", 12 * self._horizon)
             self._tau_ref = self.DeclareVectorInputPort(
                 "ball_torque_reference", 3)
             # One control tick after each R-MPC solve, so that the QP uses the
@@ -168,16 +184,16 @@ class FootholdPlanner(LeafSystem):
                  + np.column_stack([c * hx - s * hy, s * hx + c * hy,
                                     np.zeros(4)]))
         v_support = np.zeros((4, 3))
-        if ball is not None:
-            centre = ball.p_WC + np.outer(t_td, ball.v_WC)
-            d = p_hip - centre
-            on_ball = centre + d * ((self.ball.radius + robot.FOOT_RADIUS)
-                                    / np.linalg.norm(d, axis=1))[:, None]
-            r_G = on_ball - centre + np.array([0.0, 0.0, self.ball.radius])
-            # w_b x r_G for each foot: the surface velocity there.
-            if self.moving_support:
-                v_support = r_G @ skew(ball.w_WC).T
-                v_support[:, 2] = 0.0
+        if ball is not None and self.moving_support:
+            # The surface velocity w_b x r_G at the point under each hip.
+            reach = self.ball.radius + robot.FOOT_RADIUS
+            r_G = np.array([
+                drop_onto_sphere(p_hip[i:i + 1], ball.p_WC
+                                 + ball.v_WC * t_td[i], reach)[0]
+                - (ball.p_WC + ball.v_WC * t_td[i])
+                for i in range(4)]) + np.array([0.0, 0.0, self.ball.radius])
+            v_support = r_G @ skew(ball.w_WC).T
+            v_support[:, 2] = 0.0
         centrifugal = 0.5 * np.sqrt(height / GRAVITY) * cross(
             v, [0.0, 0.0, ref.wz])
         offset = ((v - v_support) * (T_st / 2)[:, None]
@@ -202,7 +218,7 @@ class FootholdPlanner(LeafSystem):
         radius = self.ball.radius + robot.FOOT_RADIUS - TOUCHDOWN_DEPTH
         for i in range(4):
             centre = ball.p_WC + ball.v_WC * t_td[i]
-            out[i] = project_to_sphere(out[i], centre, radius)
+            out[i] = drop_onto_sphere(out[i:i + 1], centre, radius)[0]
         return out
 
     def _calc_footholds(self, context, output):
@@ -235,26 +251,28 @@ class FootholdPlanner(LeafSystem):
         ref = BodyReference(self._reference.Eval(context))
         ball = BallState.from_vector(self._ball.Eval(context))
         contact = self.gait.contact(t) > 0.5
-        N = self._horizon
-        plan = self._plan.Eval(context).reshape(N, 4, 3)
-        table = self._table.Eval(context).reshape(N, 4)
-        swing_legs = np.flatnonzero(~contact)
+        plan = self._plan.Eval(context).reshape(self._horizon, 4, 3)
         dp_all = np.zeros((4, 3))
         legs, forces = [], []
-        for i in swing_legs:
-            landed = np.flatnonzero(table[:, i] > 0.5)
-            if landed.size == 0:
+        for i in np.flatnonzero(~contact):
+            # The force planned for the leg's next stance: its first loaded
+            # step in the plan (swing steps carry exactly zero).
+            loaded = np.flatnonzero(np.abs(plan[:, i]).sum(axis=1) > 0.0)
+            if loaded.size == 0:
                 continue
             legs.append(i)
-            forces.append(plan[landed[0], i])
+            forces.append(plan[loaded[0], i])
         if legs:
-            heuristic = self.heuristic_footholds(t, state, ref, ball)[legs]
+            footholds = self._land(self.heuristic_footholds(t, state, ref,
+                                                            ball), t,
+                                   ball)[legs]
             p_WG = ground_contact_point(ball.p_WC, self.ball.radius)
+            p_WCm = state.p_WB + state.R_WB @ self._p_BCm
             dp, _ = foot_placement_qp(
                 f=np.array(forces),
-                r=heuristic - state.p_WB,
-                r_b=heuristic - p_WG,
-                p_b=heuristic - ball.p_WC,
+                r=footholds - p_WCm,
+                r_b=footholds - p_WG,
+                p_b=footholds - ball.p_WC,
                 tau_ref=self._tau_ref.Eval(context),
                 config=self.qp)
             norms = np.linalg.norm(dp, axis=1, keepdims=True)

@@ -228,11 +228,15 @@ class MpcProblem:
                 components.
             initial_guess: a plan (N*12) to start from, or None.
         Returns:
-            (plan (N, 12) or None on failure, MathematicalProgramResult)
+            (plan (N, 12) or None on failure, MathematicalProgramResult or
+            None when no foot is on the ground over the horizon)
         """
         cfg = self.config
         qp = self.program(contact)
         idx = qp.index
+        if idx.size == 0:
+            # No foot on the ground over the whole horizon: nothing to plan.
+            return np.zeros((self.N, NU)), None
         A_d, B_list, c_d = self.model.discrete_horizon(x0[2], lever_arms)
         Aqp, Bqp, Cqp = condense(A_d, B_list, c_d)
         free = Aqp @ x0 + Cqp - x_ref.ravel()
@@ -344,7 +348,7 @@ class ConvexMpc(LeafSystem):
         contact_table (4 * horizon): the scheduled contacts over the horizon.
         footholds (12): each leg's next touch-down point (W).
         force_reference (3): total horizontal force reference f_ref on the
-            robot (R-MPC; ignored when the weight is zero).
+            robot (R-MPC: `use_force_reference`; ignored otherwise).
         ball_state (13): only with a ball (`ball_radius` given): contact
             normals point from the ball centre through each foot, and with
             `moving_support` the loaded feet are carried by the rolling
@@ -427,7 +431,8 @@ class ConvexMpc(LeafSystem):
                  if diag.solves > 0 else None)
         plan, result = self.problem.solve(
             x0, x_ref, r, table, normals,
-            force_reference=force_reference,
+            force_reference=(force_reference if self._use_force_reference
+                             else None),
             force_reference_weight=(cfg.force_reference_weight
                                     if self._use_force_reference else 0.0),
             initial_guess=guess)
@@ -438,7 +443,8 @@ class ConvexMpc(LeafSystem):
         else:
             diag.success = 1.0
         diag.solves += 1
-        diag.iterations = getattr(result.get_solver_details(), "iter", 0)
+        diag.iterations = (0 if result is None else
+                           getattr(result.get_solver_details(), "iter", 0))
         diag.solve_ms = 1e3 * (time.perf_counter() - start)
         discrete_state.set_value(self._plan, plan.ravel())
         discrete_state.set_value(self._diag, diag[:])

@@ -32,16 +32,36 @@ def _eased_time(tau, ramp_time):
 
 
 def read_waypoints(path):
-    """Rows (t, x, y) of a CSV file with a header naming t, x, y."""
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        if reader.fieldnames is None or not {"t", "x", "y"} <= set(
-                name.strip() for name in reader.fieldnames):
-            raise ValueError(f"{path}: the header must name columns t,x,y")
-        rows = [[float(row[k]) for k in ("t", "x", "y")] for row in
-                ({key.strip(): value for key, value in r.items()}
-                 for r in reader)]
-    rows = np.array(rows)
+    """Rows (t, x, y) of a CSV file with a header naming t, x, y (x, y in
+    the world frame, t from the path's start time).  Raises ValueError with
+    a one-line reason for anything else."""
+    try:
+        with open(path, newline="") as f:
+            reader = csv.reader(f)
+            header = [name.strip() for name in next(reader, [])]
+            if not {"t", "x", "y"} <= set(header):
+                raise ValueError(f"{path}: the header must name columns "
+                                 "t,x,y")
+            columns = [header.index(name) for name in ("t", "x", "y")]
+            rows = []
+            for line, row in enumerate(reader, start=2):
+                if not any(cell.strip() for cell in row):
+                    continue
+                if len(row) != len(header):
+                    raise ValueError(f"{path}: line {line} has {len(row)} "
+                                     f"values, the header {len(header)}")
+                try:
+                    values = [float(row[c]) for c in columns]
+                except ValueError:
+                    raise ValueError(f"{path}: line {line}: not numbers: "
+                                     f"{','.join(row)}") from None
+                if not all(np.isfinite(values)):
+                    raise ValueError(f"{path}: line {line}: values must be "
+                                     "finite")
+                rows.append(values)
+    except (OSError, UnicodeDecodeError) as e:
+        raise ValueError(f"{path}: cannot be read ({e})") from None
+    rows = np.array(rows).reshape(-1, 3)
     if rows.shape[0] < 2:
         raise ValueError(f"{path}: needs at least two waypoints")
     if np.any(np.diff(rows[:, 0]) <= 0):
@@ -111,13 +131,21 @@ def make_path(config, start_xy, start_yaw, waypoints=None, duration=600.0):
         return line
     if kind == "sinusoid":
         k = 2 * np.pi / config.wavelength
-        s_table, a_table = _sinusoid_table(
-            config.amplitude, config.wavelength,
-            config.speed * duration + config.wavelength)
+        # Arc length -> along-axis coordinate, extended whenever a run goes
+        # further than the table.
+        table = [_sinusoid_table(config.amplitude, config.wavelength,
+                                 config.speed * duration + config.wavelength)]
+
+        def along_axis(s):
+            while s > table[0][0][-1]:
+                length = 2 * table[0][1][-1] + config.wavelength
+                table[0] = _sinusoid_table(config.amplitude,
+                                           config.wavelength, length)
+            return np.interp(s, *table[0])
 
         def sinusoid(t):
             tau, rate = _eased_time(timed(t), config.ramp_time)
-            a = np.interp(config.speed * tau, s_table, a_table)
+            a = along_axis(config.speed * tau)
             slope = config.amplitude * k * np.cos(k * a)
             da = config.speed * rate / np.sqrt(1 + slope**2)
             p = start + a * u + config.amplitude * np.sin(k * a) * n

@@ -4,7 +4,7 @@ foot kinematics, and a controller-side robot-only MultibodyPlant.
 Drake's floating base uses v = [w_WB (3, expressed in W), v_WBo (3, in W),
 joint rates (12)] and q = [quaternion wxyz, p_WBo, joint angles]; every
 controller in this package works with those coordinates directly, so no
-body-frame conversion happens anywhere (design note 6).
+body-frame conversion happens anywhere.
 """
 
 import dataclasses as dc
@@ -96,7 +96,8 @@ class RobotState:
         """The RobotState of x.  Several systems unpack the same state in a
         control tick, so recent ones are memoized (treat them as
         read-only)."""
-        key = np.asarray(x).tobytes()
+        x = np.array(x, dtype=float, copy=True)
+        key = x.tobytes()
         state = _RECENT_STATES.get(key)
         if state is None:
             state = cls(x)
@@ -149,14 +150,13 @@ class RobotModel:
         self.plant = MultibodyPlant(time_step=0.0)
         self.instance = robot.add_mini_cheetah(self.plant)
         self.plant.Finalize()
+        robot.check_state_layout(self.plant, self.instance)
         self.context = self.plant.CreateDefaultContext()
         self.world = self.plant.world_frame()
         self.foot_frames = [self.plant.GetBodyByName(f"{leg}_foot").body_frame()
                             for leg in robot.LEGS]
-        self.trunk_frame = self.plant.GetBodyByName("body").body_frame()
         # Selection of actuated rows (generalized velocities of the joints).
         self.B = self.plant.MakeActuationMatrix()
-        self.joint_velocity_start = 6
         self.total_mass = self.plant.CalcTotalMass(self.context)
         self._zero = np.zeros(3)
 

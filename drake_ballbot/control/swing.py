@@ -5,9 +5,10 @@ the foothold pf (re-planned every tick).  The horizontal path is the cubic
 Hermite curve leaving p0 with the foot's lift-off velocity v0 and arriving
 at pf with the support's velocity vf there; with v0 = vf = 0 (flat ground)
 it is MIT Cheetah-Software's p0 + (pf - p0)(3 phi^2 - 2 phi^3).  On the ball
-the support moves (design note 1): a foot that lands at rest would hit a
-surface moving at up to twice the ball's speed, so with `match_support`
-(the proposed controller) it leaves and lands moving with it.
+the support moves (README "Control design", 3): a foot that lands at rest
+would hit a surface moving at up to twice the ball's speed, so with
+`match_support` (the proposed controller) it leaves and lands moving with
+it.
 The height rises from p0_z to the apex max(p0_z, pf_z) + h over the first
 half of the swing and descends to pf_z over the second half (as MIT).
 """
@@ -119,7 +120,8 @@ class SwingController(LeafSystem):
         contact = self._contact.Eval(context)
         phase = self._phase.Eval(context)
         footholds = self._footholds.Eval(context).reshape(4, 3)
-        v_land = self._foothold_velocities.Eval(context).reshape(4, 3)
+        v_land = (self._foothold_velocities.Eval(context).reshape(4, 3)
+                  if self._match_support else np.zeros((4, 3)))
         reference = np.zeros((3, 4, 3))
         for i in range(4):
             if contact[i] > 0.5:

@@ -17,7 +17,8 @@ Flat ground and the baseline controller: stance feet are pinned in world
 
 The proposed controller on the ball (`equivalent_mass=True`) replaces A by
 the equivalent generalized mass A~ in the null-space projections, and treats
-the stance feet as points of the rolling ball (design note 3, our choice):
+the stance feet as points of the rolling ball (our choice, README "Control
+design", 4):
   * contact task: only the foot accelerations the ball cannot produce are
     forbidden, P (J_c qdd + Jdot_c v - Jdot_b w_b) = 0, P the projector onto
     null(J_b^T); the three directions in range(J_b) follow the ball.
@@ -137,7 +138,7 @@ class Wbic(LeafSystem):
         desired_state (24): joint position and velocity targets for the
             plant's joint PD.
         forces (12): the contact forces the WBIC commands (W, on the robot).
-        diagnostics (3): WbicDiagnostics.
+        diagnostics (4): WbicDiagnostics.
     """
 
     def __init__(self, config, *, mu, ball=None, equivalent_mass=False):
