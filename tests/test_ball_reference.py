@@ -1,0 +1,295 @@
+"""The ball reference (control/ball_reference.py) driven through its ports:
+a robot at rest centred over a ball that sits at its "hold" point gets a
+zero-velocity reference and no force or torque references; a ball
+displaced from its reference gives the PD force on the robot and a torque
+that rolls the ball back; ball_path is the path point of paths.make_path;
+the commanded robot velocity pulls the centre of mass back over the ball
+and damps the robot-ball relative velocity; on a line path the lean
+feed-forward is zero at constant speed and lean_per_acceleration times the
+path acceleration during the ease-in; and the lean coefficient is the
+formula of the module docstring computed by hand."""
+
+import numpy as np
+import pytest
+
+from drake_ballbot import robot
+from drake_ballbot.control.ball_model import BallParameters
+from drake_ballbot.control.ball_reference import POSITION_LEASH, BallReference
+from drake_ballbot.control.paths import make_path
+from drake_ballbot.control.robot_model import RobotModel, com_offset_in_trunk
+from drake_ballbot.control.signals import BallPath, BodyReference
+from drake_ballbot.scenario import BallPdGains, ReferenceConfig
+
+RADIUS, BALL_MASS = 1.0, 2.0
+BALL = BallParameters(radius=RADIUS, mass=BALL_MASS,
+                      inertia=0.4 * BALL_MASS * RADIUS**2)
+BODY_HEIGHT = 0.28
+PERIOD = 0.002
+GAINS = dict(kp_velocity=3.5, kd_velocity=1.5, kp_force=12.0, kd_force=4.0,
+             kp_torque=7.0, kd_torque=2.5, kp_path=0.5, kd_path=0.0,
+             ka_path=0.0)
+START_XY = (0.3, -0.2)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return RobotModel()
+
+
+def _config(kind="hold", **kwargs):
+    return ReferenceConfig(kind=kind, gains=BallPdGains(**GAINS),
+                           start_time=1.0, ramp_time=1.0, speed=0.3,
+                           **kwargs)
+
+
+def _system(config):
+    return BallReference(config, ball=BALL, body_height=BODY_HEIGHT,
+                         period=PERIOD, start_xy=START_XY)
+
+
+def _com(model, x):
+    model.update(x[:19], x[19:])
+    return model.plant.CalcCenterOfMassPositionInWorld(model.context)
+
+
+def _states(model, ball_xy, com_offset=(0.0, 0.0), yaw=0.0, v_robot=(0, 0),
+            v_ball=(0, 0)):
+    """Robot (stand pose, yawed) whose centre of mass is `com_offset` from
+    the ball centre (xy), trunk above the apex; the trunk translating at
+    v_robot, the ball at v_ball (rolling without slip)."""
+    q = np.zeros(19)
+    q[:4] = [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
+    q[7:] = np.tile(robot.STAND_JOINT_ANGLES, 4)
+    q[6] = 2 * RADIUS + robot.FOOT_RADIUS + BODY_HEIGHT
+    v = np.zeros(18)
+    v[3:5] = v_robot
+    x = np.concatenate([q, v])
+    # Place the trunk so that the whole-robot centre of mass is where asked.
+    com = _com(model, x)
+    x[4:6] += np.asarray(ball_xy) + np.asarray(com_offset) - com[:2]
+    np.testing.assert_allclose(_com(model, x)[:2] - ball_xy, com_offset,
+                               atol=1e-12)
+    ball = np.zeros(13)
+    ball[0] = 1.0
+    ball[4:7] = [ball_xy[0], ball_xy[1], RADIUS]
+    ball[10:12] = v_ball
+    # Rolling: v_c = w x (R z)  =>  w = (-v_y, v_x, 0) / R.
+    ball[7:9] = [-v_ball[1] / RADIUS, v_ball[0] / RADIUS]
+    return x, ball
+
+
+def _context(system, x, ball, t):
+    context = system.CreateDefaultContext()
+    system.GetInputPort("robot_state").FixValue(context, x)
+    system.GetInputPort("ball_state").FixValue(context, ball)
+    context.SetTime(t)
+    system.ExecuteInitializationEvents(context)
+    return context
+
+
+def _eval(system, context, name):
+    return system.GetOutputPort(name).Eval(context).copy()
+
+
+def _velocity(system, context):
+    ref = BodyReference(_eval(system, context, "body_reference"))
+    return np.array([ref.vx, ref.vy])
+
+
+def test_centred_at_rest_gives_zero_references(model):
+    system = _system(_config())
+    x, ball = _states(model, START_XY)
+    for t in (0.0, 0.5, 3.0):
+        context = _context(system, x, ball, t)
+        ref = BodyReference(_eval(system, context, "body_reference"))
+        for name in ("vx", "vy", "vz", "wx", "wy", "wz", "roll", "pitch",
+                     "yaw"):
+            assert getattr(ref, name) == pytest.approx(0.0, abs=1e-12), name
+        # Desired xy: the trunk's, as initialized.
+        np.testing.assert_allclose([ref.x, ref.y], x[4:6], atol=1e-12)
+        # Height: the support under the hips (by hand) + body height.
+        hips = x[4:6] + robot.p_BF_nominal_xy
+        d_sq = np.sum((hips - START_XY)**2, axis=1)
+        support = RADIUS + np.mean(np.sqrt((RADIUS + robot.FOOT_RADIUS)**2
+                                           - d_sq))
+        assert ref.z == pytest.approx(support + BODY_HEIGHT, abs=1e-12)
+        np.testing.assert_allclose(_eval(system, context, "force_reference"),
+                                   0.0, atol=1e-12)
+        np.testing.assert_allclose(
+            _eval(system, context, "ball_torque_reference"), 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("e_p", [(0.05, 0.0), (-0.02, 0.07), (0.1, -0.1)])
+def test_force_and_torque_from_position_error(model, e_p):
+    e_p = np.asarray(e_p)
+    system = _system(_config())
+    ball_xy = np.asarray(START_XY) - e_p        # e_p = p_ref - p_b
+    x, ball = _states(model, ball_xy)
+    context = _context(system, x, ball, 2.0)
+    f = _eval(system, context, "force_reference")
+    np.testing.assert_allclose(f, [*(-GAINS["kp_force"] * e_p), 0.0],
+                               atol=1e-12)
+    tau = _eval(system, context, "ball_torque_reference")
+    drive = GAINS["kp_torque"] * e_p
+    np.testing.assert_allclose(tau, [-drive[1], drive[0], 0.0], atol=1e-12)
+    # That torque (about the ground point) spins the ball about tau, whose
+    # centre then moves along tau x (R z): towards the reference.
+    rolling = np.cross(tau, [0.0, 0.0, RADIUS])[:2]
+    assert rolling @ e_p > 0
+    np.testing.assert_allclose(rolling / np.linalg.norm(rolling),
+                               e_p / np.linalg.norm(e_p), atol=1e-12)
+
+
+def test_force_and_torque_from_velocity_error(model):
+    system = _system(_config())
+    v_ball = np.array([0.2, -0.1])
+    e_p = np.array([0.03, 0.04])
+    x, ball = _states(model, np.asarray(START_XY) - e_p, v_robot=v_ball,
+                      v_ball=v_ball)
+    context = _context(system, x, ball, 2.0)
+    e_v = -v_ball                               # hold: v_ref = 0
+    f = _eval(system, context, "force_reference")
+    np.testing.assert_allclose(
+        f[:2], -GAINS["kp_force"] * e_p - GAINS["kd_force"] * e_v,
+        atol=1e-12)
+    drive = GAINS["kp_torque"] * e_p + GAINS["kd_torque"] * e_v
+    np.testing.assert_allclose(
+        _eval(system, context, "ball_torque_reference"),
+        [-drive[1], drive[0], 0.0], atol=1e-12)
+
+
+def test_ball_path_output_is_the_path_point(model):
+    config = _config("line", heading=0.7)
+    system = _system(config)
+    path = make_path(config, START_XY, 0.0)
+    x, ball = _states(model, START_XY)
+    for t in (0.0, 0.9, 1.3, 1.8, 2.0, 4.5):
+        context = _context(system, x, ball, t)
+        out = BallPath(_eval(system, context, "ball_path"))
+        point = path(t)
+        np.testing.assert_allclose([out.x, out.y], point.p, atol=1e-12)
+        np.testing.assert_allclose([out.vx, out.vy], point.v, atol=1e-12)
+    # Sanity of the comparison: the path did move along its heading.
+    u = np.array([np.cos(0.7), np.sin(0.7)])
+    np.testing.assert_allclose(path(4.5).v, 0.3 * u, atol=1e-12)
+    np.testing.assert_allclose(path(4.5).p - START_XY, 0.3 * 3.0 * u,
+                               atol=1e-12)
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.8])
+@pytest.mark.parametrize("d", [(0.04, 0.0), (-0.03, 0.05)])
+def test_centre_of_mass_ahead_of_the_ball_is_pulled_back(model, yaw, d):
+    d = np.asarray(d)
+    system = _system(_config())
+    x, ball = _states(model, START_XY, com_offset=d, yaw=yaw)
+    context = _context(system, x, ball, 2.5)
+    np.testing.assert_allclose(_velocity(system, context),
+                               -GAINS["kp_velocity"] * d, atol=1e-9)
+    # The package's centre-of-mass offset is the model's, at the stand pose.
+    level, _ = _states(model, (0.0, 0.0))
+    np.testing.assert_allclose(com_offset_in_trunk(),
+                               _com(model, level) - level[4:7], atol=1e-9)
+
+
+def test_relative_velocity_is_damped(model):
+    system = _system(_config())
+    v = np.array([0.15, -0.25])
+    x, ball = _states(model, START_XY, v_robot=v)
+    context = _context(system, x, ball, 2.5)
+    np.testing.assert_allclose(_velocity(system, context),
+                               -GAINS["kd_velocity"] * v, atol=1e-12)
+    # Robot and ball moving together: no damping (the relative velocity is
+    # zero; the paper's own-velocity damping would give -kd v).
+    x, ball = _states(model, START_XY, v_robot=v, v_ball=v)
+    context = _context(system, x, ball, 2.5)
+    np.testing.assert_allclose(_velocity(system, context), 0.0, atol=1e-12)
+
+
+def test_update_integrates_the_robot_velocity(model):
+    system = _system(_config())
+    d = np.array([0.05, -0.02])
+    x, ball = _states(model, START_XY, com_offset=d)
+    context = _context(system, x, ball, 2.5)
+    xy = context.get_discrete_state(0).value().copy()
+    np.testing.assert_allclose(xy, x[4:6], atol=1e-12)
+    v = _velocity(system, context)
+    updated = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector(
+        0).value()
+    np.testing.assert_allclose(updated, xy + PERIOD * v, atol=1e-12)
+    # Held within the leash of the trunk.
+    context.SetDiscreteState(x[4:6] + [0.5, -0.5])
+    updated = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector(
+        0).value()
+    np.testing.assert_allclose(updated, x[4:6] + [POSITION_LEASH,
+                                                  -POSITION_LEASH],
+                               atol=1e-12)
+
+
+HEADING = 0.5
+U = np.array([np.cos(HEADING), np.sin(HEADING)])
+
+
+def _on_the_path(model, config, t):
+    """Ball at the path point moving with it, the robot's centre of mass
+    over the ball and moving with it: only the lean term is left."""
+    point = make_path(config, START_XY, 0.0)(t)
+    return _states(model, point.p, v_robot=point.v, v_ball=point.v), point
+
+
+def test_no_lean_at_constant_path_speed(model):
+    config = _config("line", heading=HEADING)
+    system = _system(config)
+    for t in (2.5, 4.0):
+        np.testing.assert_allclose(system.path_acceleration(t), 0.0,
+                                   atol=1e-12)
+        (x, ball), point = _on_the_path(model, config, t)
+        np.testing.assert_allclose(point.v, 0.3 * U, atol=1e-12)
+        context = _context(system, x, ball, t)
+        np.testing.assert_allclose(_velocity(system, context), point.v,
+                                   atol=1e-9)
+
+
+def test_lean_during_the_ease_in(model):
+    config = _config("line", heading=HEADING)
+    system = _system(config)
+    a = 0.3 / 1.0 * U                              # speed / ramp_time
+    for t in (1.3, 1.6):
+        np.testing.assert_allclose(system.path_acceleration(t), a,
+                                   atol=1e-9)
+        (x, ball), point = _on_the_path(model, config, t)
+        context = _context(system, x, ball, t)
+        lean = system.lean_per_acceleration * a
+        assert np.linalg.norm(lean) > 0.05
+        # v = v_b_cmd - kp_v (p_r - p_b - lean), p_r = p_b.
+        np.testing.assert_allclose(
+            _velocity(system, context),
+            point.v + GAINS["kp_velocity"] * lean, atol=1e-9)
+    # A centre of mass already at the lean position is given the path
+    # velocity.
+    t = 1.6
+    point = make_path(config, START_XY, 0.0)(t)
+    x, ball = _states(model, point.p,
+                      com_offset=system.lean_per_acceleration * a,
+                      v_robot=point.v, v_ball=point.v)
+    context = _context(system, x, ball, t)
+    np.testing.assert_allclose(_velocity(system, context), point.v,
+                               atol=1e-9)
+
+
+def test_lean_per_acceleration_formula(model):
+    """h = body_height + p_BCm_z: the centre of mass sits below the trunk
+    origin (p_BCm_z < 0), so h is less than the body height."""
+    system = _system(_config())
+    g, M = 9.81, robot.TOTAL_MASS
+    m_eff = BALL_MASS + 0.4 * BALL_MASS * RADIUS**2 / RADIUS**2
+    # The stand-pose centre of mass relative to the feet, from the model.
+    x, _ = _states(model, (0.0, 0.0))
+    com = _com(model, x)
+    feet = robot.feet_in_trunk(x[7:19])
+    h_above_trunk_origin = com[2] - x[6]
+    assert h_above_trunk_origin < 0
+    h = BODY_HEIGHT + h_above_trunk_origin
+    # Sanity: with the stand pose the feet are ~body_height under the trunk.
+    assert -feet[:, 2].mean() == pytest.approx(BODY_HEIGHT, abs=0.005)
+    expected = (RADIUS * m_eff + (2 * RADIUS + h) * M) / (M * g)
+    assert system.lean_per_acceleration == pytest.approx(expected, rel=1e-9)
