@@ -135,7 +135,7 @@ def _run(args):
         meshcat = make_meshcat()
         if args.meshcat:
             print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
-    progress = None if args.quiet else _progress_bar(duration)
+    progress = None if args.quiet else _ProgressBar(duration)
     result = simulate(scenario, duration=duration, meshcat=meshcat,
                       live=args.meshcat, progress=progress)
     if progress is not None:
@@ -154,7 +154,7 @@ def _run(args):
     return 0
 
 
-class _progress_bar:
+class _ProgressBar:
     """tqdm bar over simulated time, with the real-time factor."""
 
     def __init__(self, duration):

@@ -1,6 +1,6 @@
 """Foot placement (control/footstep.py): the paper's foot placement QP
 produces a reachable commanded ball torque with displacements tangent to the
-sphere, project_to_sphere puts points on the sphere, and the Raibert
+sphere, drop_onto_sphere puts points on the sphere, and the Raibert
 footholds of a standing robot are under its hips."""
 
 import dataclasses as dc
@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from drake_ballbot import robot
+from drake_ballbot.control.ball_model import drop_onto_sphere
 from drake_ballbot.control.footstep import (
     TOUCHDOWN_DEPTH,
     FootholdPlanner,
     foot_placement_qp,
-    project_to_sphere,
 )
 from drake_ballbot.control.gait import Gait
 from drake_ballbot.control.signals import BodyReference
@@ -27,10 +27,7 @@ GROUND = CENTRE - [0.0, 0.0, RADIUS]
 def _feet_on_ball(legs):
     hips = np.column_stack([robot.p_BF_nominal_xy + CENTRE[:2],
                             np.full(4, 3.0)])
-    feet = np.array([project_to_sphere(h, CENTRE,
-                                       RADIUS + robot.FOOT_RADIUS)
-                     for h in hips])
-    return feet[legs]
+    return drop_onto_sphere(hips, CENTRE, RADIUS + robot.FOOT_RADIUS)[legs]
 
 
 def _problem(legs, seed):
@@ -114,16 +111,30 @@ def test_large_displacement_weight_keeps_feet_close():
     assert np.linalg.norm(large) < 0.01 * np.linalg.norm(small)
 
 
-def test_project_to_sphere():
+def test_drop_onto_sphere():
     rng = np.random.default_rng(5)
     centre = np.array([0.3, -1.0, 0.8])
-    for p in rng.normal(scale=2.0, size=(20, 3)):
-        q = project_to_sphere(p, centre, 0.75)
-        assert np.linalg.norm(q - centre) == pytest.approx(0.75, abs=1e-12)
-        # Along the same ray from the centre.
-        d, e = p - centre, q - centre
-        np.testing.assert_allclose(np.cross(d, e), 0.0, atol=1e-12)
-        assert d @ e > 0
+    points = rng.normal(scale=1.0, size=(40, 3)) + centre
+    dropped = drop_onto_sphere(points, centre, 0.75)
+    np.testing.assert_allclose(np.linalg.norm(dropped - centre, axis=1),
+                               0.75, atol=1e-12)
+    inside = np.linalg.norm(points[:, :2] - centre[:2], axis=1) < 0.75
+    assert inside.any() and (~inside).any()
+    # Inside the horizontal extent: straight down (or up), upper half.
+    np.testing.assert_allclose(dropped[inside, :2], points[inside, :2],
+                               atol=1e-12)
+    assert np.all(dropped[inside, 2] >= centre[2])
+    # Beyond it: the equator, in the same horizontal direction.
+    d, e = points[~inside, :2] - centre[:2], dropped[~inside, :2] - centre[:2]
+    np.testing.assert_allclose(d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0], 0.0,
+                               atol=1e-12)
+    assert np.all(np.sum(d * e, axis=1) > 0)
+    np.testing.assert_allclose(dropped[~inside, 2], centre[2], atol=1e-12)
+    # One centre per point.
+    centres = centre + rng.normal(scale=0.1, size=(40, 3))
+    np.testing.assert_allclose(
+        np.linalg.norm(drop_onto_sphere(points, centres, 0.75) - centres,
+                       axis=1), 0.75, atol=1e-12)
 
 
 def test_flat_footholds_of_standing_robot_under_hips():

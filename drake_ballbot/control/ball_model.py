@@ -45,6 +45,23 @@ def ground_contact_point(p_WC, radius):
     return np.array([p_WC[0], p_WC[1], p_WC[2] - radius])
 
 
+def drop_onto_sphere(points, centres, radius):
+    """Points (n x 3) moved vertically onto the upper half of the sphere(s)
+    of `radius` about `centres` (3, or n x 3), as a foot is put down under
+    its hip; points beyond a sphere's horizontal extent go to the nearest
+    point of its equator."""
+    points = np.array(points, dtype=float, copy=True)
+    centres = np.broadcast_to(np.asarray(centres, dtype=float), points.shape)
+    d_xy = points[:, :2] - centres[:, :2]
+    d_sq = np.sum(d_xy**2, axis=1)
+    inside = d_sq < radius**2
+    points[:, 2] = centres[:, 2] + np.sqrt(np.maximum(radius**2 - d_sq, 0.0))
+    outside = ~inside
+    points[outside, :2] = (centres[outside, :2] + d_xy[outside]
+                           * (radius / np.sqrt(d_sq[outside]))[:, None])
+    return points
+
+
 def surface_jacobian(p_WF, p_WG):
     """J_b: stacked -[p_F - p_G]x (3 n x 3), so that v_F = J_b w_b."""
     return np.vstack([-skew(p - p_WG) for p in p_WF]) if len(p_WF) else (

@@ -34,6 +34,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot import robot
+from drake_ballbot.control.ball_model import drop_onto_sphere
 from drake_ballbot.control.paths import make_path
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
@@ -62,10 +63,10 @@ def _bounded(v, limit):
 
 def support_height(p_WB_xy, yaw, p_WC, radius):
     """Mean height of the foot centres on the sphere under the four hips."""
-    reach = radius + robot.FOOT_RADIUS
     hips = p_WB_xy + robot.p_BF_nominal_xy @ rotation_z(yaw)[:2, :2].T
-    d_sq = np.sum((hips - p_WC[:2])**2, axis=1)
-    return p_WC[2] + np.mean(np.sqrt(np.maximum(reach**2 - d_sq, 0.0)))
+    feet = drop_onto_sphere(np.column_stack([hips, np.zeros(4)]), p_WC,
+                            radius + robot.FOOT_RADIUS)
+    return np.mean(feet[:, 2])
 
 
 class BallReference(LeafSystem):

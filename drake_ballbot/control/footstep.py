@@ -31,7 +31,10 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot import robot
-from drake_ballbot.control.ball_model import ground_contact_point
+from drake_ballbot.control.ball_model import (
+    drop_onto_sphere,
+    ground_contact_point,
+)
 from drake_ballbot.control.mpc import GRAVITY
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
@@ -46,27 +49,6 @@ from drake_ballbot.control.signals import BodyReference
 
 # Footholds aim this far into the support so that the foot really lands.
 TOUCHDOWN_DEPTH = 0.003
-
-
-def project_to_sphere(p, centre, radius):
-    """The point of the sphere on the ray from its centre through p."""
-    d = p - centre
-    return centre + d * (radius / np.linalg.norm(d))
-
-
-def drop_onto_sphere(points, centre, radius):
-    """Points (n x 3) moved vertically onto the sphere's upper half, as a
-    foot is put down under its hip; points beyond the sphere's horizontal
-    extent go to the nearest point of its equator."""
-    points = np.array(points, dtype=float, copy=True)
-    d_xy = points[:, :2] - centre[:2]
-    d_sq = np.sum(d_xy**2, axis=1)
-    inside = d_sq < radius**2
-    points[inside, 2] = centre[2] + np.sqrt(radius**2 - d_sq[inside])
-    for i in np.flatnonzero(~inside):
-        points[i] = centre + np.array([*d_xy[i] * radius / np.sqrt(d_sq[i]),
-                                       0.0])
-    return points
 
 
 def foot_placement_qp(f, r, r_b, p_b, tau_ref, config):
@@ -186,12 +168,11 @@ class FootholdPlanner(LeafSystem):
         v_support = np.zeros((4, 3))
         if ball is not None and self.moving_support:
             # The surface velocity w_b x r_G at the point under each hip.
-            reach = self.ball.radius + robot.FOOT_RADIUS
-            r_G = np.array([
-                drop_onto_sphere(p_hip[i:i + 1], ball.p_WC
-                                 + ball.v_WC * t_td[i], reach)[0]
-                - (ball.p_WC + ball.v_WC * t_td[i])
-                for i in range(4)]) + np.array([0.0, 0.0, self.ball.radius])
+            centres = ball.p_WC + np.outer(t_td, ball.v_WC)
+            under_hips = drop_onto_sphere(
+                p_hip, centres, self.ball.radius + robot.FOOT_RADIUS)
+            r_G = under_hips - centres + np.array([0.0, 0.0,
+                                                   self.ball.radius])
             v_support = r_G @ skew(ball.w_WC).T
             v_support[:, 2] = 0.0
         centrifugal = 0.5 * np.sqrt(height / GRAVITY) * cross(
@@ -214,12 +195,11 @@ class FootholdPlanner(LeafSystem):
         if ball is None:
             out[:, 2] = robot.FOOT_RADIUS - TOUCHDOWN_DEPTH
             return out
-        t_td = self.gait.time_to_touchdown(t)
-        radius = self.ball.radius + robot.FOOT_RADIUS - TOUCHDOWN_DEPTH
-        for i in range(4):
-            centre = ball.p_WC + ball.v_WC * t_td[i]
-            out[i] = drop_onto_sphere(out[i:i + 1], centre, radius)[0]
-        return out
+        centres = ball.p_WC + np.outer(self.gait.time_to_touchdown(t),
+                                       ball.v_WC)
+        return drop_onto_sphere(
+            out, centres,
+            self.ball.radius + robot.FOOT_RADIUS - TOUCHDOWN_DEPTH)
 
     def _calc_footholds(self, context, output):
         t = context.get_time()
