@@ -115,7 +115,8 @@ def main(argv=None):
     shares.append(("rest: monitor, contact reporter, events", rest))
     print("  share of wall time:")
     for name, seconds in shares:
-        print(f"    {name:<46} {seconds:7.2f} s  {100 * seconds / wall:5.1f} %")
+        share = 100 * seconds / wall
+        print(f"    {name:<46} {seconds:7.2f} s  {share:5.1f} %")
     print(f"  controller compute per simulated second  "
           f"{controller / simulated:.3f} s")
     return 0

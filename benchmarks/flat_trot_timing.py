@@ -79,8 +79,10 @@ def main(argv=None):
                           ("MPC", mpc_total), ("WBIC", wbic_total),
                           ("rest: reference, footholds, swing, gait, "
                            "logging, framework", rest)):
-        print(f"    {name:<58} {seconds:6.2f} s  {100 * seconds / wall:5.1f} %")
-    print(f"  (stand-controller run: RTF {plant_run.summary['real_time_factor']:.2f},"
+        share = 100 * seconds / wall
+        print(f"    {name:<58} {seconds:6.2f} s  {share:5.1f} %")
+    plant_rtf = plant_run.summary["real_time_factor"]
+    print(f"  (stand-controller run: RTF {plant_rtf:.2f},"
           f" {plant_wall:.1f} s with set-up)")
     return 0
 

@@ -60,7 +60,8 @@ class ContactForceReporter(LeafSystem):
         self._summary = self.DeclareCacheEntry(
             description="contact summary",
             value_producer=ValueProducer(
-                allocate=lambda: Value(np.zeros(12 + len(ContactFlags._fields))),
+                allocate=lambda: Value(
+                    np.zeros(12 + len(ContactFlags._fields))),
                 calc=self._calc_summary),
             prerequisites_of_calc={self._input.ticket()})
         self.DeclareVectorOutputPort("foot_forces", 12, self._calc_forces)

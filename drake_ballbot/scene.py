@@ -124,7 +124,8 @@ def _add_ball(plant, ball):
                                     Sphere(ball.radius), "ball_collision",
                                     props)
     plant.RegisterVisualGeometry(body, RigidTransform(), Sphere(ball.radius),
-                                 "ball_visual", np.array([0.95, 0.55, 0.15, 0.85]))
+                                 "ball_visual",
+                                 np.array([0.95, 0.55, 0.15, 0.85]))
     # Dots on the surface so that the ball's rotation can be seen.
     marker = Sphere(0.06 * ball.radius)
     for i, axis in enumerate(np.vstack([np.eye(3), -np.eye(3)])):

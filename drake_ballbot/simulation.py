@@ -19,7 +19,10 @@ from pydrake.geometry import (
     MeshcatVisualizer,
     MeshcatVisualizerParams,
 )
-from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
+from pydrake.multibody.meshcat import (
+    ContactVisualizer,
+    ContactVisualizerParams,
+)
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder

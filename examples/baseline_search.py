@@ -63,6 +63,13 @@ def holders(folder, top):
     return [{key: float(row[key]) for key in SEARCHED} for row in rows[:top]]
 
 
+def _outcome(ok, row):
+    if ok:
+        return "on"
+    fall = row.get("fall_time_s")
+    return f"fell {float(fall):.2f}" if fall not in (None, "") else "error"
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("stage1", help="the stage-1 sweep folder")
@@ -90,7 +97,7 @@ def main(argv=None):
     print("rank  passed  " + "  ".join(name for name, *_ in TASKS))
     for rank, (_, _, i, gains, passed, outcomes) in enumerate(scores, 1):
         marks = "  ".join(
-            ("on" if ok else f"fell {row.get('fall_time_s')}").ljust(len(n))
+            _outcome(ok, row).ljust(len(n))
             for ok, row, (n, *_) in zip(passed, outcomes, TASKS))
         print(f"{rank:>4}  {sum(passed)}/{len(TASKS)}     {marks}")
         print("      " + ", ".join(f"{k.split('.')[-1]}={v:.3g}"

@@ -3,7 +3,8 @@
 The MPC is given a standing robot on four feet and a zero-velocity
 reference; its first planned forces must carry the weight.
 
-    python examples/test_one_system.py     (or: pytest examples/test_one_system.py)
+    python examples/test_one_system.py
+    pytest examples/test_one_system.py      (the same, as a test)
 """
 
 import numpy as np

@@ -2,7 +2,8 @@
 a robot at rest centred over a ball that sits at its "hold" point gets a
 zero-velocity reference and no force or torque references; a ball
 displaced from its reference gives the paper's PD torque that rolls the
-ball back (no force reference: that follows the path's acceleration); ball_path is the path point of paths.make_path; the commanded
+ball back (no force reference: that follows the path's acceleration);
+ball_path is the path point of paths.make_path; the commanded
 robot velocity pulls the centre of mass back over the ball and damps the
 robot-ball relative velocity; on a line path the lean and the torque
 feed-forward are zero at constant speed; the feed-forward acceleration is

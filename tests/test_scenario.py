@@ -239,7 +239,8 @@ def test_waypoints_file_resolved_against_scenario_folder(tmp_path):
     (tmp_path / "path.csv").write_text("t,x,y\n0,0,0\n1,1,0\n")
     scenario_file = tmp_path / "wp.yaml"
     scenario_file.write_text(
-        "ball: {}\nreference:\n  kind: waypoints\n  waypoints_file: path.csv\n")
+        "ball: {}\nreference:\n  kind: waypoints\n"
+        "  waypoints_file: path.csv\n")
     s = load_scenario(scenario_file)
     assert sc.waypoints_path(s) == tmp_path.resolve() / "path.csv"
 
@@ -288,7 +289,8 @@ def test_the_baseline_has_its_own_default_gains():
         "reference.gains.kd_velocity"]
     assert baseline.controller.gait_cycle == BASELINE_DEFAULTS[
         "controller.gait_cycle"]
-    assert proposed.reference.gains.kd_velocity != baseline.reference.gains.kd_velocity
+    assert (proposed.reference.gains.kd_velocity
+            != baseline.reference.gains.kd_velocity)
     # A value the scenario sets wins over the baseline's default.
     mine = load_scenario(BALL_FILE, ["controller.kind=baseline",
                                      "reference.gains.kd_velocity=0.7"])

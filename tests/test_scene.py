@@ -12,7 +12,11 @@ from drake_ballbot import robot
 from drake_ballbot import scene as scene_module
 from drake_ballbot.control.robot_model import BallState, RobotState
 from drake_ballbot.monitor import geometric_fall_reason
-from drake_ballbot.scenario import FallConfig, ScenarioError, scenario_from_data
+from drake_ballbot.scenario import (
+    FallConfig,
+    ScenarioError,
+    scenario_from_data,
+)
 
 CONTACT_TOLERANCE = 1e-6
 

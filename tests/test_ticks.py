@@ -10,7 +10,12 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from drake_ballbot import scene as scene_module
-from drake_ballbot.control.ticks import STAGE_LEAD, STAGES, stage_offset, tick_time
+from drake_ballbot.control.ticks import (
+    STAGE_LEAD,
+    STAGES,
+    stage_offset,
+    tick_time,
+)
 from drake_ballbot.scenario import load_scenario
 from drake_ballbot.simulation import build_simulation
 

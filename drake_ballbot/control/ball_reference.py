@@ -27,10 +27,11 @@ rho = m_b R + I_b / R is the ball's rolling inertia about its ground point
 (tau x z) / rho); the paper's PD gains kp_tau, kd_tau are taken per unit of
 rho (1/s^2, 1/s), so that the same gains ask the same accelerations of any
 ball (as torque gains, 10 N and 5 N s on the 2 kg, 1 m ball would be 8
-times as brusque on a 0.5 kg, 0.5 m one); M the robot's mass, H the height of its centre of mass
-above the ground point, p_Cm the robot's centre of mass.  Why these agree:
-the robot and the ball accelerating together at a need M a of horizontal
-force on the robot (f_ref), the torque rho z x a on the ball (tau_b_ref), and
+times as brusque on a 0.5 kg, 0.5 m one); M the robot's mass, H the
+height of its centre of mass above the ground point, p_Cm the robot's
+centre of mass.  Why these agree: the robot and the ball accelerating
+together at a need M a of horizontal force on the robot (f_ref), the
+torque rho z x a on the ball (tau_b_ref), and
 for the robot's weight and momentum rate to produce that torque about the
 ground point, tau = (Cm - p_G) x M (g - a), its centre of mass must lead the
 ground point by `lean`.  Without the lean error term, tracking tau_b_ref

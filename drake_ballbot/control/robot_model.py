@@ -163,8 +163,9 @@ class RobotModel:
         robot.check_state_layout(self.plant, self.instance)
         self.context = self.plant.CreateDefaultContext()
         self.world = self.plant.world_frame()
-        self.foot_frames = [self.plant.GetBodyByName(f"{leg}_foot").body_frame()
-                            for leg in robot.LEGS]
+        self.foot_frames = [
+            self.plant.GetBodyByName(f"{leg}_foot").body_frame()
+            for leg in robot.LEGS]
         # Selection of actuated rows (generalized velocities of the joints).
         self.B = self.plant.MakeActuationMatrix()
         self.total_mass = self.plant.CalcTotalMass(self.context)

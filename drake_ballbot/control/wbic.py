@@ -52,7 +52,6 @@ from drake_ballbot.control.robot_model import (
     BallState,
     RobotModel,
     RobotState,
-    cross,
     cross_rows,
     rpy_to_rotation,
 )
