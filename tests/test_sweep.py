@@ -136,6 +136,41 @@ def test_failing_cases_become_error_rows(tmp_path):
     assert [values["ball.mass"] for _, values in pending] == [2.0, 3.0]
 
 
+def _holds_from_threshold(spec):
+    """No simulation: a ball stays up from 2 kg at R = 0.5 m and from 1 kg
+    at R = 1 m; a 4 kg case must never run (a lower rung always holds)."""
+    values = dict(o.split("=", 1) for o in spec.overrides)
+    mass, radius = float(values["ball.mass"]), float(values["ball.radius"])
+    assert mass < 4.0, "a rung above one that stayed up ran"
+    held = mass >= (2.0 if radius == 0.5 else 1.0)
+    return {"summary": {"on_ball": held, "fall_time_s": None if held
+                        else 0.1}, "files": {}}
+
+
+def test_ladder_stops_at_the_first_case_that_stays_up(tmp_path, client):
+    """--ladder ball.mass: per radius the masses run from the lightest up,
+    one at a time, and the heavier ones are not run once one holds; a rerun
+    runs nothing and finds the same rows."""
+    cases = sweep.grid_cases({"ball.mass": [4.0, 0.5, 1.0, 2.0],
+                              "ball.radius": [0.5, 1.0]})
+    result = sweep.run_sweep(PASSIVE, CHEAP, cases, duration=0.3,
+                             output=tmp_path, client=client, progress=False,
+                             runner=_holds_from_threshold,
+                             ladder="ball.mass")
+    ran = sorted((r["ball.radius"], r["ball.mass"], r["on_ball"])
+                 for r in result.rows)
+    assert ran == [(0.5, 0.5, False), (0.5, 1.0, False), (0.5, 2.0, True),
+                   (1.0, 0.5, False), (1.0, 1.0, True)]
+    assert result.not_needed == 3 and result.errors == 0
+    assert len(sweep.read_results_csv(tmp_path / "results.csv")) == 5
+    again = sweep.run_sweep(PASSIVE, CHEAP, cases, duration=0.3,
+                            output=tmp_path, client=client, progress=False,
+                            runner=_must_not_run, ladder="ball.mass")
+    assert again.skipped == 5 and again.not_needed == 3
+    assert [r["case"] for r in again.rows] == [r["case"]
+                                               for r in result.rows]
+
+
 def test_sample_draws_the_same_values_for_the_same_seed(tmp_path):
     ranges = sweep.parse_sample(["initial.robot_offset.0=-0.05:0.05",
                                  "ball.mass=1:4"])
@@ -210,6 +245,12 @@ BAD_SWEEPS = [
     ([P, "--grid", "ball.mass=1", "--workers", "x"], ["--workers"]),
     ([P, "--grid", "ball.mass=1", "--duration", "0"], ["--duration", "> 0"]),
     ([P, "--grid", "ball.mass=1", "--runs", "x"], ["--runs"]),
+    ([P, "--grid", "ball.mass=1", "--ladder", "ball.radius"],
+     ["--ladder", "ball.radius", "--grid key"]),
+    ([P, "--grid", "controller.kind=proposed,baseline", "--ladder",
+      "controller.kind"], ["--ladder", "numbers"]),
+    ([P, "--sample", "ball.mass=1:4", "--runs", "2", "--ladder",
+      "ball.mass"], ["--ladder", "--sample"]),
     ([str(DIAGRAMS / "nope.yaml"), "--grid", "ball.mass=1"],
      ["nope.yaml", "no such scenario file"]),
     ([P, "--grid", "ball.mass=1", "--scheduler", "nonsense"],

@@ -78,6 +78,9 @@ class Experiment:
         quick_grid: the grid with --quick (None: the same grid).
         keep_logs: keep log.npz (the figures need the time series).
         browsable: also keep replay.html and the run's own plots.
+        ladder: a grid key climbed from its smallest value, stopping at the
+            first case that stays up (sweep's --ladder): for "the lightest
+            ball held" without running the heavier ones.
     """
     name: str
     scenario: str
@@ -88,6 +91,7 @@ class Experiment:
     quick_grid: dict | None = None
     keep_logs: bool = False
     browsable: bool = False
+    ladder: str | None = None
 
     def cases(self, quick):
         grid = self.quick_grid if quick and self.quick_grid else self.grid
@@ -139,7 +143,9 @@ def ablation_experiments(parts=ABLATION_PARTS):
     """Per part switched off alone (`controller.ablate=[part]`): the circle,
     the ramp and the lightest ball held at three radii, as the circle, ramp
     and map experiments run the whole proposed controller and the
-    baseline (the table's `none` and `baseline` rows)."""
+    baseline (the table's `none` and `baseline` rows).  The holds climb the
+    masses per radius and stop at the first held: the lightest held is
+    the same as over the whole grid, and no heavier ball is run."""
     out = []
     for part in parts:
         off = (f"controller.ablate=[{part}]",)
@@ -149,7 +155,7 @@ def ablation_experiments(parts=ABLATION_PARTS):
             Experiment(f"ablate_{part}_ramp", "ball_ramp", 30.0, 8.0,
                        overrides=off),
             Experiment(f"ablate_{part}_hold", "ball_hold", 15.0, 4.0,
-                       overrides=off, grid={
+                       overrides=off, ladder="ball.mass", grid={
                            "ball.mass": MAP_MASSES,
                            "ball.radius": ABLATION_RADII},
                        quick_grid={"ball.mass": QUICK_MASSES,
@@ -255,8 +261,9 @@ def _prepare(experiments, output, quick, duration, notes):
             sweeps[e.name] = prepare_sweep(
                 resolve_scenario_path(e.scenario), e.base(), e.cases(quick),
                 duration=run_duration, output=output / "runs" / e.name,
-                keep_logs=e.keep_logs or e.browsable,
+                keep_logs=e.keep_logs or e.browsable, ladder=e.ladder,
                 definition={"mode": "grid", "experiment": e.name,
+                            "ladder": e.ladder,
                             "grid": e.quick_grid if quick and e.quick_grid
                             else e.grid})
         except ScenarioError as error:

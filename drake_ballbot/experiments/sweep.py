@@ -4,7 +4,12 @@
                   (--grid KEY=V1,V2,... ... | --sample KEY=LOW:HIGH ...
                    --runs N [--seed S])
                   [--duration S] [--workers N] [--scheduler tcp://HOST:PORT]
-                  [--output DIR] [--keep-logs] [--quiet]
+                  [--ladder KEY] [--output DIR] [--keep-logs] [--quiet]
+
+With `--ladder KEY` (a --grid key) the cases that differ only in KEY form a
+ladder climbed from KEY's smallest value: a rung runs only after the rungs
+below it ran and fell, and the rest of a ladder is not run once a rung
+stays up ("the lightest ball held" costs a few runs, not the whole grid).
 
 From Python:
 
@@ -90,6 +95,15 @@ class Sweep:
     keep_logs: bool
     definition: dict
     case_duration: float = 0.0   # simulated seconds of a case, for ordering
+    ladder: str | None = None    # a swept key climbed per ladder (see top)
+
+    def rung(self, values):
+        """(the ladder a case is on, its height), or None without one."""
+        if self.ladder is None:
+            return None
+        group = tuple((k, json.dumps(values.get(k))) for k in self.keys
+                      if k != self.ladder)
+        return group, values[self.ladder]
 
     def spec(self, case_id, values):
         overrides = [*self.base, *(override_text(k, v)
@@ -104,8 +118,9 @@ class SweepResult:
     """What a sweep produced: the rows of results.csv and where it is."""
     sweep: Sweep
     rows: list
-    skipped: int
+    skipped: int           # finished before this run (resumed)
     wall_time: float
+    not_needed: int = 0    # ladder rungs above one that stayed up
 
     @property
     def errors(self):
@@ -227,10 +242,12 @@ def case_ids(scenario, base, cases, duration):
 
 
 def prepare_sweep(scenario, base=(), cases=(), *, duration=None,
-                  output=None, keep_logs=False, definition=None):
+                  output=None, keep_logs=False, definition=None,
+                  ladder=None):
     """Checks every case's scenario in this process (load_scenario raises a
     one-line ScenarioError naming the key) and returns a Sweep; nothing has
-    run yet."""
+    run yet.  `ladder`: a swept key with numbers, climbed per ladder (see
+    the module's docstring)."""
     from drake_ballbot.cli import resolve_scenario_path
     scenario = resolve_scenario_path(str(scenario))
     base = list(base)
@@ -245,6 +262,11 @@ def prepare_sweep(scenario, base=(), cases=(), *, duration=None,
     for key in keys:
         if key in base_keys:
             raise SweepError(f"ballbot: {key} is both set (--set) and swept")
+    if ladder is not None and (ladder not in keys or not all(
+            isinstance(c.get(ladder), (int, float))
+            and not isinstance(c.get(ladder), bool) for c in cases)):
+        raise SweepError(f"ballbot: --ladder {ladder}: must be a --grid key "
+                         f"with numbers (swept: {', '.join(keys)})")
     loaded = None
     for values in cases:
         loaded = load_scenario(scenario, [*base, *(
@@ -257,7 +279,7 @@ def prepare_sweep(scenario, base=(), cases=(), *, duration=None,
                  cases=list(zip(ids, cases)), duration=duration,
                  output=output, keep_logs=keep_logs,
                  definition=definition or {"mode": "cases"},
-                 case_duration=duration or loaded.duration)
+                 case_duration=duration or loaded.duration, ladder=ladder)
 
 
 def check_output(folder):
@@ -355,7 +377,8 @@ def run_case(spec):
 
 def run_sweep(scenario, base_overrides=(), cases=(), *, duration=None,
               workers=None, scheduler=None, output=None, keep_logs=False,
-              progress=True, definition=None, client=None, runner=None):
+              progress=True, definition=None, client=None, runner=None,
+              ladder=None):
     """Prepares (validates) and runs one sweep; returns its SweepResult.
 
     Args:
@@ -373,10 +396,11 @@ def run_sweep(scenario, base_overrides=(), cases=(), *, duration=None,
         client: an existing Dask client to use instead.
         runner: the function run per case (default run_case); it receives
             a CaseSpec and must be importable, or picklable, in the workers.
+        ladder: a swept key climbed per ladder (module docstring).
     """
     sweep = prepare_sweep(scenario, base_overrides, cases, duration=duration,
                           output=output, keep_logs=keep_logs,
-                          definition=definition)
+                          definition=definition, ladder=ladder)
     (result,) = run_sweeps([sweep], workers=workers, scheduler=scheduler,
                            progress=progress, client=client, runner=runner)
     return result
@@ -414,18 +438,29 @@ def _run_cases(client, todo, states, progress, runner):
         state.begin()
     done = sum(len(s.rows) for s in states)
     bar = _CaseBar(done + len(todo), done) if progress else None
-    pending = collections.deque(sorted(
-        todo, key=lambda item: -item[0].sweep.case_duration))
+    pending = sorted(todo, key=lambda item: (-item[0].sweep.case_duration,
+                                             item[0].height(item[2])))
     futures = {}
     running = as_completed()
 
     def fill():
         slots = max(1, sum(client.nthreads().values()))
-        while pending and len(futures) < slots:
-            state, case_id, values = pending.popleft()
+        for item in list(pending):
+            if len(futures) >= slots:
+                break
+            state, case_id, values = item
+            if state.settled(values):      # a lower rung stayed up
+                pending.remove(item)
+                state.drop(case_id)
+                if bar is not None:
+                    bar.not_needed()
+                continue
+            if state.waiting(case_id, values):   # a lower rung still runs
+                continue
+            pending.remove(item)
             future = client.submit(runner, state.sweep.spec(case_id, values),
                                    retries=RETRIES, pure=False)
-            futures[future] = (state, case_id, values)
+            futures[future] = item
             running.add(future)
 
     try:
@@ -452,6 +487,7 @@ class _CaseBar:
 
     def __init__(self, total, done):
         from tqdm import tqdm
+        self._total = total
         self._failures = 0
         self._bar = tqdm(total=total, initial=done, unit="case",
                          desc="sweep", file=sys.stderr, bar_format=(
@@ -465,6 +501,12 @@ class _CaseBar:
                                       refresh=False)
         self._bar.update(1)
 
+    def not_needed(self):
+        """A ladder's rung above one that stayed up: off the total."""
+        self._total -= 1
+        self._bar.total = self._total
+        self._bar.refresh()
+
     def close(self):
         self._bar.close()
 
@@ -475,10 +517,14 @@ class _SweepState:
     sweep: Sweep
     rows: dict
     todo: list
+    unfinished: dict = dc.field(default_factory=dict)
+    not_needed: int = 0
+    resumed: int = 0
 
     @classmethod
     def load(cls, sweep):
-        """The finished cases (from their summary.json) and the rest."""
+        """The finished cases (from their summary.json) and the rest, less
+        the ladder rungs above one that stayed up."""
         state = cls(sweep=sweep, rows={}, todo=[])
         for case_id, values in sweep.cases:
             summary = read_summary(sweep.output / "cases" / case_id)
@@ -486,7 +532,42 @@ class _SweepState:
                 state.todo.append((case_id, values))
             else:
                 state.rows[case_id] = _row(case_id, values, summary)
+        todo = [(i, v) for i, v in state.todo if not state.settled(v)]
+        state.not_needed = len(state.todo) - len(todo)
+        state.resumed = len(state.rows)
+        state.todo = todo
+        state.unfinished = dict(todo)
         return state
+
+    def height(self, values):
+        rung = self.sweep.rung(values)
+        return 0 if rung is None else rung[1]
+
+    def _below(self, values, case_ids):
+        """The ids among `case_ids` on the same ladder, lower down."""
+        rung = self.sweep.rung(values)
+        if rung is None:
+            return []
+        values_of = dict(self.sweep.cases)
+        out = []
+        for case_id in case_ids:
+            group, height = self.sweep.rung(values_of[case_id])
+            if group == rung[0] and height < rung[1]:
+                out.append(case_id)
+        return out
+
+    def settled(self, values):
+        """Whether a lower rung of this case's ladder stayed up."""
+        return any(succeeded(self.rows[case_id])
+                   for case_id in self._below(values, self.rows))
+
+    def waiting(self, case_id, values):
+        """Whether a lower rung of this case's ladder has not finished."""
+        return bool(self._below(values, self.unfinished))
+
+    def drop(self, case_id):
+        self.unfinished.pop(case_id, None)
+        self.not_needed += 1
 
     def begin(self):
         """Makes the folder and writes sweep.json and results.csv as they
@@ -517,6 +598,7 @@ class _SweepState:
         return self._add(_row(case_id, values, {}, error=_one_line(error)))
 
     def _add(self, row):
+        self.unfinished.pop(row["case"], None)
         self.rows[row["case"]] = row
         self.write_csv()
         return row
@@ -536,9 +618,8 @@ class _SweepState:
         write_sweep_plots(self.sweep.output, self.sweep.keys, rows,
                           self.sweep.definition.get("mode", "grid"),
                           duration=self.sweep.case_duration)
-        skipped = len(self.sweep.cases) - len(self.todo)
-        return SweepResult(sweep=self.sweep, rows=rows, skipped=skipped,
-                           wall_time=wall)
+        return SweepResult(sweep=self.sweep, rows=rows, skipped=self.resumed,
+                           wall_time=wall, not_needed=self.not_needed)
 
 
 def _row(case_id, values, summary, error=""):
@@ -732,6 +813,10 @@ def add_command(subparsers):
     sweep.add_argument("--output", type=Path, default=None,
                        help="output folder (default: runs/sweep_<scenario "
                        "name>)")
+    sweep.add_argument("--ladder", default=None, metavar="KEY",
+                       help="climb this --grid key from its smallest value "
+                       "for each combination of the others, stopping at "
+                       "the first case that stays up")
     sweep.add_argument("--keep-logs", action="store_true",
                        help="also keep each case's log.npz, replay.html "
                        "and plots")
@@ -793,9 +878,15 @@ def command(args):
     when some case ended in an error (its row says which)."""
     check_cluster_options(args)
     cases, definition = cases_from_args(args)
+    if args.ladder is not None:
+        if definition["mode"] != "grid":
+            raise SweepError("ballbot: --ladder climbs a --grid key; a "
+                             "--sample sweep has no ladder")
+        definition["ladder"] = args.ladder
     sweep = prepare_sweep(args.scenario, args.overrides, cases,
                           duration=args.duration, output=args.output,
-                          keep_logs=args.keep_logs, definition=definition)
+                          keep_logs=args.keep_logs, definition=definition,
+                          ladder=args.ladder)
     (result,) = run_sweeps([sweep], workers=args.workers,
                            scheduler=args.scheduler,
                            progress=not args.quiet)
@@ -811,8 +902,11 @@ def command(args):
 
 def _print_closing(result):
     ran = len(result.rows) - result.skipped
+    above = (f", {result.not_needed} not needed (a lower rung stayed up)"
+             if result.not_needed else "")
     print(f"{len(result.rows)} cases: {ran} run, {result.skipped} already "
-          f"done, {result.errors} errors, in {result.wall_time:.1f} s")
+          f"done, {result.errors} errors{above}, in "
+          f"{result.wall_time:.1f} s")
     if result.sweep.definition.get("mode") == "sample":
         s = success_figures(result.rows)
         if s["success_runs"]:
