@@ -38,6 +38,7 @@ acceptance: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/flat_trot_timing.py
+	$(PY) benchmarks/ball_timing.py --duration 10
 	$(PY) benchmarks/sweep_speedup.py
 
 report-quick: $(STAMP)
