@@ -339,3 +339,20 @@ def test_sample_sweep_on_a_separate_scheduler_and_worker(tmp_path):
     assert definition["success_rate"] == successes / 2
     assert definition["success_interval"] == pytest.approx(
         sweep.wilson_interval(successes, 2))
+
+
+def test_plots_leave_out_keys_that_are_lists(tmp_path):
+    """A case list sweeping a whole list (a push's `disturbances`) beside a
+    number: the number gets its plot, the list is no axis, nothing
+    raises."""
+    from drake_ballbot.experiments.sweep_plots import write_sweep_plots
+    push = [{"time": 3.0, "impulse": [2.0, 0.0, 0.0]}]
+    rows = [{"status": "ok", "ball.mass": m, "disturbances": push,
+             "on_ball": m > 1, "fall_time_s": None if m > 1 else 1.0,
+             "sim_time_s": 2.0, "ball_position_rmse_m": 0.01 * m}
+            for m in (1.0, 2.0)]
+    paths = write_sweep_plots(tmp_path, ["ball.mass", "disturbances"], rows,
+                              mode="cases", duration=2.0)
+    assert [p.name for p in paths] == ["metric_vs_ball.mass.png"]
+    assert paths[0].stat().st_size > 1000
+    assert write_sweep_plots(tmp_path, ["disturbances"], rows) == []

@@ -60,7 +60,10 @@ def write_sweep_plots(out, keys, rows, mode="grid", duration=None):
     `duration` the cases' simulated time); returns their paths."""
     out = Path(out)
     ok = [r for r in rows if r.get("status") == "ok"]
-    if not ok:
+    # A case list may sweep a whole list or mapping (a `disturbances`
+    # entry, say): there is no axis to put it on.
+    keys = [k for k in keys if all(_scalar(r.get(k)) for r in ok)]
+    if not ok or not keys:
         return []
     if len(keys) == 1:
         return [plot_metrics_vs_key(out / f"metric_vs_{keys[0]}.png", ok,
@@ -77,6 +80,10 @@ def write_sweep_plots(out, keys, rows, mode="grid", duration=None):
         paths.append(plot_heatmap(out / f"heatmap_{metric}.png", ok, keys[0],
                                   keys[1], metric))
     return paths
+
+
+def _scalar(value):
+    return value is None or isinstance(value, (bool, int, float, str))
 
 
 def _distinct(rows, key):
