@@ -76,7 +76,11 @@ from drake_ballbot.control.robot_model import (
     rotation_z,
 )
 from drake_ballbot.control.signals import BallPath, BodyReference
-from drake_ballbot.control.ticks import counted, stage_offset, tick_time
+from drake_ballbot.control.ticks import (
+    counted,
+    declare_staged_update,
+    tick_time,
+)
 
 POSITION_LEASH = 0.1  # m
 MAX_CORRECTION = 0.3  # m/s, bound on the path feedback velocity
@@ -150,10 +154,8 @@ class BallReference(LeafSystem):
         self._held = {name: self.DeclareDiscreteState(size) for name, size in
                       (("body_reference", 12), ("ball_path", 4),
                        ("force_reference", 3), ("ball_torque_reference", 3))}
-        self.evaluations, self.compute_seconds = 0, 0.0
-        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period, stage_offset(period, "reference"), self._update)
+        declare_staged_update(self, period, "reference", self._update,
+                              initialize=self._initialize)
         for name, index in self._held.items():
             self.DeclareStateOutputPort(name, index)
 

@@ -54,7 +54,11 @@ from drake_ballbot.control.signals import (
     BodyReference,
     FootPlacementDiagnostics,
 )
-from drake_ballbot.control.ticks import counted, stage_offset, tick_time
+from drake_ballbot.control.ticks import (
+    counted,
+    declare_staged_update,
+    tick_time,
+)
 
 # Footholds aim this far into the support so that the foot really lands.
 TOUCHDOWN_DEPTH = 0.003
@@ -162,10 +166,8 @@ class FootholdPlanner(LeafSystem):
                 mpc_config.period, min(0.002, mpc_config.period / 2),
                 self._solve_qp)
         self._period = period
-        self.evaluations, self.compute_seconds, self.qp_seconds = 0, 0.0, 0.0
-        self.DeclareInitializationDiscreteUpdateEvent(self._hold)
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period, stage_offset(period, "footholds"), self._hold)
+        self.qp_seconds = 0.0
+        declare_staged_update(self, period, "footholds", self._hold)
         self.DeclareStateOutputPort("footholds", self._footholds)
         self.DeclareStateOutputPort("foothold_velocities", self._velocities)
         self.DeclareStateOutputPort("foot_placement_diagnostics",

@@ -11,7 +11,11 @@ import dataclasses as dc
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_ballbot.control.ticks import counted, stage_offset, tick_time
+from drake_ballbot.control.ticks import (
+    counted,
+    declare_staged_update,
+    tick_time,
+)
 
 # name: (offsets, stance durations), fractions of the cycle.
 GAIT_TABLES = {
@@ -107,13 +111,10 @@ class GaitScheduler(LeafSystem):
         self._horizon = horizon
         self._dt = dt
         self._period = period
-        self.evaluations, self.compute_seconds = 0, 0.0
         self._held = {name: self.DeclareDiscreteState(size) for name, size in
                       (("contact", 4), ("phase", 4),
                        ("contact_table", 4 * horizon))}
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period, stage_offset(period, "gait"), self._update)
+        declare_staged_update(self, period, "gait", self._update)
         for name, index in self._held.items():
             self.DeclareStateOutputPort(name, index)
 

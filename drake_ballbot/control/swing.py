@@ -17,7 +17,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot.control.robot_model import ROBOT_STATE_SIZE, RobotState
-from drake_ballbot.control.ticks import counted, stage_offset
+from drake_ballbot.control.ticks import counted, declare_staged_update
 
 MAX_LIFTOFF_SPEED = 2.0  # m/s
 
@@ -97,10 +97,7 @@ class SwingController(LeafSystem):
             "foothold_velocities", 12)
         self._liftoff = self.DeclareDiscreteState(24)
         self._reference = self.DeclareDiscreteState(36)
-        self.evaluations, self.compute_seconds = 0, 0.0
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period, stage_offset(period, "swing"), self._update)
+        declare_staged_update(self, period, "swing", self._update)
         self.DeclareStateOutputPort("swing_reference", self._reference)
 
     @counted

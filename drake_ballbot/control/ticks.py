@@ -27,6 +27,16 @@ def stage_offset(period, stage):
     return period - lead if lead > 0 else 0.0
 
 
+def declare_staged_update(system, period, stage, update, initialize=None):
+    """Declares `system`'s once-per-tick update at its stage's offset (and
+    at initialization: `initialize`, or `update` itself), with the counters
+    `counted` keeps."""
+    system.evaluations, system.compute_seconds = 0, 0.0
+    system.DeclareInitializationDiscreteUpdateEvent(initialize or update)
+    system.DeclarePeriodicDiscreteUpdateEvent(
+        period, stage_offset(period, stage), update)
+
+
 def tick_time(t, period):
     """The tick a stage computes for: the first multiple of `period` at or
     after t (t itself at initialization)."""

@@ -16,7 +16,11 @@ from drake_ballbot.control.robot_model import (
     rotation_z,
 )
 from drake_ballbot.control.signals import BodyReference
-from drake_ballbot.control.ticks import counted, stage_offset, tick_time
+from drake_ballbot.control.ticks import (
+    counted,
+    declare_staged_update,
+    tick_time,
+)
 
 POSITION_LEASH = 0.1  # m, as MIT's ConvexMPCLocomotion
 
@@ -51,10 +55,8 @@ class VelocityReference(LeafSystem):
                                                   ROBOT_STATE_SIZE)
         self._state = self.DeclareDiscreteState(3)
         self._reference = self.DeclareDiscreteState(12)
-        self.evaluations, self.compute_seconds = 0, 0.0
-        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period, stage_offset(period, "reference"), self._integrate)
+        declare_staged_update(self, period, "reference", self._integrate,
+                              initialize=self._initialize)
         self.DeclareStateOutputPort("body_reference", self._reference)
 
     def _initialize(self, context, discrete_state):

@@ -31,7 +31,6 @@ it.  results.csv is rewritten after every finished case, so an interrupted
 sweep loses no finished case.
 """
 
-import collections
 import contextlib
 import csv
 import dataclasses as dc
