@@ -43,7 +43,7 @@ class _Images(HTMLParser):
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
     """The whole quick set; of the ablation (when the schema has it) one
-    part, which exercises every column at a sixth of the cost."""
+    part, at a seventh of the cost (--quick runs its circle only)."""
     out = tmp_path_factory.mktemp("report")
     return run_report(out, quick=True, duration=0.2, workers=2,
                       progress=False, ablation_parts=ABLATION_PARTS[:1])
@@ -82,6 +82,14 @@ def test_every_experiment_ran_and_the_tables_say_so(smoke):
         assert [r[0] for r in rows] == ["none (proposed)", ABLATION_PARTS[0],
                                         "baseline"]
         assert all(len(r) == len(tables["ablation"].header) for r in rows)
+        # --quick runs the part's circle; its ramp and holds are the full
+        # report's, shown as not run rather than as "none held".
+        assert set(n for n in smoke.results if n.startswith("ablate_")) == {
+            f"ablate_{ABLATION_PARTS[0]}_circle"}
+        assert rows[1][-2:] == ["—", "—"]
+        assert rows[0][-1] != "—"
+        assert any("--quick leaves out" in n and "_ramp" in n
+                   for n in smoke.notes)
     else:
         assert "ablation" not in tables
         assert any("controller.ablate" in n for n in smoke.notes)

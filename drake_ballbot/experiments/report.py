@@ -81,6 +81,8 @@ class Experiment:
         ladder: a grid key climbed from its smallest value, stopping at the
             first case that stays up (sweep's --ladder): for "the lightest
             ball held" without running the heavier ones.
+        in_quick: also run with --quick (False: the full report only; the
+            page shows "—" where its numbers would be).
     """
     name: str
     scenario: str
@@ -92,6 +94,7 @@ class Experiment:
     keep_logs: bool = False
     browsable: bool = False
     ladder: str | None = None
+    in_quick: bool = True
 
     def cases(self, quick):
         grid = self.quick_grid if quick and self.quick_grid else self.grid
@@ -153,13 +156,12 @@ def ablation_experiments(parts=ABLATION_PARTS):
             Experiment(f"ablate_{part}_circle", "ball_circle", 40.0, 10.0,
                        overrides=off),
             Experiment(f"ablate_{part}_ramp", "ball_ramp", 30.0, 8.0,
-                       overrides=off),
+                       overrides=off, in_quick=False),
             Experiment(f"ablate_{part}_hold", "ball_hold", 15.0, 4.0,
                        overrides=off, ladder="ball.mass", grid={
                            "ball.mass": MAP_MASSES,
                            "ball.radius": ABLATION_RADII},
-                       quick_grid={"ball.mass": QUICK_MASSES,
-                                   "ball.radius": QUICK_RADII}),
+                       in_quick=False),
         ]
     return out
 
@@ -254,7 +256,13 @@ def _prepare(experiments, output, quick, duration, notes):
     input."""
     from drake_ballbot.cli import resolve_scenario_path
     sweeps = {}
+    left_out = [e.name for e in experiments if quick and not e.in_quick]
+    if left_out:
+        notes.append("--quick leaves out (full report only): "
+                     + ", ".join(left_out) + ".")
     for e in experiments:
+        if quick and not e.in_quick:
+            continue
         run_duration = duration or (e.quick_duration if quick
                                     else e.duration)
         try:
@@ -526,8 +534,9 @@ def _paper_table(runs, force_ratio):
     rows.append(["proposed / baseline contact-force MSE", *PAPER[
         "force_ratio"], f"{_fmt(ratio, 3)} over the same 0–{common:.2f} s"
         if ratio is not None else "—", "", "see the contact-force table"])
-    rows.append(["lightest / smallest ball stabilized "
-                 f"({runs.duration('map'):g} s hold)", *PAPER["map"],
+    rows.append(["lightest ball (any radius) / smallest (any mass) "
+                 f"stabilized ({runs.duration('map'):g} s hold)",
+                 *PAPER["map"],
                  *(lightest_and_smallest([r for r in runs.rows("map")
                                           if r["controller.kind"] == k])
                    for k in CONTROLLERS), _map_command(runs, "proposed")])
@@ -572,8 +581,8 @@ def _map_table(runs):
                      f"{held} of {len(own)}", _map_command(runs, kind)])
     return Table("map", "Stabilization map: ball mass x radius, "
                  f"{runs.duration('map'):g} s hold (stabilization_map.png)",
-                 ["controller", "lightest / smallest ball held",
-                  "cells held", "reproduce"], rows)
+                 ["controller", "lightest ball held (any radius) / "
+                  "smallest (any mass)", "cells held", "reproduce"], rows)
 
 
 def _ablation_table(runs):
@@ -594,9 +603,10 @@ def _ablation_table(runs):
                 [x for x in runs.rows("map")
                  if x["controller.kind"] == "proposed"])]
     for part in parts:
+        hold = f"ablate_{part}_hold"
         sources.append((part, runs.row(f"ablate_{part}_circle"),
                         runs.row(f"ablate_{part}_ramp"),
-                        runs.rows(f"ablate_{part}_hold")))
+                        runs.rows(hold) if runs.has(hold) else None))
     sources.append(("baseline", runs.row("circle", kind="baseline"),
                     runs.row("ramp", kind="baseline"),
                     [x for x in runs.rows("map")
@@ -609,6 +619,7 @@ def _ablation_table(runs):
             _fmt(get(circle, "contact_force_mse_n2"), 4),
             _fmt(get(circle, "ball_torque_tracking_rmse_nm")),
             _fmt(get(ramp, "ball_speed_max_mps")),
+            "—" if hold is None else
             " / ".join(_lightest_at(hold, x) for x in ABLATION_RADII)])
     return Table("ablation", "Ablation: one part of the proposed controller "
                  "switched off at a time", header, rows,
