@@ -87,7 +87,8 @@ def test_every_experiment_ran_and_the_tables_say_so(smoke):
         assert set(n for n in smoke.results if n.startswith("ablate_")) == {
             f"ablate_{ABLATION_PARTS[0]}_circle"}
         assert rows[1][-2:] == ["—", "—"]
-        assert rows[0][-1] != "—"
+        # The quick map has R = 0.5 and 1 m, not 0.8.
+        assert rows[0][-1].split(" / ")[1] == "—"
         assert any("--quick leaves out" in n and "_ramp" in n
                    for n in smoke.notes)
     else:

@@ -432,9 +432,11 @@ def lightest_and_smallest(rows):
 
 
 def _lightest_at(rows, radius):
-    held = [r["ball.mass"] for r in rows
-            if r.get("ball.radius") == radius and stayed_up(r)]
-    return f"{min(held):g} kg" if held else "none"
+    """The lightest mass held at `radius`; "none" if every one run there
+    fell, "—" if none ran there (the quick map has fewer radii)."""
+    at = [r for r in rows if r.get("ball.radius") == radius]
+    held = [r["ball.mass"] for r in at if stayed_up(r)]
+    return f"{min(held):g} kg" if held else ("none" if at else "—")
 
 
 def _force_comparison(runs):
