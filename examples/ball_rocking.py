@@ -18,16 +18,13 @@ import sys
 
 import numpy as np
 
+from drake_ballbot.metrics import trunk_kinematics
+
 
 def heading_frame_velocity(log):
     """Time (n), and the ball centre's velocity (n x 2) in the frame of the
     robot's heading: along it, to its left."""
-    names = list(log["robot_state__names"])
-    q = log["robot_state"][:, names.index("body_qw"):names.index("body_qz")
-                           + 1]
-    # Yaw of R_WB from the quaternion (w, x, y, z), ZYX convention.
-    w, x, y, z = q.T
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    yaw = trunk_kinematics(log["robot_state"])["rpy"][:, 2]
     ball_names = list(log["ball_state__names"])
     v = log["ball_state"][:, [ball_names.index("ball_vx"),
                               ball_names.index("ball_vy")]]

@@ -256,13 +256,13 @@ def _prepare(experiments, output, quick, duration, notes):
     input."""
     from drake_ballbot.cli import resolve_scenario_path
     sweeps = {}
-    left_out = [e.name for e in experiments if quick and not e.in_quick]
-    if left_out:
-        notes.append("--quick leaves out (full report only): "
-                     + ", ".join(left_out) + ".")
+    if quick:
+        left_out = [e.name for e in experiments if not e.in_quick]
+        if left_out:
+            notes.append("--quick leaves out (full report only): "
+                         + ", ".join(left_out) + ".")
+        experiments = [e for e in experiments if e.in_quick]
     for e in experiments:
-        if quick and not e.in_quick:
-            continue
         run_duration = duration or (e.quick_duration if quick
                                     else e.duration)
         try:
