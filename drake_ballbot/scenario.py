@@ -37,6 +37,7 @@ ABLATIONS = ("equivalent_mass", "force_reference", "torque_tracking",
              "foot_placement", "moving_support", "lean_feedforward",
              "relative_damping")
 ESTIMATION_KINDS = ("true_state", "estimator")
+KD_VELOCITY_SCHEDULES = ("rocking", "constant")
 
 
 class ScenarioError(ValueError):
@@ -357,6 +358,13 @@ class ReferenceConfig:
         waypoints_file: CSV with columns t,x,y (relative to the scenario
             file's folder when not absolute).
         gains: the ball PD gains.
+        kd_velocity_schedule: rocking scales `gains.kd_velocity` with the
+            ball's rocking frequency sqrt(M g / rho) against that of the
+            paper's ball (2 kg, 1 m, solid): kd = kd_velocity
+            sqrt(rho_paper / rho), so a light ball, which rocks faster, is
+            damped harder and a heavy one less (README "Why turning loses
+            light balls"); constant uses kd_velocity on every ball.  Both
+            are the same on the paper's ball.
     """
     kind: str = ""
     vx: float = 0.0
@@ -374,6 +382,7 @@ class ReferenceConfig:
     top_speed: float = 1.0
     waypoints_file: str = ""
     gains: BallPdGains = dc.field(default_factory=BallPdGains)
+    kd_velocity_schedule: str = "rocking"
 
 
 @dc.dataclass
@@ -1082,6 +1091,8 @@ def _validate_reference(s, origin):
     _positive(r.wavelength, origin, "reference.wavelength")
     _non_negative(r.acceleration, origin, "reference.acceleration")
     _non_negative(r.top_speed, origin, "reference.top_speed")
+    _one_of(r.kd_velocity_schedule, KD_VELOCITY_SCHEDULES, origin,
+            "reference.kd_velocity_schedule")
     g = r.gains
     for f in dc.fields(g):
         _non_negative(getattr(g, f.name), origin, f"reference.gains.{f.name}")

@@ -62,14 +62,14 @@ def _com(model, x):
 
 
 def _states(model, ball_xy, com_offset=(0.0, 0.0), yaw=0.0, v_robot=(0, 0),
-            v_ball=(0, 0)):
+            v_ball=(0, 0), radius=RADIUS):
     """Robot (stand pose, yawed) whose centre of mass is `com_offset` from
     the ball centre (xy), trunk above the apex; the trunk translating at
     v_robot, the ball at v_ball (rolling without slip)."""
     q = np.zeros(19)
     q[:4] = [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
     q[7:] = np.tile(robot.STAND_JOINT_ANGLES, 4)
-    q[6] = 2 * RADIUS + robot.FOOT_RADIUS + BODY_HEIGHT
+    q[6] = 2 * radius + robot.FOOT_RADIUS + BODY_HEIGHT
     v = np.zeros(18)
     v[3:5] = v_robot
     x = np.concatenate([q, v])
@@ -80,10 +80,10 @@ def _states(model, ball_xy, com_offset=(0.0, 0.0), yaw=0.0, v_robot=(0, 0),
                                atol=1e-12)
     ball = np.zeros(13)
     ball[0] = 1.0
-    ball[4:7] = [ball_xy[0], ball_xy[1], RADIUS]
+    ball[4:7] = [ball_xy[0], ball_xy[1], radius]
     ball[10:12] = v_ball
     # Rolling: v_c = w x (R z)  =>  w = (-v_y, v_x, 0) / R.
-    ball[7:9] = [-v_ball[1] / RADIUS, v_ball[0] / RADIUS]
+    ball[7:9] = [-v_ball[1] / radius, v_ball[0] / radius]
     return x, ball
 
 
@@ -235,6 +235,31 @@ def test_relative_velocity_is_damped(model):
     x, ball = _states(model, START_XY, v_robot=v, v_ball=v)
     context = _context(system, x, ball, 2.5)
     np.testing.assert_allclose(_velocity(system, context), 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("mass, radius, shell", [(1.05, 0.75, False),
+                                                 (4.0, 1.2, False),
+                                                 (2.0, 1.0, True)])
+def test_relative_damping_follows_the_balls_rocking_frequency(
+        model, mass, radius, shell):
+    # rho by hand; the rocking frequency sqrt(M g / rho) against the paper
+    # ball's (rho 2.8 kg m) scales kd_velocity.
+    inertia = (2 / 3 if shell else 0.4) * mass * radius**2
+    rho = mass * radius + inertia / radius
+    ball_parameters = BallParameters(radius=radius, mass=mass,
+                                     inertia=inertia)
+    v = np.array([0.15, -0.25])
+    x, ball = _states(model, START_XY, v_robot=v, radius=radius)
+    for schedule, kd in (("rocking", GAINS["kd_velocity"] * np.sqrt(2.8 / rho)),
+                         ("constant", GAINS["kd_velocity"])):
+        system = BallReference(_config(kd_velocity_schedule=schedule),
+                               ball=ball_parameters, body_height=BODY_HEIGHT,
+                               period=PERIOD, start_xy=START_XY)
+        np.testing.assert_allclose(
+            _velocity(system, _context(system, x, ball, 2.5)), -kd * v,
+            atol=1e-12)
+    # A lighter ball than the paper's is damped harder, a heavier one less.
+    assert (np.sqrt(2.8 / rho) > 1.0) == (rho < 2.8)
 
 
 def test_update_integrates_the_robot_velocity(model):

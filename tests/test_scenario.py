@@ -127,6 +127,8 @@ BAD_OVERRIDES = [
     (["controller.mpc.horizon=1.5"], ["controller.mpc.horizon",
                                       "an integer"]),
     (["ball.shell=3"], ["ball.shell", "true or false"]),
+    (["reference.kd_velocity_schedule=linear"],
+     ["reference.kd_velocity_schedule", "linear", "rocking", "constant"]),
     (["ball.radius=0"], ["ball.radius", "> 0"]),
     (["ball.radius=-0.5"], ["ball.radius", "> 0"]),
     (["ball.mass=0"], ["ball.mass", "> 0"]),

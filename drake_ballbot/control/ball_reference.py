@@ -114,6 +114,20 @@ def rolling_inertia(ball):
     return ball.mass * ball.radius + ball.inertia / ball.radius
 
 
+# The paper's ball, 2 kg, 1 m, solid (I = 2/5 m R^2): rho = 2.8 kg m.
+PAPER_BALL_ROLLING_INERTIA = 1.4 * 2.0 * 1.0
+
+
+def relative_damping_gain(kd_velocity, rho, schedule):
+    """The gain on the robot-ball relative velocity for a ball of rolling
+    inertia rho.  The ball under the robot rocks at about sqrt(M g / rho);
+    "rocking" keeps kd in proportion to that frequency, kd_velocity being
+    the paper ball's value, "constant" uses kd_velocity as it is."""
+    if schedule == "constant":
+        return kd_velocity
+    return kd_velocity * np.sqrt(PAPER_BALL_ROLLING_INERTIA / rho)
+
+
 class BallReference(LeafSystem):
     """Reference for the robot balancing on the ball and rolling it.
 
@@ -142,6 +156,8 @@ class BallReference(LeafSystem):
         self._period = period
         self._p_BCm = com_offset_in_trunk()
         self.rho = rolling_inertia(ball)
+        self.kd_velocity = relative_damping_gain(
+            config.gains.kd_velocity, self.rho, config.kd_velocity_schedule)
         # H: the centre of mass above the ground point.
         self.com_height = 2 * ball.radius + body_height + self._p_BCm[2]
         self.lean_per_acceleration = (
@@ -205,7 +221,7 @@ class BallReference(LeafSystem):
                                    else 0.0)
         return (v_ball_cmd
                 - g.kp_velocity * (p_com[:2] - ball.p_WC[:2] - self.lean(a))
-                - g.kd_velocity * damped)
+                - self.kd_velocity * damped)
 
     def _initialize(self, context, discrete_state):
         state = RobotState.from_vector(self._robot.Eval(context))
