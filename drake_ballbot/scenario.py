@@ -679,6 +679,9 @@ BASELINE_DEFAULTS = {
     "controller.swing.velocity_gain": 0.0548,
     "controller.wbic.floating_base_weight": 2.30,
     "controller.gait_cycle": 0.259,
+    # Searched with a constant relative damping; the rocking schedule came
+    # later and is not part of the baseline's search.
+    "reference.kd_velocity_schedule": "constant",
 }
 
 

@@ -293,6 +293,8 @@ def test_the_baseline_has_its_own_default_gains():
         "controller.gait_cycle"]
     assert (proposed.reference.gains.kd_velocity
             != baseline.reference.gains.kd_velocity)
+    assert proposed.reference.kd_velocity_schedule == "rocking"
+    assert baseline.reference.kd_velocity_schedule == "constant"
     # A value the scenario sets wins over the baseline's default.
     mine = load_scenario(BALL_FILE, ["controller.kind=baseline",
                                      "reference.gains.kd_velocity=0.7"])
