@@ -362,7 +362,7 @@ class ReferenceConfig:
             ball's rocking frequency sqrt(M g / rho) against that of the
             paper's ball (2 kg, 1 m, solid): kd = kd_velocity
             sqrt(rho_paper / rho), so a light ball, which rocks faster, is
-            damped harder and a heavy one less (README "Why turning loses
+            damped harder and a heavy one less (README "Why turning lost
             light balls"); constant uses kd_velocity on every ball.  Both
             are the same on the paper's ball.
     """
