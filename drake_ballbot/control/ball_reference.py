@@ -41,7 +41,8 @@ leans wrong, which on a 0.5 kg ball threw it off within a second.
 Departures from the paper, measured on the ball (README "Control design"):
   * the damping term acts on the robot-ball relative velocity (the paper
     damps the robot's own velocity; without it the ball oscillates under a
-    standing robot at sqrt(M g / (R m_eff)) rad/s, ~5.6 rad/s here);
+    standing robot at sqrt(M g / (R m_eff)) rad/s, ~5.6 rad/s here), with
+    a gain in proportion to that frequency (relative_damping_gain);
   * the paper prints tau_b_ref = z x (-kp e_p - kd e_v), which with its own
     definitions rolls the ball away from its reference; we use the sign that
     rolls it towards it;
