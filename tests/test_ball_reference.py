@@ -237,11 +237,12 @@ def test_relative_velocity_is_damped(model):
     np.testing.assert_allclose(_velocity(system, context), 0.0, atol=1e-12)
 
 
-@pytest.mark.parametrize("mass, radius, shell", [(1.05, 0.75, False),
-                                                 (4.0, 1.2, False),
-                                                 (2.0, 1.0, True)])
+@pytest.mark.parametrize("mass, radius, shell, harder",
+                         [(1.05, 0.75, False, True),
+                          (4.0, 1.2, False, False),
+                          (2.0, 1.0, True, False)])
 def test_relative_damping_follows_the_balls_rocking_frequency(
-        model, mass, radius, shell):
+        model, mass, radius, shell, harder):
     # rho by hand; the rocking frequency sqrt(M g / rho) against the paper
     # ball's (rho 2.8 kg m) scales kd_velocity.
     inertia = (2 / 3 if shell else 0.4) * mass * radius**2
@@ -250,16 +251,18 @@ def test_relative_damping_follows_the_balls_rocking_frequency(
                                      inertia=inertia)
     v = np.array([0.15, -0.25])
     x, ball = _states(model, START_XY, v_robot=v, radius=radius)
+    speeds = {}
     for schedule, kd in (("rocking", GAINS["kd_velocity"] * np.sqrt(2.8 / rho)),
                          ("constant", GAINS["kd_velocity"])):
         system = BallReference(_config(kd_velocity_schedule=schedule),
                                ball=ball_parameters, body_height=BODY_HEIGHT,
                                period=PERIOD, start_xy=START_XY)
-        np.testing.assert_allclose(
-            _velocity(system, _context(system, x, ball, 2.5)), -kd * v,
-            atol=1e-12)
-    # A lighter ball than the paper's is damped harder, a heavier one less.
-    assert (np.sqrt(2.8 / rho) > 1.0) == (rho < 2.8)
+        velocity = _velocity(system, _context(system, x, ball, 2.5))
+        np.testing.assert_allclose(velocity, -kd * v, atol=1e-12)
+        speeds[schedule] = np.linalg.norm(velocity)
+    # The light ball (rocking faster) is damped harder than with the
+    # constant gain, the heavy one and the shell (slower) less.
+    assert (speeds["rocking"] > speeds["constant"]) == harder
 
 
 def test_update_integrates_the_robot_velocity(model):

@@ -66,7 +66,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot import robot
-from drake_ballbot.control.ball_model import drop_onto_sphere
+from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
 from drake_ballbot.control.paths import make_path
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
@@ -116,7 +116,8 @@ def rolling_inertia(ball):
 
 
 # The paper's ball, 2 kg, 1 m, solid (I = 2/5 m R^2): rho = 2.8 kg m.
-PAPER_BALL_ROLLING_INERTIA = 1.4 * 2.0 * 1.0
+PAPER_BALL_ROLLING_INERTIA = rolling_inertia(
+    BallParameters(radius=1.0, mass=2.0, inertia=0.4 * 2.0 * 1.0**2))
 
 
 def relative_damping_gain(kd_velocity, rho, schedule):
