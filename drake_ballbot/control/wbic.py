@@ -80,47 +80,98 @@ def rotation_error(R_des, R):
     return angle / (2.0 * np.sin(angle)) * axis
 
 
-def consistent_pinv(J, A_inv):
-    """Dynamically consistent pseudo-inverse A^-1 J^T (J A^-1 J^T)^+.
+def prioritized_accelerations(A, contact_J, contact_bias, tasks):
+    """Kim 2019's acceleration pass, without its recursion.
 
-    J A^-1 J^T is inverted directly when it is well conditioned (the usual
-    case, and ~10x cheaper); otherwise its pseudo-inverse is used."""
-    AJt = A_inv @ J.T
-    inertia_inv = J @ AJt
-    try:
-        L = np.linalg.cholesky(inertia_inv)
-        d = np.diag(L)
-        if d.min()**2 > PINV_RCOND * d.max()**2:
-            return np.linalg.solve(inertia_inv, AJt.T).T
-    except np.linalg.LinAlgError:
-        pass
-    return AJt @ np.linalg.pinv(inertia_inv, rcond=PINV_RCOND, hermitian=True)
-
-
-def prioritized_accelerations(A_inv, contact_J, contact_bias, tasks):
-    """Kim 2019's acceleration pass.
+    Kim's recursion (dynamically consistent pseudo-inverses J^bar = A^-1
+    J^T (J A^-1 J^T)^-1 and null-space projectors, one level at a time) is,
+    in the coordinates y = L^T qdd with A = L L^T, the orthogonal hierarchy
+    of the stacked rows M = J L^-T.  With M^T = Q R, level k's task in the
+    null space of the levels above is R_kk^T Q_k^T, and R^T is the
+    Cholesky factor of G = J A^-1 J^T.  When no level is degenerate (judged
+    on |diag R_kk| as Kim judges each level's J A^-1 J^T), every level is
+    met exactly and the pass is the minimum-norm solution of the stacked
+    tasks, qdd = A^-1 J^T G^-1 b: one factorization, not one per level.  A
+    degenerate level (never seen in the scenarios: the smallest ratio there
+    is ~0.1) takes the level-by-level path (`_hierarchical_solve`).
 
     Args:
-        A_inv: inverse generalized mass (18x18).
+        A: generalized mass used for the projections (18x18, SPD).
         contact_J, contact_bias: contact task (rows may be 0); the task holds
             contact_J qdd + contact_bias = 0.
         tasks: list of (J, Jdot_v, xdd_cmd), highest priority first.
     Returns qdd (18).
     """
-    if contact_J.shape[0]:
-        Jc_bar = consistent_pinv(contact_J, A_inv)
-        qdd = Jc_bar @ (-contact_bias)
-        N = np.eye(NV) - Jc_bar @ contact_J
-    else:
-        qdd = np.zeros(NV)
-        N = np.eye(NV)
-    for k, (J, Jdv, xdd) in enumerate(tasks):
-        J_pre = J @ N
-        J_pre_bar = consistent_pinv(J_pre, A_inv)
-        qdd = qdd + J_pre_bar @ (xdd - Jdv - J @ qdd)
-        if k + 1 < len(tasks):
-            N = N - (N @ J_pre_bar) @ J_pre
-    return qdd
+    J = np.vstack([contact_J, *(task[0] for task in tasks)])
+    b = np.concatenate([-contact_bias,
+                        *(xdd - Jdv for _, Jdv, xdd in tasks)])
+    sizes = [contact_J.shape[0], *(task[0].shape[0] for task in tasks)]
+    ends = np.cumsum(sizes)
+    A_inv = np.linalg.inv(A)
+    AJt = A_inv @ J.T
+    G = J @ AJt
+    try:
+        diagonal = np.diag(np.linalg.cholesky(G))
+    except np.linalg.LinAlgError:
+        return _hierarchical_solve(A, J, b, ends)
+    if not _levels_well_conditioned(diagonal, ends - sizes, sizes):
+        return _hierarchical_solve(A, J, b, ends)
+    return AJt @ np.linalg.solve(G, b)
+
+
+def _levels_well_conditioned(diagonal, starts, sizes):
+    """Kim's test of each level's J A^-1 J^T in the null space above, on
+    its Cholesky diagonal (`diagonal`, positive): smallest over largest
+    squared above PINV_RCOND, and the smallest above a floor: directions
+    this small against the whole stack's are rounding, and left in, their
+    inverse would swamp every other level."""
+    starts = starts[np.asarray(sizes) > 0]
+    low = np.minimum.reduceat(diagonal, starts)
+    high = np.maximum.reduceat(diagonal, starts)
+    return bool(np.all((low > 1e-9 * high.max())
+                       & (low * low > PINV_RCOND * high * high)))
+
+
+def _hierarchical_solve(A, J, b, ends):
+    """The pass level by level in y = L^T qdd, through M^T = Q R: R^T w = b
+    block by block, a degenerate block (or one beyond the 18 directions) by
+    its pseudo-inverse; the levels below then lose the directions it
+    leaves unused."""
+    L = np.linalg.cholesky(A)
+    Q, R = np.linalg.qr(np.linalg.solve(L, J.T))
+    rank = R.shape[0]
+    floor = 1e-9 * np.abs(np.diag(R)).max()  # as _levels_well_conditioned
+    w = np.zeros(rank)
+    start = 0
+    for end in ends:
+        if start >= rank:
+            break
+        if end == start:
+            continue
+        top = min(end, rank)
+        block = R[start:top, start:end].T
+        residual = b[start:end] - R[:start, start:end].T @ w[:start]
+        if end <= rank and _well_conditioned(np.diag(block), floor):
+            w[start:top] = np.linalg.solve(block, residual)
+        else:
+            w[start:top] = _truncated_pinv(block, floor) @ residual
+        start = end
+    return np.linalg.solve(L.T, Q @ w)
+
+
+def _well_conditioned(diagonal, floor):
+    d = np.abs(diagonal)
+    return d.min() > floor and d.min()**2 > PINV_RCOND * d.max()**2
+
+
+def _truncated_pinv(block, floor):
+    """Pseudo-inverse dropping singular values below PINV_RCOND's relative
+    cut (that of Kim's J A^-1 J^T, squared) or below `floor`."""
+    U, sigma, Vt = np.linalg.svd(block, full_matrices=False)
+    if sigma.size == 0:
+        return np.zeros(block.shape[::-1])
+    keep = sigma > max(sigma[0] * PINV_RCOND**0.5, floor)
+    return (Vt[keep].T / sigma[keep]) @ U[:, keep].T
 
 
 def solve_force_qp(H, g, E, e, C, c):
@@ -235,13 +286,13 @@ class Wbic(LeafSystem):
             # N^T (...) = 0 is P (...) = 0 with independent rows.
             contact_J = coupling.N.T @ J_c
             contact_bias = coupling.N.T @ (Jdv_c - coupling.bias)
-        A_inv = np.linalg.inv(A_task)
 
         tasks = self._tasks(state, ref, swing, swing_legs, J_feet, Jdv_feet)
         if coupling is not None and self.planned_ball_contact:
             tasks.append(self._ball_task(coupling, J_c, Jdv_c,
                                          f_mpc_all[stance].ravel()))
-        qdd = prioritized_accelerations(A_inv, contact_J, contact_bias, tasks)
+        qdd = prioritized_accelerations(A_task, contact_J, contact_bias,
+                                       tasks)
 
         f_mpc = f_mpc_all[stance].ravel()
         normals = self._normals(state, ball, stance)
@@ -317,34 +368,36 @@ class Wbic(LeafSystem):
             qdd_cmd[:6] += d_fb
             return qdd_cmd, np.zeros(0), False
         cfg = self.config
+        nz = 6 + nc3
+        J_fb = J_c[:, :6]
         # f(z) = f0 + F z with z = [d_fb (6), d_f (nc3)].
+        F = np.zeros((nc3, nz))
         if coupling is None:
             f0 = f_mpc
-            F = np.hstack([np.zeros((nc3, 6)), np.eye(nc3)])
+            F[:, 6:] = np.eye(nc3)
         else:
             a_feet = J_c @ qdd + Jdv_c - coupling.bias
             f0 = coupling.P @ f_mpc - coupling.K @ a_feet
-            F = np.hstack([-coupling.K @ J_c[:, :6], coupling.P])
-        nz = 6 + nc3
+            F[:, :6] = -coupling.K @ J_fb
+            F[:, 6:] = coupling.P
         # Floating-base rows: A_fb (qdd + S d_fb) + nle_fb - J_fb^T f(z) = 0.
-        J_fb_T = J_c[:, :6].T
-        E = np.hstack([A[:6, :6], np.zeros((6, nc3))]) - J_fb_T @ F
-        e = -(A[:6] @ qdd + nle[:6] - J_fb_T @ f0)
-        # Cost w_fb |d_fb|^2 + w_rf |f(z) - f_mpc|^2.
-        W = np.zeros((nz, nz))
-        W[:6, :6] = cfg.floating_base_weight * np.eye(6)
-        H = 2.0 * (W + cfg.reaction_force_weight * F.T @ F)
-        H += 1e-9 * np.eye(nz)
-        g = 2.0 * cfg.reaction_force_weight * F.T @ (f0 - f_mpc)
-        # Friction pyramid (4 rows + normal >= 0) and f.n <= f_max per foot.
+        E = -(J_fb.T @ F)
+        E[:, :6] += A[:6, :6]
+        e = J_fb.T @ f0 - A[:6] @ qdd - nle[:6]
+        # Cost w_fb |d_fb|^2 + w_rf |f(z) - f_mpc|^2 (+ 1e-9 I for quadprog).
+        H = (2.0 * cfg.reaction_force_weight) * (F.T @ F)
+        H.flat[::nz + 1] += 1e-9
+        H.flat[:6 * (nz + 1):nz + 1] += 2.0 * cfg.floating_base_weight
+        g = (2.0 * cfg.reaction_force_weight) * (F.T @ (f0 - f_mpc))
+        # Per foot: friction pyramid (4 rows), f.n >= 0 and -f.n >= -f_max.
+        rows = friction_pyramids(normals, self.mu)
+        rows = np.concatenate([rows, -rows[:, 4:]], axis=1)
         nc = len(normals)
-        Wf = np.zeros((6 * nc, nc3))
-        for k, W_k in enumerate(friction_pyramids(normals, self.mu)):
-            Wf[6 * k:6 * k + 5, 3 * k:3 * k + 3] = W_k
-            Wf[6 * k + 5, 3 * k:3 * k + 3] = -W_k[4]
-        bounds = np.tile(np.append(np.zeros(5), -cfg.f_max), nc)
-        C = Wf @ F
-        c = bounds - Wf @ f0
+        C = np.einsum("kij,kjz->kiz", rows,
+                      F.reshape(nc, 3, nz)).reshape(6 * nc, nz)
+        c = -np.einsum("kij,kj->ki", rows, f0.reshape(nc, 3))
+        c[:, 5] -= cfg.f_max
+        c = c.ravel()
         # Unconstrained (equality-only) optimum first; the QP only when a
         # bound is violated.
         z = self._equality_qp(H, g, E, e)
@@ -363,7 +416,10 @@ class Wbic(LeafSystem):
     @staticmethod
     def _equality_qp(H, g, E, e):
         n, m = H.shape[0], E.shape[0]
-        KKT = np.block([[H, E.T], [E, np.zeros((m, m))]])
+        KKT = np.zeros((n + m, n + m))
+        KKT[:n, :n] = H
+        KKT[:n, n:] = E.T
+        KKT[n:, :n] = E
         try:
             sol = np.linalg.solve(KKT, np.concatenate([-g, e]))
         except np.linalg.LinAlgError:
