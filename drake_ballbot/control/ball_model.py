@@ -21,7 +21,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import cross, skew
+from drake_ballbot.control.robot_model import cross_rows, skew
 
 # Singular values of J_b below this (relative) are treated as zero: one foot
 # cannot turn the ball about the line through itself and p_G.
@@ -64,14 +64,19 @@ def drop_onto_sphere(points, centres, radius):
 
 def surface_jacobian(p_WF, p_WG):
     """J_b: stacked -[p_F - p_G]x (3 n x 3), so that v_F = J_b w_b."""
-    return np.vstack([-skew(p - p_WG) for p in p_WF]) if len(p_WF) else (
-        np.zeros((0, 3)))
+    d = np.asarray(p_WF, float).reshape(-1, 3) - p_WG
+    J_b = np.zeros((len(d), 3, 3))
+    # -[d]x, all feet at once.
+    J_b[:, 0, 1], J_b[:, 0, 2] = d[:, 2], -d[:, 1]
+    J_b[:, 1, 0], J_b[:, 1, 2] = -d[:, 2], d[:, 0]
+    J_b[:, 2, 0], J_b[:, 2, 1] = d[:, 1], -d[:, 0]
+    return J_b.reshape(-1, 3)
 
 
 def surface_bias_acceleration(p_WF, v_WF, v_WC, w_WC):
     """Jdot_b w_b for each foot: w_b x (v_F - v_G), v_G = v_C, stacked."""
-    return np.concatenate([cross(w_WC, v - v_WC) for v in v_WF]) if len(
-        p_WF) else np.zeros(0)
+    return cross_rows(w_WC, np.asarray(v_WF, float).reshape(-1, 3)
+                      - v_WC).ravel()
 
 
 @dc.dataclass
@@ -105,7 +110,10 @@ class BallCoupling:
         return np.linalg.solve(self.A_b, -self.J_b.T @ f_on_robot)
 
     @classmethod
-    def compute(cls, ball, p_WC, v_WC, w_WC, p_WF, v_WF):
+    def compute(cls, ball, p_WC, v_WC, w_WC, p_WF, v_WF, A_b=None):
+        """The coupling for stance feet at p_WF, v_WF (n x 3); A_b, when
+        given, is ball_generalized_mass(ball) computed once by the
+        caller."""
         p_WG = ground_contact_point(p_WC, ball.radius)
         J_b = surface_jacobian(p_WF, p_WG)
         # One SVD of the small J_b gives its pseudo-inverse and the basis of
@@ -114,7 +122,8 @@ class BallCoupling:
         rank = int(np.sum(sigma > PINV_RCOND * sigma[0])) if sigma.size else 0
         J_b_pinv = (Vt[:rank].T / sigma[:rank]) @ U[:, :rank].T
         N = U[:, rank:]
-        A_b = ball_generalized_mass(ball)
+        if A_b is None:
+            A_b = ball_generalized_mass(ball)
         P = N @ N.T
         K = J_b_pinv.T @ A_b @ J_b_pinv
         bias = surface_bias_acceleration(p_WF, v_WF, v_WC, w_WC)

@@ -183,6 +183,13 @@ class RobotModel:
         return (self.plant.CalcBiasTerm(self.context)
                 - self.plant.CalcGravityGeneralizedForces(self.context))
 
+    def foot_positions(self):
+        """p_WF of the four foot points (4x3)."""
+        return np.array([
+            self.plant.CalcPointsPositions(self.context, frame, self._zero,
+                                           self.world)[:, 0]
+            for frame in self.foot_frames])
+
     def foot_jacobian(self, leg):
         """J_v of foot point `leg` (3 x 18), velocity in W."""
         return self.plant.CalcJacobianTranslationalVelocity(

@@ -55,7 +55,7 @@ from drake_ballbot.control.robot_model import (
     cross_rows,
     rpy_to_rotation,
 )
-from drake_ballbot.control.signals import BodyReference, WbicDiagnostics
+from drake_ballbot.control.signals import WbicDiagnostics
 from drake_ballbot.control.ticks import counted
 
 PINV_RCOND = 1e-4
@@ -211,6 +211,8 @@ class Wbic(LeafSystem):
         self.planned_ball_contact = (planned_ball_contact
                                      and self.equivalent_mass)
         self.model = RobotModel()
+        self._A_b = (ball_model.ball_generalized_mass(ball)
+                     if ball is not None else None)
         self.evaluations, self.compute_seconds = 0, 0.0
         self._robot = self.DeclareVectorInputPort("robot_state",
                                                   ROBOT_STATE_SIZE)
@@ -246,6 +248,7 @@ class Wbic(LeafSystem):
         self._kd_pos = np.asarray(config.kd_position)
         self._kp_foot = np.asarray(config.kp_foot)
         self._kd_foot = np.asarray(config.kd_foot)
+        self._zero3 = np.zeros(3)
         self._J_ori = np.hstack([np.eye(3), np.zeros((3, NV - 3))])
         self._J_pos = np.hstack([np.zeros((3, 3)), np.eye(3),
                                  np.zeros((3, NV - 6))])
@@ -254,7 +257,7 @@ class Wbic(LeafSystem):
     def _update(self, context, discrete_state):
         state = RobotState.from_vector(self._robot.Eval(context))
         contact = self._contact.Eval(context) > 0.5
-        ref = BodyReference(self._reference.Eval(context))
+        ref = self._body_reference(self._reference.Eval(context))
         swing = self._swing.Eval(context).reshape(3, 4, 3)
         f_mpc_all = self._forces.Eval(context).reshape(4, 3)
         ball = (BallState.from_vector(self._ball.Eval(context))
@@ -268,12 +271,13 @@ class Wbic(LeafSystem):
         nle = m.nonlinear_terms()
         stance = np.flatnonzero(contact)
         swing_legs = np.flatnonzero(~contact)
-        J_feet = [m.foot_jacobian(i) for i in range(4)]
-        Jdv_feet = [m.foot_bias_acceleration(i) for i in range(4)]
-        J_c = (np.vstack([J_feet[i] for i in stance]) if stance.size
-               else np.zeros((0, NV)))
-        Jdv_c = (np.concatenate([Jdv_feet[i] for i in stance]) if stance.size
-                 else np.zeros(0))
+        J_feet = np.array([m.foot_jacobian(i) for i in range(4)])
+        Jdv_feet = np.array([m.foot_bias_acceleration(i) for i in range(4)])
+        J_c = J_feet[stance].reshape(-1, NV)
+        Jdv_c = Jdv_feet[stance].ravel()
+        # The feet from the model evaluated anyway (the same points as
+        # RobotState's closed-form kinematics, to rounding).
+        p_WF, v_WF = m.foot_positions(), J_feet @ state.v
 
         coupling = None
         A_task = A
@@ -281,13 +285,14 @@ class Wbic(LeafSystem):
         if self.equivalent_mass and stance.size:
             coupling = ball_model.BallCoupling.compute(
                 self.ball, ball.p_WC, ball.v_WC, ball.w_WC,
-                state.p_WF[stance], state.v_WF[stance])
+                p_WF[stance], v_WF[stance], A_b=self._A_b)
             A_task = ball_model.equivalent_generalized_mass(A, J_c, coupling)
             # N^T (...) = 0 is P (...) = 0 with independent rows.
             contact_J = coupling.N.T @ J_c
             contact_bias = coupling.N.T @ (Jdv_c - coupling.bias)
 
-        tasks = self._tasks(state, ref, swing, swing_legs, J_feet, Jdv_feet)
+        tasks = self._tasks(state, ref, swing, swing_legs, (p_WF, v_WF),
+                            J_feet, Jdv_feet)
         if coupling is not None and self.planned_ball_contact:
             tasks.append(self._ball_task(coupling, J_c, Jdv_c,
                                          f_mpc_all[stance].ravel()))
@@ -295,19 +300,21 @@ class Wbic(LeafSystem):
                                        tasks)
 
         f_mpc = f_mpc_all[stance].ravel()
-        normals = self._normals(state, ball, stance)
+        normals = self._normals(p_WF, ball, stance)
         qdd_cmd, f, qp_active = self._relax(A, nle, J_c, Jdv_c, qdd, f_mpc,
                                             normals, coupling)
         tau = (A @ qdd_cmd + nle - J_c.T @ f)[6:]
-        tau = np.clip(tau, -EFFORT_LIMITS, EFFORT_LIMITS)
+        tau = np.maximum(np.minimum(tau, EFFORT_LIMITS), -EFFORT_LIMITS)
 
         forces = np.zeros((4, 3))
         forces[stance] = f.reshape(-1, 3)
-        q_des, v_des = self._joint_targets(state, ref, swing, contact)
+        q_des, v_des = self._joint_targets(state, ref, swing, contact,
+                                           (p_WF, v_WF))
         command = np.concatenate([tau, q_des, v_des])
         diag = WbicDiagnostics(context.get_discrete_state(self._diag)
                                .value().copy())
-        if not (np.all(np.isfinite(command)) and np.all(np.isfinite(forces))):
+        # One sum: any NaN or infinity in either makes it non-finite.
+        if not np.isfinite(command.sum() + forces.sum()):
             # Never send NaN to the plant: no feed-forward, hold the joints
             # where they are (the joint PD damps), and count the failure.
             diag.failures += 1
@@ -321,26 +328,28 @@ class Wbic(LeafSystem):
         diag.tick_ms = 1e3 * (time.perf_counter() - start)
         discrete_state.set_value(self._diag, diag[:])
 
-    def _tasks(self, state, ref, swing, swing_legs, J_feet, Jdv_feet):
-        R_des = rpy_to_rotation([ref.roll, ref.pitch, ref.yaw])
-        w_des = np.array([ref.wx, ref.wy, ref.wz])
+    @staticmethod
+    def _body_reference(vector):
+        """(p_des, R_des, v_des, w_des) of a signals.BodyReference vector: its
+        position, roll-pitch-yaw, linear and angular velocity blocks."""
+        return (vector[0:3], rpy_to_rotation(vector[3:6]), vector[6:9],
+                vector[9:12])
+
+    def _tasks(self, state, ref, swing, swing_legs, feet, J_feet, Jdv_feet):
+        p_des, R_des, v_des, w_des = ref
         xdd_ori = (self._kp_ori * rotation_error(R_des, state.R_WB)
                    + self._kd_ori * (w_des - state.w_WB))
-        p_des = np.array([ref.x, ref.y, ref.z])
-        v_des = np.array([ref.vx, ref.vy, ref.vz])
         xdd_pos = (self._kp_pos * (p_des - state.p_WB)
                    + self._kd_pos * (v_des - state.v_WB))
-        tasks = [(self._J_ori, np.zeros(3), xdd_ori),
-                 (self._J_pos, np.zeros(3), xdd_pos)]
+        tasks = [(self._J_ori, self._zero3, xdd_ori),
+                 (self._J_pos, self._zero3, xdd_pos)]
         if swing_legs.size:
-            p_ref, v_ref, a_ref = swing[0], swing[1], swing[2]
-            xdd = np.concatenate([
-                self._kp_foot * (p_ref[i] - state.p_WF[i])
-                + self._kd_foot * (v_ref[i] - state.v_WF[i]) + a_ref[i]
-                for i in swing_legs])
-            tasks.append((np.vstack([J_feet[i] for i in swing_legs]),
-                          np.concatenate([Jdv_feet[i] for i in swing_legs]),
-                          xdd))
+            p_ref, v_ref, a_ref = swing[:, swing_legs]
+            p_WF, v_WF = feet[0][swing_legs], feet[1][swing_legs]
+            xdd = (self._kp_foot * (p_ref - p_WF)
+                   + self._kd_foot * (v_ref - v_WF) + a_ref)
+            tasks.append((J_feet[swing_legs].reshape(-1, NV),
+                          Jdv_feet[swing_legs].ravel(), xdd.ravel()))
         return tasks
 
     @staticmethod
@@ -352,11 +361,11 @@ class Wbic(LeafSystem):
                 coupling.J_b_pinv @ (Jdv_c - coupling.bias),
                 coupling.ball_acceleration(f_mpc))
 
-    def _normals(self, state, ball, stance):
+    def _normals(self, p_WF, ball, stance):
         if ball is None:
             return np.tile([0.0, 0.0, 1.0], (stance.size, 1))
-        n = state.p_WF[stance] - ball.p_WC
-        return n / np.linalg.norm(n, axis=1, keepdims=True)
+        n = p_WF[stance] - ball.p_WC
+        return n / np.sqrt(np.einsum("ij,ij->i", n, n))[:, None]
 
     def _relax(self, A, nle, J_c, Jdv_c, qdd, f_mpc, normals, coupling):
         """The QP; returns (qdd + [d_fb; 0], f, whether a bound was active)."""
@@ -426,17 +435,14 @@ class Wbic(LeafSystem):
             return None
         return sol[:n]
 
-    def _joint_targets(self, state, ref, swing, contact):
+    def _joint_targets(self, state, ref, swing, contact, feet):
         """Joint targets from closed-form leg IK: stance feet stay where they
         are relative to the desired trunk pose, swing feet go to their swing
         reference."""
-        R_des = rpy_to_rotation([ref.roll, ref.pitch, ref.yaw])
-        p_des = np.array([ref.x, ref.y, ref.z])
-        v_body = np.array([ref.vx, ref.vy, ref.vz])
-        w_body = np.array([ref.wx, ref.wy, ref.wz])
+        p_des, R_des, v_body, w_body = ref
         stance = np.asarray(contact, bool)[:, None]
-        p_W = np.where(stance, state.p_WF, swing[0])
-        v_W = np.where(stance, state.v_WF, swing[1])
+        p_W = np.where(stance, feet[0], swing[0])
+        v_W = np.where(stance, feet[1], swing[1])
         r = p_W - p_des
         # Rows: R_des^T (.) for each foot is (.) @ R_des.
         p_B = r @ R_des
