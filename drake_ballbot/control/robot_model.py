@@ -9,6 +9,7 @@ body-frame conversion happens anywhere.
 
 import dataclasses as dc
 import functools
+import math
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -24,7 +25,10 @@ BALL_STATE_SIZE = 13
 
 def quaternion_to_rotation(wxyz):
     """R_WB from a (not necessarily unit) quaternion (w, x, y, z)."""
-    w, x, y, z = np.asarray(wxyz) / np.linalg.norm(wxyz)
+    # Scalar math: at this size numpy's per-call cost is all there is.
+    w, x, y, z = (float(c) for c in wxyz)
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
@@ -34,17 +38,17 @@ def quaternion_to_rotation(wxyz):
 
 def rotation_to_rpy(R):
     """Roll, pitch, yaw (ZYX Euler) of R_WB."""
-    pitch = np.arcsin(np.clip(-R[2, 0], -1.0, 1.0))
-    roll = np.arctan2(R[2, 1], R[2, 2])
-    yaw = np.arctan2(R[1, 0], R[0, 0])
+    pitch = math.asin(min(max(-float(R[2, 0]), -1.0), 1.0))
+    roll = math.atan2(R[2, 1], R[2, 2])
+    yaw = math.atan2(R[1, 0], R[0, 0])
     return np.array([roll, pitch, yaw])
 
 
 def rpy_to_rotation(rpy):
     """R_WB = Rz(yaw) Ry(pitch) Rx(roll)."""
     r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = (np.cos(r), np.sin(r), np.cos(p), np.sin(p),
-                              np.cos(y), np.sin(y))
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p),
+                              math.sin(p), math.cos(y), math.sin(y))
     return np.array([
         [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
@@ -53,7 +57,7 @@ def rpy_to_rotation(rpy):
 
 
 def rotation_z(yaw):
-    c, s = np.cos(yaw), np.sin(yaw)
+    c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
@@ -120,9 +124,8 @@ class RobotState:
     def _feet(self):
         p_leg, J = robot.legs_forward_kinematics(self.q_joints)
         p_BF_W = (robot.p_BA + p_leg) @ self.R_WB.T
-        v_leg = (J @ self.v_joints.reshape(4, 3, 1))[:, :, 0]
-        # w x p for each row p: p @ skew(w)^T.
-        v_WF = (self.v_WB + p_BF_W @ skew(self.w_WB).T
+        v_leg = np.einsum("kij,kj->ki", J, self.v_joints.reshape(4, 3))
+        v_WF = (self.v_WB + cross_rows(self.w_WB, p_BF_W)
                 + v_leg @ self.R_WB.T)
         return self.p_WB + p_BF_W, v_WF
 
