@@ -210,3 +210,19 @@ def test_committed_urdf_matches_generator():
     assert module.HIP_LINK_LENGTH == robot.HIP_LINK_LENGTH
     assert module.KNEE_LINK_LENGTH == robot.KNEE_LINK_LENGTH
     assert module.KNEE_LINK_Y_OFFSET == robot.KNEE_LINK_Y_OFFSET
+
+
+def test_legs_joint_velocities_solve_the_leg_jacobian():
+    rng = np.random.default_rng(4)
+    q = rng.uniform([-0.5, -1.5, 0.3], [0.5, 1.5, 2.5], size=(4, 3))
+    v_legs = rng.normal(size=(4, 3))
+    _, J = robot.legs_forward_kinematics(q)
+    qd, solvable = robot.legs_joint_velocities(q, v_legs)
+    assert solvable.all()
+    np.testing.assert_allclose(np.einsum("kij,kj->ki", J, qd), v_legs,
+                               atol=1e-10)
+    # A straight knee is singular: that leg gets no velocity.
+    q[2, 2] = 0.0
+    qd, solvable = robot.legs_joint_velocities(q, v_legs)
+    assert list(solvable) == [True, True, False, True]
+    np.testing.assert_array_equal(qd[2], 0.0)

@@ -450,10 +450,6 @@ class Wbic(LeafSystem):
         q_legs, reachable = robot.legs_inverse_kinematics(p_B - robot.p_BA)
         # An unreachable target holds the measured angles, at rest.
         q_legs[~reachable] = state.q_joints.reshape(4, 3)[~reachable]
-        _, J_legs = robot.legs_forward_kinematics(q_legs)
-        solvable = reachable & (np.abs(np.linalg.det(J_legs)) > 1e-6)
-        v_legs = np.zeros((4, 3))
-        if solvable.any():
-            v_legs[solvable] = np.linalg.solve(
-                J_legs[solvable], v_B[solvable][:, :, None])[:, :, 0]
+        v_legs, _ = robot.legs_joint_velocities(q_legs, v_B)
+        v_legs[~reachable] = 0.0
         return q_legs.ravel(), v_legs.ravel()
