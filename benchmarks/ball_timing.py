@@ -5,16 +5,20 @@ solve and WBIC tick times, and where the wall time goes.
                                      [--set KEY=VALUE ...]
 
 Prints figures; asserts nothing (speed targets are read by people, not by
-tests).  Run it with nothing else running.  Where the time goes:
+tests).  Run it with nothing else running.  Where the time goes, all from
+the same closed-loop run but logging:
   * each controller system's own computation, from its update's timer
     (control/ticks.py `counted`; MPC and WBIC also report their solve and
     tick times without their inputs, as in the summary);
-  * the plant and the framework, from a second run of the same scene with
-    the stand controller, whose Python work is negligible;
-  * logging, as the difference with a third run that logs once per
+  * the fall monitor's checks, with the contact results they read (timed
+    the same way);
+  * logging, as the difference with a second run that logs once per
     simulated second instead of every `output.log_period`;
-  * the rest (the fall monitor, the contact-force reporter, event
-    dispatch) is what remains.
+  * the plant and the framework (event dispatch, port evaluation): the
+    rest of the wall time.
+The stand controller's run of the same scene is printed for comparison
+only: there the robot falls off the ball and lies in contact with the
+ground, which makes the plant several times dearer than in the closed loop.
 """
 
 import argparse
@@ -80,9 +84,6 @@ def main(argv=None):
     stand_wall, _, stand_context = timed_run(stand, args.duration)
 
     simulated = context.get_time()
-    # The stand controller falls off the ball after a few seconds: the
-    # plant's cost per simulated second, over the run's length.
-    plant_wall = stand_wall / stand_context.get_time() * simulated
     print(f"scenario {scenario.name}, {simulated:.1f} s simulated"
           f"{' (FELL at %.2f s)' % status[1] if status[0] > 0 else ''}")
     print(f"  real-time factor        {simulated / wall:.2f}  "
@@ -94,31 +95,26 @@ def main(argv=None):
     shares = [(f"controller: {part}", systems[part].compute_seconds)
               for part in PARTS
               if hasattr(systems.get(part), "compute_seconds")]
-    if not shares:
-        # A version without per-system timers: MPC and WBIC from their
-        # diagnostics (own computation, inputs excluded), the rest lumped.
-        n_solves = MpcDiagnostics(log["mpc_diagnostics"][-1]).solves
-        n_ticks = WbicDiagnostics(log["wbic_diagnostics"][-1]).ticks
-        shares = [("controller: mpc (solve times)",
-                   mpc.mean() * n_solves / 1e3),
-                  ("controller: wbic (tick times)",
-                   wbic.mean() * n_ticks / 1e3)]
     qp = getattr(systems.get("footholds"), "qp_seconds", 0.0)
-    if qp:
-        shares.append(("controller: foot placement QP", qp))
     controller = sum(seconds for _, seconds in shares)
+    if qp:
+        # Inside the footholds' time already: shown, not added again.
+        shares.append(("  of which foot placement QP", qp))
     logging_seconds = max(wall - quiet_wall, 0.0)
-    shares += [("plant and framework (stand-controller run, scaled)",
-                plant_wall),
-               ("logging (run logging every 1 s)", logging_seconds)]
-    rest = wall - sum(seconds for _, seconds in shares)
-    shares.append(("rest: monitor, contact reporter, events", rest))
+    monitor = getattr(sim.monitor, "compute_seconds", 0.0)
+    others = [("fall monitor (with the contact results it reads)", monitor),
+              ("logging (against a run logging every 1 s)", logging_seconds)]
+    plant = wall - controller - sum(seconds for _, seconds in others)
+    shares += others + [("plant and framework (the rest)", plant)]
     print("  share of wall time:")
     for name, seconds in shares:
         share = 100 * seconds / wall
-        print(f"    {name:<46} {seconds:7.2f} s  {share:5.1f} %")
+        print(f"    {name:<50} {seconds:7.2f} s  {share:5.1f} %")
     print(f"  controller compute per simulated second  "
           f"{controller / simulated:.3f} s")
+    print(f"  plant and framework per simulated second {plant / simulated:.3f}"
+          f" s (stand-controller run, robot off the ball: "
+          f"{stand_wall / stand_context.get_time():.3f} s)")
     return 0
 
 

@@ -26,6 +26,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from drake_ballbot import robot
 from drake_ballbot.contact_forces import LEG_NAMES, ContactFlags
 from drake_ballbot.control.robot_model import RobotState
+from drake_ballbot.control.ticks import counted
 from drake_ballbot.estimation.noise import SAMPLE_LEAD
 
 FALL_REASONS = ("", "trunk touched the ground", "trunk touched the ball",
@@ -158,6 +159,7 @@ class FallMonitor(LeafSystem):
                 reason = REASON["no foot on the ball"]
         return reason, last_on_ball
 
+    @counted
     def _check(self, context, discrete_state):
         status = context.get_discrete_state(self._state).value().copy()
         if status[0] > 0:
@@ -165,6 +167,7 @@ class FallMonitor(LeafSystem):
         reason, status[3] = self.fall_reason(context, status[3])
         return self._record(context, discrete_state, status, reason)
 
+    @counted
     def _check_finite(self, context, discrete_state):
         status = context.get_discrete_state(self._state).value().copy()
         if status[0] > 0:
