@@ -38,6 +38,7 @@ ball.  With w_ref = w_tau = 0 and normals along world z this is the
 baseline MPC.
 """
 
+import functools
 import time
 
 import numpy as np
@@ -74,11 +75,17 @@ def contact_frames(normals):
     """contact_frame of each of n normals, (n, 3, 3): t1 is world x (world
     y where the normal is along x) made tangent, t2 = n x t1."""
     n = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    t1 = np.tile([1.0, 0.0, 0.0], (len(n), 1)) - n[:, :1] * n
-    along_x = np.linalg.norm(t1, axis=1) < 1e-6
-    t1[along_x] = [0.0, 1.0, 0.0] - n[along_x, 1:2] * n[along_x]
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    t1 = _E_X - n[:, :1] * n
+    length = np.linalg.norm(t1, axis=1, keepdims=True)
+    along_x = length[:, 0] < 1e-6
+    if along_x.any():
+        t1[along_x] = _E_Y - n[along_x, 1:2] * n[along_x]
+        length = np.linalg.norm(t1, axis=1, keepdims=True)
+    t1 /= length
     return np.stack([t1, cross_rows(n, t1), n], axis=1)
+
+
+_E_X, _E_Y = np.eye(3)[0], np.eye(3)[1]
 
 
 def friction_pyramid_rows(normal, mu):
@@ -90,8 +97,20 @@ def friction_pyramids(normals, mu):
     """friction_pyramid_rows of each of n normals, (n, 5, 3)."""
     frames = contact_frames(normals)
     t1, t2, n = frames[:, 0], frames[:, 1], frames[:, 2]
-    return np.stack([mu * n - t1, mu * n + t1, mu * n - t2, mu * n + t2, n],
-                    axis=1)
+    mu_n = mu * n
+    return np.stack([mu_n - t1, mu_n + t1, mu_n - t2, mu_n + t2, n], axis=1)
+
+
+def skews(v):
+    """[v]x of each 3-vector in v (..., 3), shape (..., 3, 3), in one
+    product with the basis [e_c]x (each entry is +-1 times one component, so
+    it equals skew's exactly)."""
+    v = np.asarray(v, float)
+    return (v @ _SKEW_BASIS).reshape(v.shape + (3,))
+
+
+# [e_c]x for c = x, y, z, as rows of 9: v @ _SKEW_BASIS = [v]x, flattened.
+_SKEW_BASIS = np.array([skew(e) for e in np.eye(3)]).reshape(3, 9)
 
 
 class SrbModel:
@@ -100,7 +119,15 @@ class SrbModel:
     def __init__(self, mass, inertia_diag, dt):
         self.mass = mass
         self.I_B = np.diag(inertia_diag)
+        # I_B is diagonal: its inverse is the reciprocal of the diagonal.
+        self._I_B_inv = np.diag(1.0 / np.asarray(inertia_diag, float))
         self.dt = dt
+        # The force rows of B_c (dv/du_i = I / m for each foot i) do not
+        # depend on the state: B_d's translational rows, [p; v] += [dt^2/2;
+        # dt] u / m, are the same at every step.
+        self._B_d_constant = np.zeros((NX, 4, 3))
+        self._B_d_constant[3:6] = (np.eye(3) / mass * (dt * dt / 2))[:, None]
+        self._B_d_constant[9:12] = (np.eye(3) / mass * dt)[:, None]
 
     def continuous(self, yaw, r):
         """A_c (12x12) and B_c (12x12) for lever arms r (4x3)."""
@@ -108,8 +135,9 @@ class SrbModel:
             self._world_inertia_inv(yaw), r)
 
     def _world_inertia_inv(self, yaw):
+        """I_W^-1 = (Rz I_B Rz^T)^-1 = Rz I_B^-1 Rz^T."""
         Rz = rotation_z(yaw)
-        return np.linalg.inv(Rz @ self.I_B @ Rz.T)
+        return Rz @ self._I_B_inv @ Rz.T
 
     @staticmethod
     def _state_matrix(yaw):
@@ -119,11 +147,10 @@ class SrbModel:
         return A
 
     def _input_matrix(self, I_W_inv, r):
-        B = np.zeros((NX, NU))
-        for i in range(4):
-            B[6:9, 3 * i:3 * i + 3] = I_W_inv @ skew(r[i])
-        B[9:12] = np.tile(np.eye(3) / self.mass, 4)
-        return B
+        B = np.zeros((NX, 4, 3))
+        B[6:9] = (I_W_inv @ skews(r)).transpose(1, 0, 2)
+        B[9:12] = (np.eye(3) / self.mass)[:, None]
+        return B.reshape(NX, NU)
 
     def discrete(self, yaw, r):
         """A_d, B_d, c_d for lever arms r (4x3)."""
@@ -131,43 +158,77 @@ class SrbModel:
         return A_d, B_d, c_d
 
     def discrete_horizon(self, yaw, lever_arms):
-        """A_d, [B_d(k)], c_d for lever arms (N, 4, 3), yaw frozen.
+        """A_d, B_d(k) stacked (N, 12, 12), c_d for lever arms (N, 4, 3),
+        yaw frozen.
 
-        A_c^2 = 0 and A_c^2 B_c = 0 for this model, so the truncated series
-        below is the exact zero-order hold."""
+        A_c^2 = 0 and A_c^2 B_c = 0 for this model, so A_d = I + A_c dt and
+        B_d = B_c dt + A_c B_c dt^2/2 is the exact zero-order hold.  B_c's
+        only state-dependent rows are the angular ones, w_dot = I_W^-1
+        [r_i]x u_i, and A_c carries them into the orientation rows through
+        Rz^T; the translational rows are constant (_B_d_constant)."""
         dt = self.dt
-        I_W_inv = self._world_inertia_inv(yaw)
         A = self._state_matrix(yaw)
         A_d = np.eye(NX) + A * dt
-        B_list = []
-        for r in lever_arms:
-            B = self._input_matrix(I_W_inv, r)
-            B_list.append(B * dt + A @ B * (dt * dt / 2))
+        N = len(lever_arms)
+        # dw_dot/du_i = I_W^-1 [r_i(k)]x of every step and foot, (N, 4, 3, 3).
+        w_dot = self._world_inertia_inv(yaw) @ skews(lever_arms)
+        # B_d(k) laid out as (row, foot, column) per step.
+        B = np.empty((N, NX, 4, 3))
+        B[:] = self._B_d_constant
+        B[:, 0:3] = ((A[0:3, 6:9] @ w_dot) * (dt * dt / 2)).transpose(
+            0, 2, 1, 3)
+        B[:, 6:9] = (w_dot * dt).transpose(0, 2, 1, 3)
         c_d = np.zeros(NX)
         c_d[5] = -GRAVITY * dt * dt / 2
         c_d[11] = -GRAVITY * dt
-        return A_d, B_list, c_d
+        return A_d, B.reshape(N, NX, NU), c_d
+
+    def prediction(self, yaw, lever_arms):
+        """condense(*discrete_horizon(yaw, lever_arms)), with the powers of
+        A_d in closed form: A_c^2 = 0, so A_d^m = I + m A_c dt."""
+        A_d, B_d, c_d = self.discrete_horizon(yaw, lever_arms)
+        steps = np.arange(len(B_d) + 1)[:, None, None]
+        powers = np.eye(NX) + steps * (A_d - np.eye(NX))
+        return _stacked_prediction(powers, B_d, c_d)
 
 
-def condense(A_d, B_list, c_d):
-    """Stacked prediction X = Aqp x0 + Bqp U + Cqp for X = [x(1); ...; x(N)].
-    """
-    N = len(B_list)
+def condense(A_d, B_d, c_d):
+    """Stacked prediction X = Aqp x0 + Bqp U + Cqp for X = [x(1); ...; x(N)],
+    B_d the B_d(k) (N, 12, 12)."""
+    N = len(B_d)
     powers = [np.eye(NX)]
     for _ in range(N):
         powers.append(A_d @ powers[-1])
-    powers = np.array(powers)
-    Aqp = np.vstack(powers[1:])
-    Bqp = np.zeros((NX * N, NU * N))
-    for j, B_j in enumerate(B_list):
-        column = powers[:N - j] @ B_j
-        Bqp[NX * j:, NU * j:NU * (j + 1)] = column.reshape(-1, NU)
-    Cqp = np.zeros(NX * N)
-    acc = np.zeros(NX)
-    for k in range(N):
-        acc = A_d @ acc + c_d
-        Cqp[NX * k:NX * (k + 1)] = acc
+    return _stacked_prediction(np.array(powers), B_d, c_d)
+
+
+def _stacked_prediction(powers, B_d, c_d):
+    """condense's Aqp, Bqp, Cqp from the powers A_d^0..A_d^N (N+1, 12, 12).
+
+    Block (k, j) of Bqp is A_d^(k-j) B_d(j) for j <= k: all of them in one
+    batched product of the powers, indexed by the lag k - j, with the
+    B_d(j)."""
+    B_d = np.asarray(B_d)
+    N = len(B_d)
+    Aqp = powers[1:].reshape(NX * N, NX)
+    lag, later = _lags(N)
+    blocks = powers[lag] @ B_d[None]          # (k, j, 12, 12)
+    blocks[later] = 0.0                       # u(j) does not move x(k <= j)
+    Bqp = blocks.transpose(0, 2, 1, 3).reshape(NX * N, NU * N)
+    # x(k+1) = A_d x(k) + c_d from 0: sum over m <= k of A_d^m c_d.
+    Cqp = np.cumsum(powers[:N] @ c_d, axis=0).ravel()
     return Aqp, Bqp, Cqp
+
+
+@functools.lru_cache(maxsize=None)
+def _lags(N):
+    """The lag k - j of each block (k, j) of an N-step prediction (clipped
+    at 0), and where j > k."""
+    lag = np.subtract.outer(np.arange(N), np.arange(N))
+    clipped, later = np.maximum(lag, 0), lag < 0
+    clipped.setflags(write=False)
+    later.setflags(write=False)
+    return clipped, later
 
 
 class _PatternProgram:
@@ -175,16 +236,22 @@ class _PatternProgram:
 
     def __init__(self, contact, mu):
         self.active_feet = np.argwhere(np.asarray(contact) > 0.5)  # (k, i)
-        self.index = np.array([NU * k + 3 * i + j
-                               for k, i in self.active_feet
-                               for j in range(3)], dtype=int)
+        # Plan entries of the variables: (step k, foot i, component j).
+        self.index = (NU * self.active_feet[:, :1]
+                      + 3 * self.active_feet[:, 1:] + np.arange(3)).ravel()
         n = self.index.size
+        self.is_xy = np.tile([True, True, False], len(self.active_feet))
         self.prog = MathematicalProgram()
         self.u = self.prog.NewContinuousVariables(n, "f")
         self.cost = self.prog.AddQuadraticCost(np.eye(n), np.zeros(n), self.u,
                                                is_convex=True)
         rows = ROWS_PER_FOOT * len(self.active_feet)
         self.A = np.zeros((rows, n))
+        # Where the m-th stance foot's pyramid (5x3) goes in A.
+        m = np.arange(len(self.active_feet))[:, None, None]
+        self._pyramid_rows = (ROWS_PER_FOOT * m
+                              + np.arange(ROWS_PER_FOOT)[:, None])
+        self._pyramid_cols = 3 * m + np.arange(3)
         self.lb = np.zeros(rows)
         self.ub = np.full(rows, np.inf)
         self.mu = mu
@@ -198,13 +265,12 @@ class _PatternProgram:
         active = normals[self.active_feet[:, 0], self.active_feet[:, 1]]
         if self.normals is not None and np.array_equal(active, self.normals):
             return
-        for m, rows in enumerate(friction_pyramids(active, self.mu)):
-            self.A[ROWS_PER_FOOT * m:ROWS_PER_FOOT * (m + 1),
-                   3 * m:3 * m + 3] = rows
+        self.A[self._pyramid_rows, self._pyramid_cols] = friction_pyramids(
+            active, self.mu)
         self.ub[ROWS_PER_FOOT - 1::ROWS_PER_FOOT] = f_max
         self.constraint.evaluator().UpdateCoefficients(self.A, self.lb,
                                                        self.ub)
-        self.normals = active.copy()
+        self.normals = active
 
 
 class MpcProblem:
@@ -264,17 +330,15 @@ class MpcProblem:
         if idx.size == 0:
             # No foot on the ground over the whole horizon: nothing to plan.
             return np.zeros((self.N, NU)), None
-        A_d, B_list, c_d = self.model.discrete_horizon(x0[2], lever_arms)
-        Aqp, Bqp, Cqp = condense(A_d, B_list, c_d)
+        Aqp, Bqp, Cqp = self.model.prediction(x0[2], lever_arms)
         free = Aqp @ x0 + Cqp - x_ref.ravel()
         B_a = Bqp[:, idx]
         SB = B_a * self.S[:, None]
         u_ref = self.force_reference_plan(contact, force_reference)[idx]
-        r_diag = np.tile([cfg.force_weight + force_reference_weight,
-                          cfg.force_weight + force_reference_weight,
-                          cfg.force_weight], 4 * self.N)[idx]
+        r_diag = np.where(qp.is_xy, cfg.force_weight + force_reference_weight,
+                          cfg.force_weight)
         H = 2.0 * (B_a.T @ SB)
-        H[np.diag_indices(idx.size)] += 2.0 * r_diag
+        H.flat[::idx.size + 1] += 2.0 * r_diag
         g = 2.0 * SB.T @ free - 2.0 * r_diag * u_ref
         if ball_torque is not None and ball_torque[2] > 0:
             r_b, tau_ref, w_tau = ball_torque
@@ -284,7 +348,7 @@ class MpcProblem:
                                              self.N)
         # OSQP's tolerances are absolute on the cost's gradient; normalizing
         # the Hessian's diagonal to ~1 makes eps mean the same at any weight.
-        scale = 1.0 / np.mean(np.diag(H))
+        scale = 1.0 / np.diag(H).mean()
         qp.cost.evaluator().UpdateCoefficients(scale * H, scale * g,
                                                is_convex=True)
         qp.set_constraints(normals, cfg.f_max)
@@ -306,25 +370,41 @@ class MpcProblem:
         total = np.array([0.0, 0.0, self.config.mass * GRAVITY])
         if force_reference is not None:
             total[:2] = np.asarray(force_reference)[:2]
-        u_ref = np.zeros((self.N, 4, 3))
-        n_stance = np.asarray(contact).sum(axis=1)
-        for k in range(self.N):
-            if n_stance[k] > 0:
-                u_ref[k, contact[k] > 0] = total / n_stance[k]
-        return u_ref.ravel()
+        contact = np.asarray(contact)
+        n_stance = contact.sum(axis=1)
+        share = total / np.maximum(n_stance, 1.0)[:, None]   # (N, 3)
+        return np.where((contact > 0)[:, :, None], share[:, None],
+                        0.0).ravel()
 
 
 def ball_torque_map(r_b):
     """T (2N x 12N) with T U = the xy torque sum_i r_b,i(k) x (-u_i(k)) on
     the ball at each step, r_b (N, 4, 3) the feet relative to the ball's
-    ground point."""
+    ground point: block (k, foot i) is -[r_b,i(k)]x's first two rows,
+
+        [[0, r_z, -r_y], [-r_z, 0, r_x]],
+
+    scattered into T at once (_torque_map_index)."""
     N = r_b.shape[0]
     T = np.zeros((2 * N, NU * N))
-    for k in range(N):
-        for i in range(4):
-            T[2 * k:2 * k + 2, NU * k + 3 * i:NU * k + 3 * i + 3] = -skew(
-                r_b[k, i])[:2]
+    rows, cols = _torque_map_index(N)
+    T[rows, cols] = r_b[:, :, [2, 1, 2, 0]] * [1.0, -1.0, -1.0, 1.0]
     return T
+
+
+@functools.lru_cache(maxsize=None)
+def _torque_map_index(N):
+    """Rows and columns (N, 4, 4) in ball_torque_map's T of the entries
+    r_z, -r_y (row x) and -r_z, r_x (row y) of each step k and foot i."""
+    k = np.arange(N)[:, None, None]
+    i = np.arange(4)[None, :, None]
+    rows = 2 * k + np.array([0, 0, 1, 1])
+    cols = NU * k + 3 * i + np.array([1, 2, 0, 2])
+    rows, cols = np.broadcast_arrays(rows, cols)
+    rows, cols = rows.copy(), cols.copy()
+    rows.setflags(write=False)
+    cols.setflags(write=False)
+    return rows, cols
 
 
 def mpc_state(state, p_BCm=np.zeros(3)):
@@ -346,16 +426,19 @@ def reference_trajectory(reference, x0, horizon, dt, p_BCm=np.zeros(3)):
     (a reference for the trunk origin, turned into one for the centre of
     mass at p_BCm)."""
     ref = BodyReference(np.asarray(reference))
-    yaw0 = unwrap_to(ref.yaw, x0[2])
-    x_ref = np.zeros((horizon, NX))
-    for k in range(horizon):
-        tau = (k + 1) * dt
-        yaw = yaw0 + ref.wz * tau
-        offset = rpy_to_rotation([ref.roll, ref.pitch, yaw]) @ p_BCm
-        x_ref[k] = [ref.roll, ref.pitch, yaw,
-                    ref.x + ref.vx * tau + offset[0],
-                    ref.y + ref.vy * tau + offset[1], ref.z + offset[2],
-                    ref.wx, ref.wy, ref.wz, ref.vx, ref.vy, ref.vz]
+    roll, pitch, wz = ref.roll, ref.pitch, ref.wz
+    tau = np.arange(1, horizon + 1) * dt
+    yaw = unwrap_to(ref.yaw, x0[2]) + wz * tau
+    # R_WB p_BCm = Rz(yaw) (Ry(pitch) Rx(roll) p_BCm): only yaw moves along
+    # the horizon.
+    q = rpy_to_rotation([roll, pitch, 0.0]) @ p_BCm
+    c, s = np.cos(yaw), np.sin(yaw)
+    x_ref = np.empty((horizon, NX))
+    x_ref[:, 0], x_ref[:, 1], x_ref[:, 2] = roll, pitch, yaw
+    x_ref[:, 3] = ref.x + ref.vx * tau + (c * q[0] - s * q[1])
+    x_ref[:, 4] = ref.y + ref.vy * tau + (s * q[0] + c * q[1])
+    x_ref[:, 5] = ref.z + q[2]
+    x_ref[:, 6:] = [ref.wx, ref.wy, wz, ref.vx, ref.vy, ref.vz]
     return x_ref
 
 
