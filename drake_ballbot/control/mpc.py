@@ -246,7 +246,11 @@ class _PatternProgram:
         self.cost = self.prog.AddQuadraticCost(np.eye(n), np.zeros(n), self.u,
                                                is_convex=True)
         rows = ROWS_PER_FOOT * len(self.active_feet)
-        self.A = np.zeros((rows, n))
+        # Column-major, as LinearConstraint.UpdateCoefficients takes it: a
+        # row-major A misses that overload's first (no-conversion) pass, and
+        # pybind11 then tries the scipy.sparse overload, which imports
+        # scipy.sparse (a failed import, ~0.2 ms, at every update).
+        self.A = np.zeros((rows, n), order="F")
         # Where the m-th stance foot's pyramid (5x3) goes in A.
         m = np.arange(len(self.active_feet))[:, None, None]
         self._pyramid_rows = (ROWS_PER_FOOT * m
