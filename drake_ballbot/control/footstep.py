@@ -31,6 +31,8 @@ and R_dp low: the displacement, not the slack, makes the torque.  The
 result is added to the heuristic foothold and dropped back onto the sphere.
 """
 
+import functools
+import math
 import time
 
 import numpy as np
@@ -39,7 +41,7 @@ import quadprog
 
 from drake_ballbot import robot
 from drake_ballbot.control.ball_model import drop_onto_sphere
-from drake_ballbot.control.mpc import GRAVITY
+from drake_ballbot.control.mpc import GRAVITY, skews
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
     ROBOT_STATE_SIZE,
@@ -85,13 +87,12 @@ def foot_placement_qp(f, r, r_b, p_b, tau_ref, config):
     """
     n = len(f)
     # z = [dp_1..dp_n, df_1..df_n]; each objective term is |M z - m|^2.
-    M_robot = np.zeros((3, 6 * n))   # d tau_r
-    M_ball = np.zeros((2, 6 * n))    # change of tau_b, xy
-    for i in range(n):
-        M_robot[:, 3 * i:3 * i + 3] = -skew(f[i])          # dp x f
-        M_robot[:, 3 * (n + i):3 * (n + i) + 3] = skew(r[i])  # r x df
-        M_ball[:, 3 * i:3 * i + 3] = skew(f[i])[:2]        # dp x (-f)
-        M_ball[:, 3 * (n + i):3 * (n + i) + 3] = -skew(r_b[i])[:2]
+    # d tau_r = dp x f + r x df: blocks -[f_i]x, then [r_i]x; the xy change
+    # of tau_b = dp x (-f) + r_b x (-df): the first two rows of [f_i]x,
+    # then of -[r_b,i]x.
+    f_x = skews(f)
+    M_robot = _side_by_side(np.concatenate([-f_x, skews(r)]))
+    M_ball = _side_by_side(np.concatenate([f_x, -skews(r_b)])[:, :2])
     error = (np.asarray(tau_ref) - touchdown_ball_torque(f, r_b))[:2]
     H = 2.0 * (config.robot_torque_weight * M_robot.T @ M_robot
                + config.ball_torque_weight * M_ball.T @ M_ball)
@@ -100,15 +101,28 @@ def foot_placement_qp(f, r, r_b, p_b, tau_ref, config):
         2.0 * config.force_weight)
     g = -2.0 * config.ball_torque_weight * M_ball.T @ error
     # Tangency dp_i . p_bi = 0 (equalities first), then the box on dp.
-    E = np.zeros((n, 6 * n))
-    for i in range(n):
-        E[i, 3 * i:3 * i + 3] = p_b[i]
-    selection = np.hstack([np.eye(3 * n), np.zeros((3 * n, 3 * n))])
-    C = np.vstack([E, selection, -selection])   # dp >= -max, -dp >= -max
+    C = _box_constraints(n).copy()
+    C[np.arange(n)[:, None], 3 * np.arange(n)[:, None] + np.arange(3)] = p_b
     b = np.concatenate([np.zeros(n),
                         np.full(6 * n, -config.max_displacement)])
     z = quadprog.solve_qp(H + 1e-12 * np.eye(6 * n), -g, C.T, b, n)[0]
     return z[:3 * n].reshape(n, 3), z[3 * n:].reshape(n, 3)
+
+
+def _side_by_side(blocks):
+    """The blocks (m, rows, 3) as one matrix (rows, 3 m), left to right."""
+    m, rows, _ = blocks.shape
+    return blocks.transpose(1, 0, 2).reshape(rows, 3 * m)
+
+
+@functools.lru_cache(maxsize=None)
+def _box_constraints(n):
+    """foot_placement_qp's constraint rows for n feet, the tangency rows
+    (the first n) left zero: dp >= -max, -dp >= -max."""
+    selection = np.hstack([np.eye(3 * n), np.zeros((3 * n, 3 * n))])
+    C = np.vstack([np.zeros((n, 6 * n)), selection, -selection])
+    C.setflags(write=False)
+    return C
 
 
 class FootholdPlanner(LeafSystem):
@@ -137,6 +151,9 @@ class FootholdPlanner(LeafSystem):
         super().__init__()
         self.moving_support = moving_support and ball is not None
         self.gait = gait
+        # The gait's stance and swing durations are constant.
+        self._stance_time, self._swing_time = gait.stance_time, gait.swing_time
+        self._schedule_key, self._schedule_value = None, None
         self.swing = swing_config
         self.ball = ball
         self.qp = foot_placement if (foot_placement is not None and
@@ -174,15 +191,27 @@ class FootholdPlanner(LeafSystem):
                                     self._fp_diag)
 
     # ----------------------------------------------------------------- Raibert
+    def _schedule(self, t):
+        """The gait's contact, phase and time to touch-down (4 each) at t.
+        A tick asks for them several times: they are kept for the last t."""
+        key = (self.gait, t)
+        if self._schedule_key != key:
+            gait = self.gait
+            value = (gait.contact(t), gait.phase(t),
+                     gait.time_to_touchdown(t))
+            for array in value:
+                array.setflags(write=False)   # shared by the tick's callers
+            self._schedule_key, self._schedule_value = key, value
+        return self._schedule_value
+
     def heuristic_footholds(self, t, state, ref, ball):
         """Footholds (4x3) of the moving-support Raibert heuristic."""
-        gait = self.gait
-        T_st = gait.stance_time
+        contact, phase, time_to_touchdown = self._schedule(t)
+        T_st = self._stance_time
         # Time to the next touch-down; a leg in stance lands again after the
         # rest of its stance and a swing.
-        t_td = np.where(gait.contact(t) > 0,
-                        (1.0 - gait.phase(t)) * T_st + gait.swing_time,
-                        gait.time_to_touchdown(t))
+        t_td = np.where(contact > 0, (1.0 - phase) * T_st + self._swing_time,
+                        time_to_touchdown)
         v_ref = np.array([ref.vx, ref.vy, 0.0])
         v = np.array([state.v_WB[0], state.v_WB[1], 0.0])
         height = max(state.p_WB[2] - self._support_height(state, ball), 0.05)
@@ -191,20 +220,20 @@ class FootholdPlanner(LeafSystem):
         turn = state.rpy[2] + ref.wz * (t_td + T_st / 2)
         c, s = np.cos(turn), np.sin(turn)
         hx, hy = robot.p_BF_nominal_xy[:, 0], robot.p_BF_nominal_xy[:, 1]
-        p_hip = (state.p_WB + np.outer(t_td, v_ref)
-                 + np.column_stack([c * hx - s * hy, s * hx + c * hy,
-                                    np.zeros(4)]))
+        p_hip = state.p_WB + t_td[:, None] * v_ref
+        p_hip[:, 0] += c * hx - s * hy
+        p_hip[:, 1] += s * hx + c * hy
         v_support = np.zeros((4, 3))
         if ball is not None and self.moving_support:
             # The surface velocity w_b x r_G at the point under each hip.
-            centres = ball.p_WC + np.outer(t_td, ball.v_WC)
+            centres = ball.p_WC + t_td[:, None] * ball.v_WC
             under_hips = drop_onto_sphere(
                 p_hip, centres, self.ball.radius + robot.FOOT_RADIUS)
             r_G = under_hips - centres + np.array([0.0, 0.0,
                                                    self.ball.radius])
             v_support = r_G @ skew(ball.w_WC).T
             v_support[:, 2] = 0.0
-        centrifugal = 0.5 * np.sqrt(height / GRAVITY) * cross(
+        centrifugal = 0.5 * math.sqrt(height / GRAVITY) * cross(
             v, [0.0, 0.0, ref.wz])
         offset = ((v - v_support) * (T_st / 2)[:, None]
                   + self.swing.velocity_gain * (v - v_ref) + centrifugal)
@@ -216,19 +245,23 @@ class FootholdPlanner(LeafSystem):
     def _support_height(self, state, ball):
         if ball is None:
             return robot.FOOT_RADIUS
-        return np.mean(state.p_WF[:, 2])
+        return state.p_WF[:, 2].mean()
 
     def _land(self, footholds, t, ball):
         """Puts footholds on the support, TOUCHDOWN_DEPTH into it."""
-        out = footholds.copy()
         if ball is None:
+            out = footholds.copy()
             out[:, 2] = robot.FOOT_RADIUS - TOUCHDOWN_DEPTH
             return out
-        centres = ball.p_WC + np.outer(self.gait.time_to_touchdown(t),
-                                       ball.v_WC)
+        # drop_onto_sphere works on a copy.
         return drop_onto_sphere(
-            out, centres,
+            footholds, self._ball_at_touchdown(t, ball),
             self.ball.radius + robot.FOOT_RADIUS - TOUCHDOWN_DEPTH)
+
+    def _ball_at_touchdown(self, t, ball):
+        """The ball's centre at each leg's next touch-down (4x3), carried
+        along with its velocity."""
+        return ball.p_WC + self._schedule(t)[2][:, None] * ball.v_WC
 
     def _inputs(self, context):
         state = RobotState.from_vector(self._robot.Eval(context))
@@ -254,8 +287,7 @@ class FootholdPlanner(LeafSystem):
     def _support_velocities(self, footholds, t, ball):
         if not self.moving_support:
             return np.zeros((4, 3))
-        t_td = self.gait.time_to_touchdown(t)
-        p_WG = (ball.p_WC + np.outer(t_td, ball.v_WC)
+        p_WG = (self._ball_at_touchdown(t, ball)
                 - np.array([0.0, 0.0, self.ball.radius]))
         return (footholds - p_WG) @ skew(ball.w_WC).T
 
@@ -268,27 +300,22 @@ class FootholdPlanner(LeafSystem):
     def _solve_qp_at(self, context, discrete_state):
         t = context.get_time()
         state, ref, ball = self._inputs(context)
-        contact = self.gait.contact(t) > 0.5
+        contact = self._schedule(t)[0] > 0.5
         plan = self._plan.Eval(context).reshape(self._horizon, 4, 3)
         dp_all = np.zeros((4, 3))
-        legs, forces = [], []
-        for i in np.flatnonzero(~contact):
-            # The force planned for the leg's next stance: its first loaded
-            # step in the plan (swing steps carry exactly zero).
-            loaded = np.flatnonzero(np.abs(plan[:, i]).sum(axis=1) > 0.0)
-            if loaded.size == 0:
-                continue
-            legs.append(i)
-            forces.append(plan[loaded[0], i])
+        # The force planned for each swing leg's next stance: its first
+        # loaded step in the plan (swing steps carry exactly zero); legs
+        # with none in the horizon are left out.
+        loaded = np.abs(plan).sum(axis=2) > 0.0            # (step, leg)
+        legs = np.flatnonzero(~contact & loaded.any(axis=0))
         diag = FootPlacementDiagnostics(
             context.get_discrete_state(self._fp_diag).value().copy())
-        if legs:
-            forces = np.array(forces)
+        if legs.size:
+            forces = plan[loaded.argmax(axis=0)[legs], legs]
             heuristic = self.heuristic_footholds(t, state, ref, ball)
             landed = self._land(heuristic, t, ball)[legs]
             # The ball's centre and ground point at each leg's touch-down.
-            centres = (ball.p_WC + np.outer(self.gait.time_to_touchdown(t),
-                                            ball.v_WC))[legs]
+            centres = self._ball_at_touchdown(t, ball)[legs]
             p_WG = centres - np.array([0.0, 0.0, self.ball.radius])
             p_WCm = state.p_WB + state.R_WB @ self._p_BCm
             tau_ref = self._tau_ref.Eval(context)
