@@ -630,9 +630,10 @@ class ConvexMpc(LeafSystem):
     def _surface_velocity(self, ball):
         """v(points) of the ball's surface, rolling without slip."""
         p_WG = ball.p_WC - np.array([0.0, 0.0, self._ball_radius])
+        w_x_T = skew(ball.w_WC).T
 
         def velocity(points):
-            return (points - p_WG) @ skew(ball.w_WC).T
+            return (points - p_WG) @ w_x_T
         return velocity
 
     @staticmethod
