@@ -5,7 +5,10 @@ the ball-torque map against the cross products, and the ConvexMpc
 LeafSystem driven through its input ports: on flat ground and on the ball,
 and the R-MPC in a two-foot stance on a sphere, where a requested change of
 tau_b_ref moves the planned ball torque by at least half of that change
-and f_ref moves the planned horizontal forces."""
+and f_ref moves the planned horizontal forces.  The vectorized pieces
+(B_d(k), the stacked prediction, the torque map, u_ref, x_ref, the
+pyramids' placement, contact frames) are pinned against plain per-step,
+per-foot constructions."""
 
 import dataclasses as dc
 
@@ -377,3 +380,178 @@ def test_rmpc_follows_the_force_reference(config):
                                   f_ref=[4.0, -2.0, 0.0])
     moved = pushed[:2] - base[:2]
     assert moved @ np.array([4.0, -2.0]) > 0.5 * 20.0
+
+
+# --------------------------------------------------------------------------
+# The vectorized constructions against plain per-step, per-foot formulas.
+
+def _plain_continuous(config, yaw, r):
+    """A_c, B_c written out foot by foot: w_dot = I_W^-1 (r_i x f_i),
+    v_dot = f_i / m, rpy_dot = Rz^T w (yaw frozen), p_dot = v."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    I_W_inv = np.linalg.inv(Rz @ np.diag(config.inertia) @ Rz.T)
+    A = np.zeros((NX, NX))
+    A[0:3, 6:9] = Rz.T
+    A[3:6, 9:12] = np.eye(3)
+    B = np.zeros((NX, NU))
+    for i in range(4):
+        for j in range(3):
+            e = np.eye(3)[j]
+            B[6:9, 3 * i + j] = I_W_inv @ np.cross(r[i], e)
+            B[9:12, 3 * i + j] = e / config.mass
+    return A, B
+
+
+def _plain_zero_order_hold(A, B, g, dt, terms=12):
+    """exp([[A, B, g], [0, 0, 0]] dt) by its series (exact here: the
+    augmented matrix is nilpotent), split into A_d, B_d, c_d."""
+    n, m = B.shape
+    M = np.zeros((n + m + 1, n + m + 1))
+    M[:n, :n], M[:n, n:n + m], M[:n, -1] = A * dt, B * dt, g * dt
+    E, term = np.eye(n + m + 1), np.eye(n + m + 1)
+    for k in range(1, terms):
+        term = term @ M / k
+        E = E + term
+    return E[:n, :n], E[:n, n:n + m], E[:n, -1]
+
+
+def test_discrete_horizon_is_the_per_foot_zero_order_hold(config):
+    rng = np.random.default_rng(11)
+    N = config.horizon
+    model = SrbModel(config.mass, config.inertia, config.period)
+    gravity = np.zeros(NX)
+    gravity[11] = -GRAVITY
+    for yaw in (0.0, 2.4, -1.1):
+        lever_arms = rng.normal(scale=0.2, size=(N, 4, 3))
+        A_d, B_d, c_d = model.discrete_horizon(yaw, lever_arms)
+        assert B_d.shape == (N, NX, NU)
+        for k in range(N):
+            A, B = _plain_continuous(config, yaw, lever_arms[k])
+            A_ref, B_ref, c_ref = _plain_zero_order_hold(A, B, gravity,
+                                                         config.period)
+            np.testing.assert_allclose(A_d, A_ref, rtol=0, atol=1e-14)
+            np.testing.assert_allclose(B_d[k], B_ref, rtol=1e-12,
+                                       atol=1e-15)
+            np.testing.assert_allclose(c_d, c_ref, rtol=0, atol=1e-15)
+        # continuous() is the same model.
+        A, B = model.continuous(yaw, lever_arms[0])
+        A_ref, B_ref = _plain_continuous(config, yaw, lever_arms[0])
+        np.testing.assert_allclose(A, A_ref, atol=1e-15)
+        np.testing.assert_allclose(B, B_ref, rtol=1e-12, atol=1e-15)
+
+
+def test_prediction_is_condense_of_the_discrete_horizon(config):
+    """SrbModel.prediction (powers of A_d in closed form) against condense
+    (powers by repeated products) and a block-by-block construction."""
+    rng = np.random.default_rng(12)
+    N = config.horizon
+    model = SrbModel(config.mass, config.inertia, config.period)
+    yaw = 0.9
+    lever_arms = rng.normal(scale=0.2, size=(N, 4, 3))
+    Aqp, Bqp, Cqp = model.prediction(yaw, lever_arms)
+    A_d, B_d, c_d = model.discrete_horizon(yaw, lever_arms)
+    for fast, slow in zip((Aqp, Bqp, Cqp), condense(A_d, B_d, c_d)):
+        np.testing.assert_allclose(fast, slow, rtol=1e-12, atol=1e-15)
+    for k in range(N):
+        for j in range(N):
+            block = Bqp[NX * k:NX * (k + 1), NU * j:NU * (j + 1)]
+            expected = (np.linalg.matrix_power(A_d, k - j) @ B_d[j]
+                        if j <= k else np.zeros((NX, NU)))
+            np.testing.assert_allclose(block, expected, rtol=1e-12,
+                                       atol=1e-15, err_msg=f"{k}, {j}")
+        np.testing.assert_allclose(
+            Aqp[NX * k:NX * (k + 1)], np.linalg.matrix_power(A_d, k + 1),
+            atol=1e-14)
+
+
+def test_ball_torque_map_blocks_are_the_per_foot_cross_product():
+    rng = np.random.default_rng(13)
+    N = 3
+    r_b = rng.normal(size=(N, 4, 3))
+    T = np.zeros((2 * N, NU * N))
+    for k in range(N):
+        for i in range(4):
+            for j in range(3):
+                # Column of u_ij: the xy of r_b x (-e_j).
+                T[2 * k:2 * k + 2, NU * k + 3 * i + j] = np.cross(
+                    r_b[k, i], -np.eye(3)[j])[:2]
+    np.testing.assert_array_equal(ball_torque_map(r_b), T)
+
+
+def test_force_reference_plan_shares_among_stance_feet(problem, config):
+    contact = TROT.copy()
+    contact[3] = 0.0                      # a flight step
+    contact[7] = [1.0, 1.0, 1.0, 0.0]
+    contact[8] = [0.0, 0.0, 1.0, 0.0]     # one foot carries it all
+    f_ref = np.array([3.0, -2.0, 99.0])   # its z is ignored
+    u_ref = problem.force_reference_plan(contact, f_ref).reshape(-1, 4, 3)
+    for k in range(config.horizon):
+        stance = np.flatnonzero(contact[k])
+        for i in range(4):
+            expected = (np.array([3.0, -2.0, config.mass * GRAVITY])
+                        / len(stance) if i in stance else np.zeros(3))
+            np.testing.assert_array_equal(u_ref[k, i], expected)
+    baseline = problem.force_reference_plan(contact).reshape(-1, 4, 3)
+    np.testing.assert_array_equal(baseline[..., :2], 0.0)
+
+
+def test_reference_trajectory_per_step():
+    from drake_ballbot.control.robot_model import rpy_to_rotation
+    ref = BodyReference(np.zeros(12))
+    ref.x, ref.y, ref.z = 0.3, -0.2, 0.31
+    ref.roll, ref.pitch, ref.yaw = 0.05, -0.1, 3.0
+    ref.vx, ref.vy, ref.vz, ref.wx, ref.wy, ref.wz = 0.4, 0.1, 0.0, 0.0, \
+        0.02, 0.7
+    p_BCm = np.array([-0.007, 0.001, -0.009])
+    x0 = np.zeros(NX)
+    x0[2] = -3.0             # the reference yaw is unwrapped near it
+    N, dt = 6, 0.026
+    x_ref = reference_trajectory(ref[:], x0, N, dt, p_BCm)
+    for k in range(N):
+        tau = (k + 1) * dt
+        yaw = 3.0 - 2 * np.pi + ref.wz * tau
+        offset = rpy_to_rotation([ref.roll, ref.pitch, yaw]) @ p_BCm
+        expected = [ref.roll, ref.pitch, yaw,
+                    ref.x + ref.vx * tau + offset[0],
+                    ref.y + ref.vy * tau + offset[1], ref.z + offset[2],
+                    ref.wx, ref.wy, ref.wz, ref.vx, ref.vy, ref.vz]
+        np.testing.assert_allclose(x_ref[k], expected, rtol=1e-14,
+                                   atol=1e-15)
+
+
+def test_pattern_program_places_each_stance_foot_pyramid(config):
+    from drake_ballbot.control.mpc import _PatternProgram
+    rng = np.random.default_rng(14)
+    contact = TROT.copy()
+    contact[2] = [1.0, 1.0, 0.0, 1.0]
+    qp = _PatternProgram(contact, config.mu)
+    normals = rng.normal(size=(config.horizon, 4, 3))
+    normals[4, 0] = [2.0, 0.0, 0.0]       # along x: the tangent is from y
+    qp.set_constraints(normals, config.f_max)
+    stance = [(k, i) for k in range(config.horizon) for i in range(4)
+              if contact[k, i]]
+    np.testing.assert_array_equal(
+        qp.index, [NU * k + 3 * i + j for k, i in stance for j in range(3)])
+    A = np.zeros((5 * len(stance), 3 * len(stance)))
+    for m, (k, i) in enumerate(stance):
+        A[5 * m:5 * m + 5, 3 * m:3 * m + 3] = friction_pyramid_rows(
+            normals[k, i], config.mu)
+    np.testing.assert_array_equal(qp.A, A)
+    np.testing.assert_array_equal(qp.ub[4::5], config.f_max)
+    np.testing.assert_array_equal(qp.constraint.evaluator().GetDenseA(), A)
+
+
+def test_contact_frames_of_mixed_normals_are_each_normals_frame():
+    from drake_ballbot.control.mpc import contact_frames
+    normals = np.array([[0.0, 0.0, 1.0], [3.0, 0.0, 0.0], [0.2, -0.1, 1.0],
+                        [-1.0, 1e-9, 0.0], [0.0, 0.5, 0.5]])
+    frames = contact_frames(normals)
+    for normal, frame in zip(normals, frames):
+        n = normal / np.linalg.norm(normal)
+        t1 = np.array([1.0, 0.0, 0.0]) - n[0] * n
+        if np.linalg.norm(t1) < 1e-6:
+            t1 = np.array([0.0, 1.0, 0.0]) - n[1] * n
+        t1 /= np.linalg.norm(t1)
+        np.testing.assert_allclose(frame, [t1, np.cross(n, t1), n],
+                                   atol=1e-15)
