@@ -151,9 +151,6 @@ class FootholdPlanner(LeafSystem):
         super().__init__()
         self.moving_support = moving_support and ball is not None
         self.gait = gait
-        # The gait's stance and swing durations are constant.
-        self._stance_time, self._swing_time = gait.stance_time, gait.swing_time
-        self._schedule_key, self._schedule_value = None, None
         self.swing = swing_config
         self.ball = ball
         self.qp = foot_placement if (foot_placement is not None and
@@ -191,17 +188,28 @@ class FootholdPlanner(LeafSystem):
                                     self._fp_diag)
 
     # ----------------------------------------------------------------- Raibert
+    @property
+    def gait(self):
+        """The contact schedule (control/gait.py Gait)."""
+        return self._gait
+
+    @gait.setter
+    def gait(self, gait):
+        self._gait = gait
+        # Constant for a gait: its stance and swing durations, read once.
+        self._stance_time, self._swing_time = gait.stance_time, gait.swing_time
+        self._schedule_t, self._schedule_value = None, None
+
     def _schedule(self, t):
         """The gait's contact, phase and time to touch-down (4 each) at t.
         A tick asks for them several times: they are kept for the last t."""
-        key = (self.gait, t)
-        if self._schedule_key != key:
-            gait = self.gait
+        if self._schedule_t != t:
+            gait = self._gait
             value = (gait.contact(t), gait.phase(t),
                      gait.time_to_touchdown(t))
             for array in value:
                 array.setflags(write=False)   # shared by the tick's callers
-            self._schedule_key, self._schedule_value = key, value
+            self._schedule_t, self._schedule_value = t, value
         return self._schedule_value
 
     def heuristic_footholds(self, t, state, ref, ball):
