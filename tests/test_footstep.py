@@ -6,7 +6,10 @@ through its ports moves a foothold by centimetres when asked for a torque
 the heuristic footholds cannot give, lands it on the sphere and reports the
 touch-down torque error shrinking; drop_onto_sphere puts points on the
 sphere; and the Raibert footholds of a standing robot are under its
-hips."""
+hips.  The vectorized QP is pinned against one built foot by foot, the
+held footholds against a fresh planner's whatever times (or gait) the
+planner was asked before, and the QP's forces against each swing leg's
+first loaded step."""
 
 import dataclasses as dc
 
@@ -287,3 +290,157 @@ def test_planner_moves_a_foothold_for_a_torque_the_heuristic_cannot_give():
         "foot_placement_diagnostics").Eval(context))
     assert diag.solves == 1
     assert diag.adjusted_error < 0.7 * diag.heuristic_error
+
+
+# --------------------------------------------------------------------------
+# The vectorized constructions against plain per-foot ones.
+
+def _skew(v):
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]],
+                     [-v[1], v[0], 0.0]])
+
+
+def _plain_foot_placement_qp(f, r, r_b, p_b, tau_ref, config):
+    """The foot placement QP built foot by foot (as written in the paper's
+    terms), solved with quadprog."""
+    import quadprog
+    n = len(f)
+    M_robot = np.zeros((3, 6 * n))
+    M_ball = np.zeros((2, 6 * n))
+    E = np.zeros((n, 6 * n))
+    for i in range(n):
+        M_robot[:, 3 * i:3 * i + 3] = -_skew(f[i])            # dp x f
+        M_robot[:, 3 * (n + i):3 * (n + i) + 3] = _skew(r[i])  # r x df
+        M_ball[:, 3 * i:3 * i + 3] = _skew(f[i])[:2]          # dp x (-f)
+        M_ball[:, 3 * (n + i):3 * (n + i) + 3] = -_skew(r_b[i])[:2]
+        E[i, 3 * i:3 * i + 3] = p_b[i]
+    error = (tau_ref - _ball_torque(r_b, f))[:2]
+    H = 2.0 * (config.robot_torque_weight * M_robot.T @ M_robot
+               + config.ball_torque_weight * M_ball.T @ M_ball)
+    H += np.diag(np.r_[np.full(3 * n, 2.0 * config.displacement_weight),
+                       np.full(3 * n, 2.0 * config.force_weight)])
+    g = -2.0 * config.ball_torque_weight * M_ball.T @ error
+    selection = np.hstack([np.eye(3 * n), np.zeros((3 * n, 3 * n))])
+    C = np.vstack([E, selection, -selection])
+    b = np.r_[np.zeros(n), np.full(6 * n, -config.max_displacement)]
+    z = quadprog.solve_qp(H + 1e-12 * np.eye(6 * n), -g, C.T, b, n)[0]
+    return z[:3 * n].reshape(n, 3), z[3 * n:].reshape(n, 3)
+
+
+@pytest.mark.parametrize("legs", LEG_SETS + [[2]])
+def test_foot_placement_qp_is_the_per_foot_qp(legs):
+    feet, com, f = _problem(legs, 21)
+    r, r_b, p_b = feet - com, feet - GROUND, feet - CENTRE
+    tau_ref = _ball_torque(r_b, f) + [0.8, -0.5, 0.0]
+    config = FootPlacementConfig()
+    for got, expected in zip(
+            foot_placement_qp(f, r, r_b, p_b, tau_ref, config),
+            _plain_foot_placement_qp(f, r, r_b, p_b, tau_ref, config)):
+        np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-12)
+
+
+def _trotting_planner_on_ball(gait):
+    from drake_ballbot.control.ball_model import BallParameters
+    ball = BallParameters(radius=RADIUS, mass=2.0, inertia=0.8)
+    planner = FootholdPlanner(gait, SwingConfig(), ball=ball,
+                              moving_support=True)
+    context = planner.CreateDefaultContext()
+    q = np.zeros(19)
+    q[0] = 1.0
+    q[7:] = np.tile(robot.STAND_JOINT_ANGLES, 4)
+    q[4:7] = [*CENTRE[:2], 2.28]
+    v = np.zeros(18)
+    v[2], v[3:5] = 0.4, [0.3, -0.2]          # yawing and moving
+    ball_state = np.zeros(13)
+    ball_state[0] = 1.0
+    ball_state[4:7] = CENTRE
+    ball_state[7:10] = [0.2, 0.3, 0.0]       # rolling
+    ball_state[10:13] = [0.3, -0.2, 0.0]
+    ref = BodyReference(np.zeros(12))
+    ref.x, ref.y, ref.z = q[4:7]
+    ref.vx, ref.wz = 0.2, 0.3
+    for name, value in (("robot_state", np.concatenate([q, v])),
+                        ("body_reference", ref[:]),
+                        ("ball_state", ball_state)):
+        planner.GetInputPort(name).FixValue(context, value)
+    return planner, context
+
+
+def _held_footholds(planner, context, t):
+    context.SetTime(t)
+    planner.ExecuteInitializationEvents(context)
+    return np.concatenate([
+        planner.GetOutputPort(name).Eval(context)
+        for name in ("footholds", "foothold_velocities")])
+
+
+def test_footholds_do_not_depend_on_the_times_asked_before():
+    """The planner keeps the gait's schedule for the last time asked: going
+    back and forth in time, or swapping the gait, gives what a fresh
+    planner gives."""
+    trot, pace = Gait.named("trot", 0.26), Gait.named("pace", 0.3)
+    times = [0.05, 0.131, 0.05, 0.2, 0.131]
+    planner, context = _trotting_planner_on_ball(trot)
+    for t in times:
+        fresh, fresh_context = _trotting_planner_on_ball(trot)
+        np.testing.assert_array_equal(
+            _held_footholds(planner, context, t),
+            _held_footholds(fresh, fresh_context, t))
+    planner.gait = pace
+    fresh, fresh_context = _trotting_planner_on_ball(pace)
+    np.testing.assert_array_equal(_held_footholds(planner, context, 0.131),
+                                  _held_footholds(fresh, fresh_context,
+                                                  0.131))
+
+
+def test_qp_uses_each_swing_legs_first_loaded_step(monkeypatch):
+    """The QP gets, for each swing leg, its force at the first step of the
+    plan where it is loaded; a swing leg unloaded over the whole plan is
+    left out (and not displaced)."""
+    from drake_ballbot.control import footstep
+    from drake_ballbot.control.ball_model import BallParameters
+    from drake_ballbot.scenario import MpcConfig
+    gait = Gait.named("trot", 0.26, start=0.0)   # FL, HR swing at 2 ms
+    mpc = MpcConfig()
+    ball = BallParameters(radius=RADIUS, mass=2.0, inertia=0.8)
+    planner = FootholdPlanner(gait, SwingConfig(), ball=ball,
+                              mpc_config=mpc,
+                              foot_placement=FootPlacementConfig(),
+                              moving_support=True)
+    context = planner.CreateDefaultContext()
+    q = np.zeros(19)
+    q[0] = 1.0
+    q[7:] = np.tile(robot.STAND_JOINT_ANGLES, 4)
+    q[4:7] = [*CENTRE[:2], 2.28]
+    ball_state = np.zeros(13)
+    ball_state[0] = 1.0
+    ball_state[4:7] = CENTRE
+    ref = BodyReference(np.zeros(12))
+    ref.x, ref.y, ref.z = q[4:7]
+    plan = np.zeros((mpc.horizon, 4, 3))
+    plan[:, [0, 3], 2] = 44.0
+    plan[4:, 1] = [1.0, -2.0, 40.0]           # FL loaded from step 4
+    plan[5, 1] = [5.0, 5.0, 5.0]              # (later steps differ)
+    plan[-1, 1] = [2.0, 2.0, 30.0]
+    # HR (leg 2) unloaded over the whole plan.
+    for name, value in (("robot_state", np.concatenate([q, np.zeros(18)])),
+                        ("body_reference", ref[:]),
+                        ("ball_state", ball_state),
+                        ("force_plan", plan.ravel()),
+                        ("ball_torque_reference", [1.0, 0.5, 0.0])):
+        planner.GetInputPort(name).FixValue(context, value)
+    calls = []
+    qp = footstep.foot_placement_qp
+
+    def recording(f, **kwargs):
+        calls.append(np.array(f))
+        return qp(f, **kwargs)
+    monkeypatch.setattr(footstep, "foot_placement_qp", recording)
+    context.SetTime(0.002)
+    state = context.get_mutable_discrete_state()
+    planner._solve_qp_at(context, state)
+    assert len(calls) == 1
+    np.testing.assert_array_equal(calls[0], [[1.0, -2.0, 40.0]])
+    dp = state.get_vector(0).value().reshape(4, 3)
+    np.testing.assert_array_equal(dp[[0, 2, 3]], 0.0)
+    assert np.abs(dp[1]).max() > 0.0
