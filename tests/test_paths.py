@@ -243,3 +243,28 @@ def test_read_waypoints_rejects_bad_files(tmp_path, text, message):
     with pytest.raises(ValueError) as error:
         read_waypoints(_write(tmp_path, text))
     assert message in str(error.value)
+
+
+def test_waypoints_are_the_catmull_rom_hermite_curve(tmp_path):
+    """The spline's tangents and a mid-segment point, by hand: tangent
+    (p_i+1 - p_i-1) / (t_i+1 - t_i-1) at an interior waypoint, and at the
+    middle of a segment of length h the Hermite value
+    (p_i + p_i+1) / 2 + h (m_i - m_i+1) / 8."""
+    rows = np.array(ROWS)
+    path = make_path(_config(kind="waypoints", start_time=0.0), START, YAW0,
+                     waypoints=rows)
+    t, p = rows[:, 0], rows[:, 1:]
+    m = np.zeros_like(p)
+    m[1:-1] = (p[2:] - p[:-2]) / (t[2:] - t[:-2])[:, None]
+    for i in (1, 2):
+        np.testing.assert_allclose(path(t[i]).v, m[i], atol=1e-12)
+    for i in range(len(t) - 1):
+        h = t[i + 1] - t[i]
+        mid = path(t[i] + h / 2)
+        np.testing.assert_allclose(
+            mid.p, (p[i] + p[i + 1]) / 2 + h * (m[i] - m[i + 1]) / 8,
+            atol=1e-12)
+        # dp/dt = 1.5 (p_i+1 - p_i) / h - (m_i + m_i+1) / 4 at the middle.
+        np.testing.assert_allclose(
+            mid.v, 1.5 * (p[i + 1] - p[i]) / h - (m[i] + m[i + 1]) / 4,
+            atol=1e-12)

@@ -6,10 +6,17 @@ callable path(t) -> PathPoint.  Paths start moving at
 `reference.start_time`; line, sinusoid and circle ease in over
 `reference.ramp_time` (their time runs at a rate rising linearly from 0 to 1),
 the ramp path steps to its speed as in the paper's speed experiment.
+
+The reference evaluates its path three times per control tick (the point
+and a central difference for the acceleration), so the paths do their
+scalar arithmetic on floats (math) and build each returned vector once:
+numpy costs about a microsecond per call on these 2-vectors.
 """
 
+import bisect
 import dataclasses as dc
 import csv
+import math
 
 import numpy as np
 
@@ -81,22 +88,32 @@ class WaypointSpline:
         for i in range(1, n - 1):
             self.m[i] = ((self.p[i + 1] - self.p[i - 1])
                          / (self.t[i + 1] - self.t[i - 1]))
+        self._times = self.t.tolist()  # for bisect, as floats
+        # Segment i's knots (p_i, h m_i, p_i+1, h m_i+1), rows of a (4, 2)
+        # matrix that the Hermite basis multiplies.
+        self._knots = [np.array([self.p[i], (self.t[i + 1] - self.t[i])
+                                 * self.m[i], self.p[i + 1],
+                                 (self.t[i + 1] - self.t[i]) * self.m[i + 1]])
+                       for i in range(n - 1)]
 
     def __call__(self, t):
-        if t <= self.t[0]:
+        times = self._times
+        if t <= times[0]:
             return self.p[0].copy(), np.zeros(2)
-        if t >= self.t[-1]:
+        if t >= times[-1]:
             return self.p[-1].copy(), np.zeros(2)
-        i = int(np.searchsorted(self.t, t, side="right") - 1)
-        h = self.t[i + 1] - self.t[i]
-        s = (t - self.t[i]) / h
-        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-        h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-        d00, d10 = (6 * s**2 - 6 * s) / h, (3 * s**2 - 4 * s + 1) / h
-        d01, d11 = (-6 * s**2 + 6 * s) / h, (3 * s**2 - 2 * s) / h
-        p0, p1, m0, m1 = self.p[i], self.p[i + 1], self.m[i], self.m[i + 1]
-        p = h00 * p0 + h10 * h * m0 + h01 * p1 + h11 * h * m1
-        v = d00 * p0 + d10 * h * m0 + d01 * p1 + d11 * h * m1
+        # The segment [t_i, t_i+1) holding t.
+        i = bisect.bisect_right(times, t) - 1
+        h = times[i + 1] - times[i]
+        s = (t - times[i]) / h
+        s2, s3 = s**2, s**3
+        # Rows: the basis (h00, h10, h01, h11) and its derivative in time.
+        basis = np.array([
+            [2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2,
+             s3 - s2],
+            [(6 * s2 - 6 * s) / h, (3 * s2 - 4 * s + 1) / h,
+             (-6 * s2 + 6 * s) / h, (3 * s2 - 2 * s) / h]])
+        p, v = basis @ self._knots[i]
         return p, v
 
 
@@ -114,9 +131,11 @@ def _sinusoid_table(amplitude, wavelength, length):
 def make_path(config, start_xy, start_yaw, waypoints=None, duration=600.0):
     """The path of `config.kind` starting at the ball's start point."""
     start = np.asarray(start_xy, dtype=float)
+    x0, y0 = start.tolist()
     kind = config.kind
     u = np.array([np.cos(config.heading), np.sin(config.heading)])
     n = np.array([-u[1], u[0]])
+    (ux, uy), (nx, ny) = u.tolist(), n.tolist()
 
     def timed(t):
         return max(0.0, t - config.start_time)
@@ -126,8 +145,11 @@ def make_path(config, start_xy, start_yaw, waypoints=None, duration=600.0):
     if kind == "line":
         def line(t):
             s, rate = _eased_time(timed(t), config.ramp_time)
-            return PathPoint(start + config.speed * s * u,
-                             config.speed * rate * u, start_yaw, 0.0)
+            distance, speed = config.speed * s, config.speed * rate
+            return PathPoint(np.array([x0 + distance * ux,
+                                       y0 + distance * uy]),
+                             np.array([speed * ux, speed * uy]), start_yaw,
+                             0.0)
         return line
     if kind == "sinusoid":
         k = 2 * np.pi / config.wavelength
@@ -141,15 +163,18 @@ def make_path(config, start_xy, start_yaw, waypoints=None, duration=600.0):
                 length = 2 * table[0][1][-1] + config.wavelength
                 table[0] = _sinusoid_table(config.amplitude,
                                            config.wavelength, length)
-            return np.interp(s, *table[0])
+            return float(np.interp(s, *table[0]))
 
         def sinusoid(t):
             tau, rate = _eased_time(timed(t), config.ramp_time)
             a = along_axis(config.speed * tau)
-            slope = config.amplitude * k * np.cos(k * a)
-            da = config.speed * rate / np.sqrt(1 + slope**2)
-            p = start + a * u + config.amplitude * np.sin(k * a) * n
-            return PathPoint(p, da * (u + slope * n), start_yaw, 0.0)
+            slope = config.amplitude * k * math.cos(k * a)
+            da = config.speed * rate / math.sqrt(1 + slope**2)
+            # p = start + a u + amplitude sin(k a) n, v = da (u + slope n).
+            offset = config.amplitude * math.sin(k * a)
+            p = np.array([x0 + a * ux + offset * nx, y0 + a * uy + offset * ny])
+            v = np.array([da * (ux + slope * nx), da * (uy + slope * ny)])
+            return PathPoint(p, v, start_yaw, 0.0)
         return sinusoid
     if kind == "circle":
         r, v = config.radius, config.speed
@@ -157,9 +182,12 @@ def make_path(config, start_xy, start_yaw, waypoints=None, duration=600.0):
         def circle(t):
             tau, rate = _eased_time(timed(t), config.ramp_time)
             theta = tau * v / r
-            p = start + r * np.array([np.sin(theta), -np.cos(theta)])
-            vel = v * rate * np.array([np.cos(theta), np.sin(theta)])
-            return PathPoint(p, vel, start_yaw + theta, rate * v / r)
+            c, s = math.cos(theta), math.sin(theta)
+            # p = start + r (sin, -cos), v = speed (cos, sin).
+            speed = v * rate
+            return PathPoint(np.array([x0 + r * s, y0 - r * c]),
+                             np.array([speed * c, speed * s]),
+                             start_yaw + theta, rate * v / r)
         return circle
     if kind == "turn":
         def turn(t):
