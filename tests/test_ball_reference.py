@@ -18,14 +18,19 @@ import numpy as np
 import pytest
 
 from drake_ballbot import robot
-from drake_ballbot.control.ball_model import BallParameters
+from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
 from drake_ballbot.control.ball_reference import (
     MAX_ACCELERATION,
     POSITION_LEASH,
     BallReference,
+    support_height,
 )
 from drake_ballbot.control.paths import make_path
-from drake_ballbot.control.robot_model import RobotModel, com_offset_in_trunk
+from drake_ballbot.control.robot_model import (
+    RobotModel,
+    com_offset_in_trunk,
+    rotation_z,
+)
 from drake_ballbot.control.signals import BallPath, BodyReference
 from drake_ballbot.scenario import BallPdGains, ReferenceConfig
 
@@ -435,3 +440,29 @@ def test_lean_per_acceleration_formula(model):
     assert -feet[:, 2].mean() == pytest.approx(BODY_HEIGHT, abs=0.005)
     expected = (RADIUS * m_eff + (2 * RADIUS + h) * M) / (M * g)
     assert system.lean_per_acceleration == pytest.approx(expected, rel=1e-9)
+
+
+@pytest.mark.parametrize("radius", [1.0, 0.3, 0.15])
+def test_support_height_is_the_mean_of_the_dropped_hips(radius):
+    """support_height (on floats) is the mean height of the hips dropped
+    onto the sphere by ball_model.drop_onto_sphere, for trunks anywhere
+    over the ball, yawed; on the smaller balls some hips are beyond the
+    sphere's extent and sit on its equator."""
+    rng = np.random.default_rng(3)
+    beyond = 0
+    for _ in range(50):
+        p_WC = np.array([*rng.normal(scale=0.5, size=2), radius])
+        p_WB_xy = p_WC[:2] + rng.normal(scale=0.3 * radius, size=2)
+        yaw = rng.uniform(-np.pi, np.pi)
+        hips = p_WB_xy + robot.p_BF_nominal_xy @ rotation_z(yaw)[:2, :2].T
+        feet = drop_onto_sphere(np.column_stack([hips, np.zeros(4)]), p_WC,
+                                radius + robot.FOOT_RADIUS)
+        beyond += np.sum(np.isclose(feet[:, 2], p_WC[2]))
+        assert support_height(p_WB_xy, yaw, p_WC, radius) == pytest.approx(
+            feet[:, 2].mean(), abs=1e-12)
+    # The hips are 0.22 m from the trunk: always beyond the smallest
+    # sphere's 0.17 m, never beyond the largest's.
+    if radius < 0.2:
+        assert beyond > 0
+    if radius == 1.0:
+        assert beyond == 0

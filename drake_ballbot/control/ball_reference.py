@@ -56,17 +56,21 @@ path that starts away from the ball (the paper's circle) is joined gently;
 v_r_ref integrated (held within POSITION_LEASH of the trunk), its height the
 support under the hips plus `body_height`, roll and pitch zero, yaw from the
 path.  Every output is computed once per control tick and held
-(control/ticks.py).
+(control/ticks.py), with each term computed once (the ease, the lean,
+d - lean) and its scalar arithmetic on floats: at 500 Hz numpy's ~1 us per
+call on these 2- and 3-vectors is most of the cost.
 
 Ablations (`ablate`): "lean_feedforward" drops the lean from v_r_ref,
 "relative_damping" damps the robot's own velocity (the paper's form).
 """
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot import robot
-from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
+from drake_ballbot.control.ball_model import BallParameters
 from drake_ballbot.control.paths import make_path
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
@@ -74,9 +78,8 @@ from drake_ballbot.control.robot_model import (
     BallState,
     RobotState,
     com_offset_in_trunk,
-    rotation_z,
 )
-from drake_ballbot.control.signals import BallPath, BodyReference
+from drake_ballbot.control.signals import BodyReference
 from drake_ballbot.control.ticks import (
     counted,
     declare_staged_update,
@@ -91,8 +94,17 @@ GRAVITY = 9.81
 FINITE_DIFFERENCE_STEP = 0.01  # s, for the path's acceleration
 
 
+# Where BodyReference's fields sit in its vector, to fill one without the
+# namedview's per-attribute cost.
+_BODY_FIELDS = {name: i for i, name in enumerate(BodyReference.get_fields())}
+_BODY_SET = np.array([_BODY_FIELDS[name]
+                      for name in ("x", "y", "z", "yaw", "vx", "vy", "wz")])
+_NOMINAL_HIPS = [tuple(p) for p in robot.p_BF_nominal_xy.tolist()]
+
+
 def _bounded(v, limit):
-    norm = np.linalg.norm(v)
+    """v (2) scaled down to length `limit` if longer."""
+    norm = math.hypot(v[0], v[1])
     return v * (limit / norm) if norm > limit else v
 
 
@@ -102,11 +114,22 @@ def z_cross(v):
 
 
 def support_height(p_WB_xy, yaw, p_WC, radius):
-    """Mean height of the foot centres on the sphere under the four hips."""
-    hips = p_WB_xy + robot.p_BF_nominal_xy @ rotation_z(yaw)[:2, :2].T
-    feet = drop_onto_sphere(np.column_stack([hips, np.zeros(4)]), p_WC,
-                            radius + robot.FOOT_RADIUS)
-    return np.mean(feet[:, 2])
+    """Mean height of the foot centres on the sphere under the four hips:
+    the mean z of ball_model.drop_onto_sphere's points under the hips of
+    the trunk at p_WB_xy (xy) with `yaw`, on floats (four points are too
+    few for numpy to pay)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    x_B, y_B = float(p_WB_xy[0]), float(p_WB_xy[1])
+    x_C, y_C, z_C = float(p_WC[0]), float(p_WC[1]), float(p_WC[2])
+    r_sq = (radius + robot.FOOT_RADIUS) ** 2
+    total = 0.0
+    for x, y in _NOMINAL_HIPS:
+        # The hip in W (xy), from the sphere's centre.
+        dx = x_B + (c * x - s * y) - x_C
+        dy = y_B + (s * x + c * y) - y_C
+        # On the upper half; beyond the sphere's extent, on its equator.
+        total += z_C + math.sqrt(max(r_sq - (dx * dx + dy * dy), 0.0))
+    return total / 4
 
 
 def rolling_inertia(ball):
@@ -187,14 +210,12 @@ class BallReference(LeafSystem):
         return 1.0 if ramp <= 0 else min(1.0, tau / ramp)
 
     def path_acceleration(self, t):
+        """The path's acceleration at t, a central difference of its
+        velocity (one-sided at t = 0)."""
         h = FINITE_DIFFERENCE_STEP
-        return (self.path(t + h).v - self.path(max(t - h, 0.0)).v) / (
-            t + h - max(t - h, 0.0))
-
-    def acceleration_feedback(self, t, e_p, e_v):
-        """The paper's PD on the ball's errors, as an acceleration (2)."""
-        g = self.gains
-        return self._ease(t) * (g.kp_torque * e_p + g.kd_torque * e_v)
+        t_before = max(t - h, 0.0)
+        return (self.path(t + h).v - self.path(t_before).v) / (
+            t + h - t_before)
 
     def lean(self, a):
         """Where the centre of mass must lead the ball (2) to accelerate
@@ -202,27 +223,27 @@ class BallReference(LeafSystem):
         return (self.lean_per_acceleration * a if self.lean_feedforward
                 else np.zeros(2))
 
-    def references(self, state, ball, a, a_pd):
+    def references(self, a, a_pd, lean_error):
         """(tau_b_ref (3), f_ref (3)) for the path's acceleration a, the PD
-        acceleration a_pd and the robot's centre of mass where it is."""
-        d = self.centre_of_mass(state)[:2] - ball.p_WC[:2]
+        acceleration a_pd and the lean error d - lean (2) of the robot's
+        centre of mass where it is."""
         tau = z_cross(self.rho * (a + a_pd)
-                      + ROBOT_MASS * GRAVITY * (d - self.lean(a)))
-        f = ROBOT_MASS * a - self.rho / self.com_height * a_pd
-        return tau, np.append(f, 0.0)
+                      + ROBOT_MASS * GRAVITY * lean_error)
+        f_x, f_y = (ROBOT_MASS * a - self.rho / self.com_height * a_pd
+                    ).tolist()
+        return tau, np.array([f_x, f_y, 0.0])
 
-    def centre_of_mass(self, state):
-        return state.p_WB + state.R_WB @ self._p_BCm
+    def centre_of_mass_xy(self, state):
+        """p_Cm (xy): the trunk's origin plus R_WB p_BCm's first rows."""
+        return state.p_WB[:2] + state.R_WB[:2] @ self._p_BCm
 
-    def robot_velocity(self, state, ball, point, e_p, e_v, a, t):
-        g = self.gains
-        correction = self._ease(t) * (g.kp_path * e_p + g.kd_path * e_v)
-        v_ball_cmd = point.v + _bounded(correction, MAX_CORRECTION)
-        p_com = self.centre_of_mass(state)
-        damped = state.v_WB[:2] - (ball.v_WC[:2] if self.relative_damping
-                                   else 0.0)
-        return (v_ball_cmd
-                - g.kp_velocity * (p_com[:2] - ball.p_WC[:2] - self.lean(a))
+    def robot_velocity(self, state, v_ball, v_path, correction, lean_error):
+        """v_r_ref (2) from the path velocity, the path feedback
+        (unbounded) and the lean error d - lean."""
+        v_ball_cmd = v_path + _bounded(correction, MAX_CORRECTION)
+        damped = (state.v_WB[:2] - v_ball if self.relative_damping
+                  else state.v_WB[:2])
+        return (v_ball_cmd - self.gains.kp_velocity * lean_error
                 - self.kd_velocity * damped)
 
     def _initialize(self, context, discrete_state):
@@ -239,25 +260,34 @@ class BallReference(LeafSystem):
         t = tick_time(context.get_time(), self._period)
         state = RobotState.from_vector(self._robot.Eval(context))
         ball = BallState.from_vector(self._ball.Eval(context))
+        p_ball, v_ball = ball.p_WC[:2], ball.v_WC[:2]
         point = self.path(t)
-        e_p = point.p - ball.p_WC[:2]
-        e_v = point.v - ball.v_WC[:2]
+        e_p, e_v = point.p - p_ball, point.v - v_ball
+        ease = self._ease(t)
+        g = self.gains
         a = _bounded(self.path_acceleration(t), MAX_ACCELERATION)
-        v = self.robot_velocity(state, ball, point, e_p, e_v, a, t)
+        # d - lean: the centre of mass's offset from the ball beyond the
+        # lean it needs.
+        lean_error = (self.centre_of_mass_xy(state) - p_ball) - self.lean(a)
+        v = self.robot_velocity(
+            state, v_ball, point.v,
+            ease * (g.kp_path * e_p + g.kd_path * e_v), lean_error)
         tau_ref, f_ref = self.references(
-            state, ball, a, self.acceleration_feedback(t, e_p, e_v))
-        xy = np.clip(xy + step * v, state.p_WB[:2] - POSITION_LEASH,
-                     state.p_WB[:2] + POSITION_LEASH)
-        ref = BodyReference(np.zeros(12))
-        ref.x, ref.y = xy
-        ref.z = support_height(xy, point.yaw, ball.p_WC,
-                               self.ball.radius) + self.body_height
-        ref.yaw, ref.wz = point.yaw, point.yaw_rate
-        ref.vx, ref.vy = v
-        path = BallPath(np.concatenate([point.p, point.v]))
+            a, ease * (g.kp_torque * e_p + g.kd_torque * e_v), lean_error)
+        # On the leash: np.clip's bounds, without its Python wrapper.
+        p_WB_xy = state.p_WB[:2]
+        xy = np.minimum(np.maximum(xy + step * v, p_WB_xy - POSITION_LEASH),
+                        p_WB_xy + POSITION_LEASH)
+        z = support_height(xy, point.yaw, ball.p_WC,
+                           self.ball.radius) + self.body_height
+        (x, y), (vx, vy) = xy.tolist(), v.tolist()
+        ref = np.zeros(12)
+        ref[_BODY_SET] = x, y, z, point.yaw, vx, vy, point.yaw_rate
         discrete_state.set_value(self._xy, xy)
         for name, value in (
-                ("body_reference", ref[:]), ("ball_path", path[:]),
+                ("body_reference", ref),
+                # BallPath's layout: x, y, vx, vy.
+                ("ball_path", np.concatenate([point.p, point.v])),
                 ("force_reference", f_ref),
                 ("ball_torque_reference", tau_ref)):
             discrete_state.set_value(self._held[name], value)
