@@ -169,3 +169,42 @@ def test_gait_scheduler_computes_ahead_for_the_tick():
                                   gait.contact(tick))
     np.testing.assert_allclose(held.get_vector(1).value(), gait.phase(tick))
     assert system.evaluations == 1
+
+
+@pytest.mark.parametrize("name", sorted(GAIT_TABLES))
+def test_schedule_and_contact_at_agree_with_contact_and_phase(name):
+    """schedule(t) (one evaluation of the legs' phases, what the scheduler
+    publishes) is (contact(t) > 0, phase(t)), the phase by hand from the
+    module docstring's leg phase; contact_at gives contact(t) at each of
+    any times, before the start too; time_to_touchdown is the swing's
+    remaining fraction of its duration."""
+    gait = Gait.named(name, CYCLE, start=0.1)
+    offsets, durations = (np.array(v) for v in GAIT_TABLES[name])
+    times = np.random.default_rng(0).uniform(0.0, 1.0, 60)
+    for t in times:
+        in_stance, phase = gait.schedule(t)
+        np.testing.assert_array_equal(in_stance, gait.contact(t) > 0)
+        np.testing.assert_array_equal(phase, gait.phase(t))
+        leg = ((t - 0.1) / CYCLE - offsets) % 1.0
+        by_hand = [0.0 if t < 0.1 else p / d if p < d else (p - d) / (1 - d)
+                   for p, d in zip(leg, durations)]
+        np.testing.assert_allclose(phase, by_hand, atol=1e-12)
+        np.testing.assert_allclose(
+            gait.time_to_touchdown(t),
+            np.where(in_stance, 0.0, (1 - phase) * gait.swing_time),
+            atol=1e-15)
+    np.testing.assert_array_equal(
+        gait.contact_at(times), np.array([gait.contact(t) for t in times]))
+
+
+def test_replaced_gait_has_its_own_tables():
+    """The arrays a Gait keeps follow its fields through dc.replace."""
+    import dataclasses as dc
+    trot = Gait.named("trot", CYCLE)
+    bound = dc.replace(trot, offsets=GAIT_TABLES["bound"][0],
+                       durations=GAIT_TABLES["bound"][1])
+    reference = Gait.named("bound", CYCLE)
+    for t in np.linspace(0.0, 0.5, 23):
+        np.testing.assert_array_equal(bound.contact(t), reference.contact(t))
+        np.testing.assert_array_equal(bound.phase(t), reference.phase(t))
+    np.testing.assert_array_equal(bound.swing_time, reference.swing_time)

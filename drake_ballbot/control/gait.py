@@ -4,6 +4,10 @@ A gait is, per leg (FR, FL, HR, HL), an offset and a stance duration, both as
 fractions of the gait cycle (MIT Cheetah-Software `OffsetDurationGait`, 10
 segments of 26 ms).  Leg i is in stance at cycle phase phi when
 (phi - offset_i) mod 1 < duration_i.
+
+The schedule is asked for several times per 2 ms control tick (the
+scheduler, the foothold planner, the estimator), so a Gait keeps its tables
+as arrays and each query computes the legs' phases once.
 """
 
 import dataclasses as dc
@@ -41,44 +45,60 @@ class Gait:
         offsets, durations = GAIT_TABLES[name]
         return cls(name, cycle, offsets, durations, start)
 
+    def __post_init__(self):
+        # The tables as arrays, once (the fields are frozen): offsets,
+        # stance fractions, and the swing fractions that divide a swing's
+        # progress (1 for a leg that never swings, whose swing never comes).
+        durations = np.asarray(self.durations, dtype=float)
+        for name, value in (
+                ("_offsets", np.asarray(self.offsets, dtype=float)),
+                ("_durations", durations),
+                ("_swing_fractions",
+                 np.where(durations < 1.0, 1.0 - durations, 1.0))):
+            object.__setattr__(self, name, value)
+
     @property
     def stance_time(self):
         """Stance duration of each leg (s), shape (4,)."""
-        return np.asarray(self.durations) * self.cycle
+        return self._durations * self.cycle
 
     @property
     def swing_time(self):
         """Swing duration of each leg (s); 0 for a leg that never swings."""
-        return (1.0 - np.asarray(self.durations)) * self.cycle
+        return (1.0 - self._durations) * self.cycle
 
     def _leg_phase(self, t):
         """Phase of each leg inside its own cycle, relative to touch-down."""
         phi = (t - self.start) / self.cycle
-        return np.mod(phi - np.asarray(self.offsets), 1.0)
+        return np.mod(phi - self._offsets, 1.0)
+
+    def schedule(self, t):
+        """(in_stance (4, bool), phase (4)) at time t: which legs are
+        scheduled in stance, and the progress (0..1) of each through its
+        current stance or swing; from one evaluation of the legs'
+        phases."""
+        if t < self.start:
+            return np.ones(4, dtype=bool), np.zeros(4)
+        leg_phase = self._leg_phase(t)
+        in_stance = leg_phase < self._durations
+        stance_progress = leg_phase / self._durations
+        swing_progress = (leg_phase - self._durations) / self._swing_fractions
+        return in_stance, np.where(in_stance, stance_progress, swing_progress)
 
     def contact(self, t):
         """1.0 for legs scheduled in stance at time t, else 0.0."""
         if t < self.start:
             return np.ones(4)
-        return (self._leg_phase(t) < np.asarray(self.durations)).astype(float)
+        return (self._leg_phase(t) < self._durations).astype(float)
 
     def phase(self, t):
         """Progress (0..1) through the current stance or swing of each leg."""
-        if t < self.start:
-            return np.zeros(4)
-        leg_phase = self._leg_phase(t)
-        durations = np.asarray(self.durations)
-        in_stance = leg_phase < durations
-        stance_progress = leg_phase / durations
-        swing_len = np.where(durations < 1.0, 1.0 - durations, 1.0)
-        swing_progress = (leg_phase - durations) / swing_len
-        return np.where(in_stance, stance_progress, swing_progress)
+        return self.schedule(t)[1]
 
     def time_to_touchdown(self, t):
         """Seconds until each leg's next touch-down (0 for a leg in stance)."""
-        contact = self.contact(t)
-        remaining = (1.0 - self.phase(t)) * self.swing_time
-        return np.where(contact > 0, 0.0, remaining)
+        in_stance, phase = self.schedule(t)
+        return np.where(in_stance, 0.0, (1.0 - phase) * self.swing_time)
 
     def contact_table(self, t, horizon, dt):
         """Contact of each leg over the MPC horizon, shape (horizon, 4).
@@ -86,12 +106,16 @@ class Gait:
         Step k covers [t + k dt, t + (k+1) dt]; its contact is sampled at the
         middle of that interval.
         """
-        times = t + (np.arange(horizon) + 0.5) * dt
-        phi = (times[:, None] - self.start) / self.cycle
-        leg_phase = np.mod(phi - np.asarray(self.offsets), 1.0)
-        table = (leg_phase < np.asarray(self.durations)).astype(float)
-        table[times < self.start] = 1.0
-        return table
+        return self.contact_at(t + (np.arange(horizon) + 0.5) * dt)
+
+    def contact_at(self, times):
+        """Contact of each leg at each of `times` (n), shape (n, 4)."""
+        times = times[:, None]
+        in_stance = np.mod((times - self.start) / self.cycle - self._offsets,
+                           1.0) < self._durations
+        # Every foot stands before the start (an | costs less than numpy's
+        # boolean-mask assignment).
+        return (in_stance | (times < self.start)).astype(float)
 
 
 class GaitScheduler(LeafSystem):
@@ -111,6 +135,8 @@ class GaitScheduler(LeafSystem):
         self._horizon = horizon
         self._dt = dt
         self._period = period
+        # The table's sample times after the tick's (contact_table).
+        self._sample_offsets = (np.arange(horizon) + 0.5) * dt
         self._held = {name: self.DeclareDiscreteState(size) for name, size in
                       (("contact", 4), ("phase", 4),
                        ("contact_table", 4 * horizon))}
@@ -121,9 +147,10 @@ class GaitScheduler(LeafSystem):
     @counted
     def _update(self, context, discrete_state):
         t = tick_time(context.get_time(), self._period)
+        in_stance, phase = self.gait.schedule(t)
         for name, value in (
-                ("contact", self.gait.contact(t)),
-                ("phase", self.gait.phase(t)),
-                ("contact_table", self.gait.contact_table(
-                    t, self._horizon, self._dt).ravel())):
+                ("contact", in_stance.astype(float)),
+                ("phase", phase),
+                ("contact_table",
+                 self.gait.contact_at(t + self._sample_offsets).ravel())):
             discrete_state.set_value(self._held[name], value)
