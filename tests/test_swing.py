@@ -69,3 +69,32 @@ def test_smoothstep():
     np.testing.assert_allclose(s, [0.0, 0.5, 1.0])
     np.testing.assert_allclose(ds, [0.0, 1.5, 0.0])
     np.testing.assert_allclose(dds, [6.0, 0.0, -6.0])
+
+
+@pytest.mark.parametrize("p0, pf, T, h", CASES)
+def test_moving_end_points(p0, pf, T, h):
+    """With lift-off and touch-down velocities v0, vf the horizontal path
+    leaves with v0, lands with vf, passes the Hermite midpoint
+    (p0 + pf) / 2 + T (v0 - vf) / 8 and its derivatives are the position's;
+    the height profile is the same as at rest."""
+    v0, vf = np.array([0.4, -0.3, 0.0]), np.array([-0.2, 0.5, 0.0])
+    _, v, _ = swing_point(p0, pf, 0.0, T, h, v0=v0, vf=vf)
+    np.testing.assert_allclose(v, v0, atol=1e-12)
+    _, v, _ = swing_point(p0, pf, 1.0, T, h, v0=v0, vf=vf)
+    np.testing.assert_allclose(v, vf, atol=1e-12)
+    p, _, _ = swing_point(p0, pf, 0.5, T, h, v0=v0, vf=vf)
+    np.testing.assert_allclose(p[:2], (p0[:2] + pf[:2]) / 2
+                               + T * (v0[:2] - vf[:2]) / 8, atol=1e-12)
+    dt = 1e-6
+    for phi in (0.1, 0.3, 0.7, 0.9):
+        moving = swing_point(p0, pf, phi, T, h, v0=v0, vf=vf)
+        at_rest = swing_point(p0, pf, phi, T, h)
+        for k in range(3):
+            assert moving[k][2] == pytest.approx(at_rest[k][2], abs=1e-12)
+        t = phi * T
+        plus = swing_point(p0, pf, (t + dt) / T, T, h, v0=v0, vf=vf)
+        minus = swing_point(p0, pf, (t - dt) / T, T, h, v0=v0, vf=vf)
+        for k in (0, 1):
+            np.testing.assert_allclose(moving[k + 1],
+                                       (plus[k] - minus[k]) / (2 * dt),
+                                       rtol=1e-5, atol=1e-4)

@@ -12,7 +12,11 @@ import pytest
 from drake_ballbot import robot
 from drake_ballbot.control.gait import Gait
 from drake_ballbot.control.robot_model import RobotState, rotation_z
-from drake_ballbot.control.swing import MAX_LIFTOFF_SPEED, SwingController
+from drake_ballbot.control.swing import (
+    MAX_LIFTOFF_SPEED,
+    SwingController,
+    swing_point,
+)
 from drake_ballbot.scenario import SwingConfig
 
 PERIOD = 0.002
@@ -230,3 +234,36 @@ def test_without_match_support_the_swing_lands_at_rest():
     _, v, _ = _reference(system, context)
     for i in SWING_LEGS:
         np.testing.assert_allclose(v[i], 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("match_support", [False, True])
+def test_swing_legs_follow_swing_point_with_their_own_swing_times(
+        match_support):
+    """Each swing leg's reference is swing_point from its latched lift-off
+    point (and velocity, matching the support) to its foothold at its
+    phase over its own swing time; here every leg's differs."""
+    gait = Gait("uneven", 0.3, (0.0, 0.5, 0.25, 0.75), (0.5, 0.4, 0.6, 0.3))
+    rng = np.random.default_rng(9)
+    x = _robot_state(rng, v_scale=0.2)
+    state = RobotState.from_vector(x)
+    footholds = _footholds(state, rng)
+    velocities = rng.normal(scale=0.3, size=(4, 3))
+    phase = np.array([0.2, 0.45, 0.55, 0.8])
+    system = SwingController(gait, SwingConfig(), PERIOD,
+                             match_support=match_support)
+    context = system.CreateDefaultContext()
+    for name, value in (("robot_state", x), ("contact", np.zeros(4)),
+                        ("phase", phase), ("footholds", footholds.ravel()),
+                        ("foothold_velocities", velocities.ravel())):
+        system.GetInputPort(name).FixValue(context, value)
+    _latch_all_feet(system, context)
+    latched = context.get_discrete_state(0).value().reshape(2, 4, 3)
+    reference = _reference(system, context)
+    for i in range(4):
+        expected = swing_point(
+            latched[0, i], footholds[i], phase[i], gait.swing_time[i],
+            SwingConfig().height, v0=latched[1, i],
+            vf=velocities[i] if match_support else None)
+        for k in range(3):
+            np.testing.assert_allclose(reference[k, i], expected[k],
+                                       rtol=1e-12, atol=1e-12)
