@@ -4,17 +4,17 @@ The command (vx, vy) is in the robot's heading frame (MIT convention); it is
 rotated into W with the measured yaw.  Desired x, y and yaw are integrated
 every tick; the desired position is held within `POSITION_LEASH` of the
 measured one so that a robot held back does not wind the reference up.
+The command is evaluated once per tick (and rotated on floats: a 3 x 3
+rotation matrix costs more than the command).
 """
+
+import math
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot import robot
-from drake_ballbot.control.robot_model import (
-    ROBOT_STATE_SIZE,
-    RobotState,
-    rotation_z,
-)
+from drake_ballbot.control.robot_model import ROBOT_STATE_SIZE, RobotState
 from drake_ballbot.control.signals import BodyReference
 from drake_ballbot.control.ticks import (
     counted,
@@ -23,6 +23,11 @@ from drake_ballbot.control.ticks import (
 )
 
 POSITION_LEASH = 0.1  # m, as MIT's ConvexMPCLocomotion
+# Where BodyReference's fields sit in its vector, to fill one without the
+# namedview's per-attribute cost.
+_BODY_FIELDS = {name: i for i, name in enumerate(BodyReference.get_fields())}
+_BODY_SET = np.array([_BODY_FIELDS[name]
+                      for name in ("x", "y", "z", "yaw", "vx", "vy", "wz")])
 
 
 def velocity_command(config, t):
@@ -60,32 +65,38 @@ class VelocityReference(LeafSystem):
         self.DeclareStateOutputPort("body_reference", self._reference)
 
     def _initialize(self, context, discrete_state):
-        state = RobotState.from_vector(self._robot.Eval(context))
-        self._hold(context, discrete_state, [*state.p_WB[:2], state.rpy[2]])
+        state, v_W, yaw_rate = self._world_velocity(context)
+        self._hold(discrete_state, state.p_WB[:2], state.rpy[2], v_W,
+                   yaw_rate)
 
     def _world_velocity(self, context):
+        """(RobotState, the command's (vx, vy) in W (2), yaw rate) at the
+        tick's time."""
         state = RobotState.from_vector(self._robot.Eval(context))
         t = tick_time(context.get_time(), self._period)
-        vx, vy, yaw_rate = velocity_command(self.config, t)
-        v_W = rotation_z(state.rpy[2]) @ np.array([vx, vy, 0.0])
-        return state, v_W, yaw_rate
+        vx, vy, yaw_rate = velocity_command(self.config, t).tolist()
+        # Rz(yaw) (vx, vy, 0), its xy.
+        c, s = math.cos(state.rpy[2]), math.sin(state.rpy[2])
+        return state, np.array([c * vx - s * vy, s * vx + c * vy]), yaw_rate
 
     def _integrate(self, context, discrete_state):
         x, y, yaw = context.get_discrete_state(self._state).value()
         state, v_W, yaw_rate = self._world_velocity(context)
-        p = np.array([x, y]) + self._period * v_W[:2]
-        p = np.clip(p, state.p_WB[:2] - POSITION_LEASH,
-                    state.p_WB[:2] + POSITION_LEASH)
-        self._hold(context, discrete_state,
-                   [p[0], p[1], yaw + self._period * yaw_rate])
+        # On the leash: np.clip's bounds, without its Python wrapper.
+        p_WB_xy = state.p_WB[:2]
+        xy = np.minimum(np.maximum(np.array([x, y]) + self._period * v_W,
+                                   p_WB_xy - POSITION_LEASH),
+                        p_WB_xy + POSITION_LEASH)
+        self._hold(discrete_state, xy, yaw + self._period * yaw_rate, v_W,
+                   yaw_rate)
 
     @counted
-    def _hold(self, context, discrete_state, xy_yaw):
-        """Stores the desired pose and the body reference of this tick."""
-        x, y, yaw = xy_yaw
+    def _hold(self, discrete_state, xy, yaw, v_W, yaw_rate):
+        """Stores the desired pose (xy (2), yaw) and the body reference of
+        this tick, with the command (v_W (2), yaw_rate) it was integrated
+        with."""
+        (x, y), (vx, vy) = xy.tolist(), v_W.tolist()
         discrete_state.set_value(self._state, [x, y, yaw])
-        _, v_W, yaw_rate = self._world_velocity(context)
-        ref = BodyReference(np.zeros(12))
-        ref.x, ref.y, ref.z, ref.yaw = x, y, self._z, yaw
-        ref.vx, ref.vy, ref.wz = v_W[0], v_W[1], yaw_rate
-        discrete_state.set_value(self._reference, ref[:])
+        ref = np.zeros(12)
+        ref[_BODY_SET] = x, y, self._z, yaw, vx, vy, yaw_rate
+        discrete_state.set_value(self._reference, ref)
