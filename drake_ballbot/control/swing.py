@@ -146,14 +146,15 @@ class SwingController(LeafSystem):
         if not swinging:
             return reference.ravel()
         phase = self._phase.Eval(context)
-        # Every leg's knots (p0, T v0, pf, T vf) at once (4 x 4 x 3).
+        # Every leg's knots (p0, T v0, pf, T vf) at once: knots[:, i] are
+        # leg i's (4 x 4 x 3; np.array costs less than np.stack).
         T = self._swing_time_column
         v_land = (T * self._foothold_velocities.Eval(context).reshape(4, 3)
                   if self._match_support else np.zeros((4, 3)))
-        knots = np.stack([liftoff[0], T * liftoff[1],
+        knots = np.array([liftoff[0], T * liftoff[1],
                           self._footholds.Eval(context).reshape(4, 3),
-                          v_land], axis=1)
+                          v_land])
         for i in swinging:
-            reference[:, i] = _swing(knots[i], phase[i], self._swing_time[i],
-                                     self._height)
+            reference[:, i] = _swing(knots[:, i], phase[i],
+                                     self._swing_time[i], self._height)
         return reference.ravel()
