@@ -56,9 +56,10 @@ path that starts away from the ball (the paper's circle) is joined gently;
 v_r_ref integrated (held within POSITION_LEASH of the trunk), its height the
 support under the hips plus `body_height`, roll and pitch zero, yaw from the
 path.  Every output is computed once per control tick and held
-(control/ticks.py), with each term computed once (the ease, the lean,
-d - lean) and its scalar arithmetic on floats: at 500 Hz numpy's ~1 us per
-call on these 2- and 3-vectors is most of the cost.
+(control/ticks.py).  At 500 Hz numpy's ~1 us per call on these 2- and
+3-vectors is most of the cost, so each term is computed once (the ease,
+the lean, d - lean), the support height on floats, and no numpy function
+whose Python wrapper costs more than its arithmetic (norm, clip) is used.
 
 Ablations (`ablate`): "lean_feedforward" drops the lean from v_r_ref,
 "relative_damping" damps the robot's own velocity (the paper's form).
