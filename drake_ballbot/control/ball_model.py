@@ -51,14 +51,16 @@ def drop_onto_sphere(points, centres, radius):
     its hip; points beyond a sphere's horizontal extent go to the nearest
     point of its equator."""
     points = np.array(points, dtype=float, copy=True)
-    centres = np.broadcast_to(np.asarray(centres, dtype=float), points.shape)
-    d_xy = points[:, :2] - centres[:, :2]
-    d_sq = np.sum(d_xy**2, axis=1)
-    inside = d_sq < radius**2
-    points[:, 2] = centres[:, 2] + np.sqrt(np.maximum(radius**2 - d_sq, 0.0))
-    outside = ~inside
-    points[outside, :2] = (centres[outside, :2] + d_xy[outside]
-                           * (radius / np.sqrt(d_sq[outside]))[:, None])
+    centres = np.asarray(centres, dtype=float)
+    d_xy = points[:, :2] - centres[..., :2]
+    d_sq = np.einsum("ij,ij->i", d_xy, d_xy)
+    r_sq = radius * radius
+    points[:, 2] = centres[..., 2] + np.sqrt(np.maximum(r_sq - d_sq, 0.0))
+    outside = d_sq >= r_sq
+    if outside.any():
+        c_xy = np.broadcast_to(centres[..., :2], d_xy.shape)[outside]
+        points[outside, :2] = c_xy + d_xy[outside] * (
+            radius / np.sqrt(d_sq[outside]))[:, None]
     return points
 
 
@@ -93,7 +95,8 @@ class BallCoupling:
         K: (J_b^T)^+ A_b J_b^+ (3n x 3n): foot accelerations -> the force
             the ball pushes back with, f_par = -K a_F.
         bias: Jdot_b w_b (3n).
-        A_b: the ball's generalized mass (3x3).
+        A_b: the ball's generalized mass (3x3), and A_b_inv its inverse
+            when the caller gave it (else None).
     """
     J_b: np.ndarray
     J_b_pinv: np.ndarray
@@ -102,18 +105,22 @@ class BallCoupling:
     K: np.ndarray
     bias: np.ndarray
     A_b: np.ndarray
+    A_b_inv: np.ndarray = None
 
     def ball_acceleration(self, f_on_robot):
         """alpha (3): how the feet's forces turn the ball (the forces on
         the robot are f_on_robot, so -f_on_robot on the ball):
         A_b alpha = -J_b^T f_on_robot."""
+        if self.A_b_inv is not None:
+            return self.A_b_inv @ (-self.J_b.T @ f_on_robot)
         return np.linalg.solve(self.A_b, -self.J_b.T @ f_on_robot)
 
     @classmethod
-    def compute(cls, ball, p_WC, v_WC, w_WC, p_WF, v_WF, A_b=None):
-        """The coupling for stance feet at p_WF, v_WF (n x 3); A_b, when
-        given, is ball_generalized_mass(ball) computed once by the
-        caller."""
+    def compute(cls, ball, p_WC, v_WC, w_WC, p_WF, v_WF, A_b=None,
+                A_b_inv=None):
+        """The coupling for stance feet at p_WF, v_WF (n x 3); A_b and
+        A_b_inv, when given, are ball_generalized_mass(ball) and its
+        inverse, computed once by the caller."""
         p_WG = ground_contact_point(p_WC, ball.radius)
         J_b = surface_jacobian(p_WF, p_WG)
         # One SVD of the small J_b gives its pseudo-inverse and the basis of
@@ -128,7 +135,7 @@ class BallCoupling:
         K = J_b_pinv.T @ A_b @ J_b_pinv
         bias = surface_bias_acceleration(p_WF, v_WF, v_WC, w_WC)
         return cls(J_b=J_b, J_b_pinv=J_b_pinv, P=P, N=N, K=K, bias=bias,
-                   A_b=A_b)
+                   A_b=A_b, A_b_inv=A_b_inv)
 
 
 def equivalent_generalized_mass(A_r, J_r, coupling):

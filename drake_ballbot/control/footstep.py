@@ -246,7 +246,8 @@ class FootholdPlanner(LeafSystem):
         offset = ((v - v_support) * (T_st / 2)[:, None]
                   + self.swing.velocity_gain * (v - v_ref) + centrifugal)
         limit = self.swing.max_offset
-        offset[:, :2] = np.clip(offset[:, :2], -limit, limit)
+        # min/max: np.clip's wrapper costs more than the clipping here.
+        offset[:, :2] = np.maximum(np.minimum(offset[:, :2], limit), -limit)
         offset[:, 2] = 0.0
         return p_hip + offset
 

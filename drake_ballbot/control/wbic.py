@@ -213,6 +213,8 @@ class Wbic(LeafSystem):
         self.model = RobotModel()
         self._A_b = (ball_model.ball_generalized_mass(ball)
                      if ball is not None else None)
+        self._A_b_inv = (np.linalg.inv(self._A_b)
+                         if ball is not None and ball.inertia > 0 else None)
         self.evaluations, self.compute_seconds = 0, 0.0
         self._robot = self.DeclareVectorInputPort("robot_state",
                                                   ROBOT_STATE_SIZE)
@@ -285,7 +287,8 @@ class Wbic(LeafSystem):
         if self.equivalent_mass and stance.size:
             coupling = ball_model.BallCoupling.compute(
                 self.ball, ball.p_WC, ball.v_WC, ball.w_WC,
-                p_WF[stance], v_WF[stance], A_b=self._A_b)
+                p_WF[stance], v_WF[stance], A_b=self._A_b,
+                A_b_inv=self._A_b_inv)
             A_task = ball_model.equivalent_generalized_mass(A, J_c, coupling)
             # N^T (...) = 0 is P (...) = 0 with independent rows.
             contact_J = coupling.N.T @ J_c
