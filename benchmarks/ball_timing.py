@@ -16,9 +16,11 @@ the same closed-loop run but logging:
     simulated second instead of every `output.log_period`;
   * the plant and the framework (event dispatch, port evaluation): the
     rest of the wall time.
-The stand controller's run of the same scene is printed for comparison
-only: there the robot falls off the ball and lies in contact with the
-ground, which makes the plant several times dearer than in the closed loop.
+The plant's own step is also measured in the closed loop (`plant_step`):
+over windows of the same scenario that hold one plant step and no other
+event.  The stand controller's run of the same scene is printed for
+comparison only: there the robot falls off the ball, and a fallen robot's
+contacts cost the plant less than a trotting one's.
 """
 
 import argparse
@@ -54,6 +56,37 @@ def timed_run(scenario, duration):
     return wall, sim, context
 
 
+def plant_step(scenario, start=1.0, count=300):
+    """Median and mean wall time (s) of one plant step in the closed loop:
+    AdvanceTo over windows around the odd milliseconds (the control ticks
+    are at even ones), keeping those without a logger or monitor event."""
+    sim = build_simulation(scenario)
+    simulator = Simulator(sim.diagram)
+    context = simulator.get_mutable_context()
+    scene_module.set_initial_state(
+        sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(context))
+    simulator.Initialize()
+    simulator.AdvanceTo(start)
+    tick = scenario.controller.wbic.period
+    step = scenario.plant.time_step
+    quiet_periods = (scenario.output.log_period, scenario.fall.check_period)
+    costs = []
+    t = start
+    while len(costs) < count and simulator.get_context().get_time() < (
+            scenario.duration - tick):
+        plant_time = t + step
+        simulator.AdvanceTo(plant_time - step / 2)
+        begin = time.perf_counter()
+        simulator.AdvanceTo(plant_time + step / 2)
+        cost = time.perf_counter() - begin
+        simulator.AdvanceTo(t + tick - step / 20)
+        if all(abs(plant_time / p - round(plant_time / p)) > 1e-6
+               for p in quiet_periods):
+            costs.append(cost)
+        t += tick
+    return float(np.median(costs)), float(np.mean(costs))
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="ball_circle")
@@ -82,6 +115,9 @@ def main(argv=None):
     stand = load_scenario(path, base + ["controller.kind=stand",
                                         "output.log_period=1.0"])
     stand_wall, _, stand_context = timed_run(stand, args.duration)
+
+    step_p50, step_mean = plant_step(quiet)
+    steps_per_second = 1.0 / quiet.plant.time_step
 
     simulated = context.get_time()
     print(f"scenario {scenario.name}, {simulated:.1f} s simulated"
@@ -113,8 +149,13 @@ def main(argv=None):
     print(f"  controller compute per simulated second  "
           f"{controller / simulated:.3f} s")
     print(f"  plant and framework per simulated second {plant / simulated:.3f}"
-          f" s (stand-controller run, robot off the ball: "
-          f"{stand_wall / stand_context.get_time():.3f} s)")
+          f" s")
+    print(f"  plant step in the closed loop           p50 {1e3 * step_p50:.3f}"
+          f" ms, mean {1e3 * step_mean:.3f} ms: "
+          f"{step_mean * steps_per_second:.3f} s per simulated second")
+    print(f"  stand-controller run (robot off the ball) "
+          f"{stand_wall / stand_context.get_time():.3f} s per simulated "
+          f"second")
     return 0
 
 
