@@ -7,7 +7,10 @@ Prints figures; asserts nothing (speed targets are read by people, not by
 tests).  The MPC and WBIC times are measured inside those systems (their own
 computation, inputs excluded).  The plant's share is estimated from a second
 run of the same scene with the stand controller, whose Python work is
-negligible, so that its wall time is the plant stepping plus the framework.
+negligible, so that its wall time is the plant stepping plus the framework;
+the plant's step is also measured inside the trotting closed loop
+(ball_timing.plant_step: windows that hold one plant step and no other
+event).
 """
 
 import argparse
@@ -22,6 +25,8 @@ from drake_ballbot.control.signals import MpcDiagnostics, WbicDiagnostics
 from drake_ballbot.metrics import unique_events
 from drake_ballbot.scenario import load_scenario
 from drake_ballbot.simulation import simulate
+
+from ball_timing import plant_step
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -81,6 +86,10 @@ def main(argv=None):
                            "logging, framework", rest)):
         share = 100 * seconds / wall
         print(f"    {name:<58} {seconds:6.2f} s  {share:5.1f} %")
+    step_p50, step_mean = plant_step(scenario)
+    print(f"  plant step in the closed loop  p50 {1e3 * step_p50:.3f} ms, "
+          f"{step_mean / scenario.plant.time_step:.3f} s per simulated "
+          f"second")
     plant_rtf = plant_run.summary["real_time_factor"]
     print(f"  (stand-controller run: RTF {plant_rtf:.2f},"
           f" {plant_wall:.1f} s with set-up)")
