@@ -42,29 +42,31 @@ ROOT = Path(__file__).resolve().parent.parent
 PARTS = ("gait", "reference", "footholds", "mpc", "swing", "wbic")
 
 
-def timed_run(scenario, duration):
-    """(wall seconds, Simulation, simulator context) of one run."""
+def simulator_for(scenario):
+    """(Simulation, Simulator) of `scenario`, at its initial state."""
     sim = build_simulation(scenario)
     simulator = Simulator(sim.diagram)
-    context = simulator.get_mutable_context()
     scene_module.set_initial_state(
-        sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(context))
+        sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(
+            simulator.get_mutable_context()))
+    return sim, simulator
+
+
+def timed_run(scenario, duration):
+    """(wall seconds, Simulation, simulator context) of one run."""
+    sim, simulator = simulator_for(scenario)
     start = time.perf_counter()
     simulator.Initialize()
     simulator.AdvanceTo(duration)
     wall = time.perf_counter() - start
-    return wall, sim, context
+    return wall, sim, simulator.get_mutable_context()
 
 
 def plant_step(scenario, start=1.0, count=300):
     """Median and mean wall time (s) of one plant step in the closed loop:
     AdvanceTo over windows around the odd milliseconds (the control ticks
     are at even ones), keeping those without a logger or monitor event."""
-    sim = build_simulation(scenario)
-    simulator = Simulator(sim.diagram)
-    context = simulator.get_mutable_context()
-    scene_module.set_initial_state(
-        sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(context))
+    _, simulator = simulator_for(scenario)
     simulator.Initialize()
     simulator.AdvanceTo(start)
     tick = scenario.controller.wbic.period

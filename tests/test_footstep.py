@@ -339,31 +339,39 @@ def test_foot_placement_qp_is_the_per_foot_qp(legs):
         np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-12)
 
 
-def _trotting_planner_on_ball(gait):
+def _planner_on_ball(gait, *, moving=False, **planner_kwargs):
+    """A moving-support planner on the 2 kg ball at CENTRE, the robot
+    standing on top, its inputs fixed; `moving`: the robot yawing and
+    moving, the ball rolling, the reference moving and turning."""
     from drake_ballbot.control.ball_model import BallParameters
     ball = BallParameters(radius=RADIUS, mass=2.0, inertia=0.8)
     planner = FootholdPlanner(gait, SwingConfig(), ball=ball,
-                              moving_support=True)
+                              moving_support=True, **planner_kwargs)
     context = planner.CreateDefaultContext()
     q = np.zeros(19)
     q[0] = 1.0
     q[7:] = np.tile(robot.STAND_JOINT_ANGLES, 4)
     q[4:7] = [*CENTRE[:2], 2.28]
     v = np.zeros(18)
-    v[2], v[3:5] = 0.4, [0.3, -0.2]          # yawing and moving
     ball_state = np.zeros(13)
     ball_state[0] = 1.0
     ball_state[4:7] = CENTRE
-    ball_state[7:10] = [0.2, 0.3, 0.0]       # rolling
-    ball_state[10:13] = [0.3, -0.2, 0.0]
     ref = BodyReference(np.zeros(12))
     ref.x, ref.y, ref.z = q[4:7]
-    ref.vx, ref.wz = 0.2, 0.3
+    if moving:
+        v[2], v[3:5] = 0.4, [0.3, -0.2]
+        ball_state[7:10] = [0.2, 0.3, 0.0]
+        ball_state[10:13] = [0.3, -0.2, 0.0]
+        ref.vx, ref.wz = 0.2, 0.3
     for name, value in (("robot_state", np.concatenate([q, v])),
                         ("body_reference", ref[:]),
                         ("ball_state", ball_state)):
         planner.GetInputPort(name).FixValue(context, value)
     return planner, context
+
+
+def _trotting_planner_on_ball(gait):
+    return _planner_on_ball(gait, moving=True)
 
 
 def _held_footholds(planner, context, t):
@@ -398,35 +406,18 @@ def test_qp_uses_each_swing_legs_first_loaded_step(monkeypatch):
     plan where it is loaded; a swing leg unloaded over the whole plan is
     left out (and not displaced)."""
     from drake_ballbot.control import footstep
-    from drake_ballbot.control.ball_model import BallParameters
     from drake_ballbot.scenario import MpcConfig
     gait = Gait.named("trot", 0.26, start=0.0)   # FL, HR swing at 2 ms
     mpc = MpcConfig()
-    ball = BallParameters(radius=RADIUS, mass=2.0, inertia=0.8)
-    planner = FootholdPlanner(gait, SwingConfig(), ball=ball,
-                              mpc_config=mpc,
-                              foot_placement=FootPlacementConfig(),
-                              moving_support=True)
-    context = planner.CreateDefaultContext()
-    q = np.zeros(19)
-    q[0] = 1.0
-    q[7:] = np.tile(robot.STAND_JOINT_ANGLES, 4)
-    q[4:7] = [*CENTRE[:2], 2.28]
-    ball_state = np.zeros(13)
-    ball_state[0] = 1.0
-    ball_state[4:7] = CENTRE
-    ref = BodyReference(np.zeros(12))
-    ref.x, ref.y, ref.z = q[4:7]
+    planner, context = _planner_on_ball(
+        gait, mpc_config=mpc, foot_placement=FootPlacementConfig())
     plan = np.zeros((mpc.horizon, 4, 3))
     plan[:, [0, 3], 2] = 44.0
     plan[4:, 1] = [1.0, -2.0, 40.0]           # FL loaded from step 4
     plan[5, 1] = [5.0, 5.0, 5.0]              # (later steps differ)
     plan[-1, 1] = [2.0, 2.0, 30.0]
     # HR (leg 2) unloaded over the whole plan.
-    for name, value in (("robot_state", np.concatenate([q, np.zeros(18)])),
-                        ("body_reference", ref[:]),
-                        ("ball_state", ball_state),
-                        ("force_plan", plan.ravel()),
+    for name, value in (("force_plan", plan.ravel()),
                         ("ball_torque_reference", [1.0, 0.5, 0.0])):
         planner.GetInputPort(name).FixValue(context, value)
     calls = []
