@@ -110,9 +110,9 @@ def _leg_kinematics(q, side):
     return p, J
 
 
-def legs_joint_velocities(q, v_legs, side=None):
-    """Joint velocities (n x 3) moving each foot at v_legs (n x 3, leg
-    frames) at joint angles q (n x 3), and where that is solvable (the leg
+def legs_joint_velocities(q, v_legs):
+    """Joint velocities (4 x 3) moving each foot at v_legs (4 x 3, leg
+    frames) at joint angles q (4 x 3), and where that is solvable (the leg
     Jacobian's determinant, reach * l2 l3 sin q3 in size, above 1e-6).
 
     The Jacobian's structure solves it in closed form: turned back by the
@@ -120,10 +120,9 @@ def legs_joint_velocities(q, v_legs, side=None):
     hip and knee make p_x' and reach' through a 2x2 block of determinant
     -l2 l3 sin q3.  Unsolvable rows are zero.
     """
-    side = SIDE_SIGN if side is None else side
     q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
     l2, l3 = HIP_LINK_LENGTH, KNEE_LINK_LENGTH
-    d = (ABAD_LINK_LENGTH + KNEE_LINK_Y_OFFSET) * side
+    d = (ABAD_LINK_LENGTH + KNEE_LINK_Y_OFFSET) * SIDE_SIGN
     s1, c1, s2, c2 = np.sin(q1), np.cos(q1), np.sin(q2), np.cos(q2)
     s23, c23 = np.sin(q2 + q3), np.cos(q2 + q3)
     reach = l2 * c2 + l3 * c23

@@ -21,7 +21,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import cross_rows, skew
+from drake_ballbot.control.robot_model import cross_rows, skew, skews
 
 # Singular values of J_b below this (relative) are treated as zero: one foot
 # cannot turn the ball about the line through itself and p_G.
@@ -66,13 +66,8 @@ def drop_onto_sphere(points, centres, radius):
 
 def surface_jacobian(p_WF, p_WG):
     """J_b: stacked -[p_F - p_G]x (3 n x 3), so that v_F = J_b w_b."""
-    d = np.asarray(p_WF, float).reshape(-1, 3) - p_WG
-    J_b = np.zeros((len(d), 3, 3))
-    # -[d]x, all feet at once.
-    J_b[:, 0, 1], J_b[:, 0, 2] = d[:, 2], -d[:, 1]
-    J_b[:, 1, 0], J_b[:, 1, 2] = -d[:, 2], d[:, 0]
-    J_b[:, 2, 0], J_b[:, 2, 1] = d[:, 1], -d[:, 0]
-    return J_b.reshape(-1, 3)
+    return -skews(np.asarray(p_WF, float).reshape(-1, 3) - p_WG).reshape(
+        -1, 3)
 
 
 def surface_bias_acceleration(p_WF, v_WF, v_WC, w_WC):
@@ -95,8 +90,7 @@ class BallCoupling:
         K: (J_b^T)^+ A_b J_b^+ (3n x 3n): foot accelerations -> the force
             the ball pushes back with, f_par = -K a_F.
         bias: Jdot_b w_b (3n).
-        A_b: the ball's generalized mass (3x3), and A_b_inv its inverse
-            when the caller gave it (else None).
+        A_b: the ball's generalized mass (3x3).
     """
     J_b: np.ndarray
     J_b_pinv: np.ndarray
@@ -105,22 +99,16 @@ class BallCoupling:
     K: np.ndarray
     bias: np.ndarray
     A_b: np.ndarray
-    A_b_inv: np.ndarray = None
 
     def ball_acceleration(self, f_on_robot):
         """alpha (3): how the feet's forces turn the ball (the forces on
         the robot are f_on_robot, so -f_on_robot on the ball):
         A_b alpha = -J_b^T f_on_robot."""
-        if self.A_b_inv is not None:
-            return self.A_b_inv @ (-self.J_b.T @ f_on_robot)
         return np.linalg.solve(self.A_b, -self.J_b.T @ f_on_robot)
 
     @classmethod
-    def compute(cls, ball, p_WC, v_WC, w_WC, p_WF, v_WF, A_b=None,
-                A_b_inv=None):
-        """The coupling for stance feet at p_WF, v_WF (n x 3); A_b and
-        A_b_inv, when given, are ball_generalized_mass(ball) and its
-        inverse, computed once by the caller."""
+    def compute(cls, ball, p_WC, v_WC, w_WC, p_WF, v_WF):
+        """The coupling for stance feet at p_WF, v_WF (n x 3)."""
         p_WG = ground_contact_point(p_WC, ball.radius)
         J_b = surface_jacobian(p_WF, p_WG)
         # One SVD of the small J_b gives its pseudo-inverse and the basis of
@@ -129,13 +117,12 @@ class BallCoupling:
         rank = int(np.sum(sigma > PINV_RCOND * sigma[0])) if sigma.size else 0
         J_b_pinv = (Vt[:rank].T / sigma[:rank]) @ U[:, :rank].T
         N = U[:, rank:]
-        if A_b is None:
-            A_b = ball_generalized_mass(ball)
+        A_b = ball_generalized_mass(ball)
         P = N @ N.T
         K = J_b_pinv.T @ A_b @ J_b_pinv
         bias = surface_bias_acceleration(p_WF, v_WF, v_WC, w_WC)
         return cls(J_b=J_b, J_b_pinv=J_b_pinv, P=P, N=N, K=K, bias=bias,
-                   A_b=A_b, A_b_inv=A_b_inv)
+                   A_b=A_b)
 
 
 def equivalent_generalized_mass(A_r, J_r, coupling):

@@ -80,7 +80,7 @@ from drake_ballbot.control.robot_model import (
     RobotState,
     com_offset_in_trunk,
 )
-from drake_ballbot.control.signals import BodyReference
+from drake_ballbot.control.signals import planar_body_reference
 from drake_ballbot.control.ticks import (
     counted,
     declare_staged_update,
@@ -95,11 +95,6 @@ GRAVITY = 9.81
 FINITE_DIFFERENCE_STEP = 0.01  # s, for the path's acceleration
 
 
-# Where BodyReference's fields sit in its vector, to fill one without the
-# namedview's per-attribute cost.
-_BODY_FIELDS = {name: i for i, name in enumerate(BodyReference.get_fields())}
-_BODY_SET = np.array([_BODY_FIELDS[name]
-                      for name in ("x", "y", "z", "yaw", "vx", "vy", "wz")])
 _NOMINAL_HIPS = [tuple(p) for p in robot.p_BF_nominal_xy.tolist()]
 
 
@@ -282,8 +277,8 @@ class BallReference(LeafSystem):
         z = support_height(xy, point.yaw, ball.p_WC,
                            self.ball.radius) + self.body_height
         (x, y), (vx, vy) = xy.tolist(), v.tolist()
-        ref = np.zeros(12)
-        ref[_BODY_SET] = x, y, z, point.yaw, vx, vy, point.yaw_rate
+        ref = planar_body_reference(x, y, z, point.yaw, vx, vy,
+                                    point.yaw_rate)
         discrete_state.set_value(self._xy, xy)
         for name, value in (
                 ("body_reference", ref),

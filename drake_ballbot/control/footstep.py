@@ -41,7 +41,7 @@ import quadprog
 
 from drake_ballbot import robot
 from drake_ballbot.control.ball_model import drop_onto_sphere
-from drake_ballbot.control.mpc import GRAVITY, skews
+from drake_ballbot.control.mpc import GRAVITY
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
     ROBOT_STATE_SIZE,
@@ -51,6 +51,7 @@ from drake_ballbot.control.robot_model import (
     cross,
     cross_rows,
     skew,
+    skews,
 )
 from drake_ballbot.control.signals import (
     BodyReference,
@@ -204,9 +205,9 @@ class FootholdPlanner(LeafSystem):
         """The gait's contact, phase and time to touch-down (4 each) at t.
         A tick asks for them several times: they are kept for the last t."""
         if self._schedule_t != t:
-            gait = self._gait
-            value = (gait.contact(t), gait.phase(t),
-                     gait.time_to_touchdown(t))
+            in_stance, phase = self._gait.schedule(t)
+            value = (in_stance.astype(float), phase,
+                     self._gait.touchdown_in(in_stance, phase))
             for array in value:
                 array.setflags(write=False)   # shared by the tick's callers
             self._schedule_t, self._schedule_value = t, value

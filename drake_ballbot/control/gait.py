@@ -87,9 +87,7 @@ class Gait:
 
     def contact(self, t):
         """1.0 for legs scheduled in stance at time t, else 0.0."""
-        if t < self.start:
-            return np.ones(4)
-        return (self._leg_phase(t) < self._durations).astype(float)
+        return self.schedule(t)[0].astype(float)
 
     def phase(self, t):
         """Progress (0..1) through the current stance or swing of each leg."""
@@ -97,7 +95,11 @@ class Gait:
 
     def time_to_touchdown(self, t):
         """Seconds until each leg's next touch-down (0 for a leg in stance)."""
-        in_stance, phase = self.schedule(t)
+        return self.touchdown_in(*self.schedule(t))
+
+    def touchdown_in(self, in_stance, phase):
+        """time_to_touchdown from schedule(t)'s (in_stance, phase), for a
+        caller that has them already."""
         return np.where(in_stance, 0.0, (1.0 - phase) * self.swing_time)
 
     def contact_table(self, t, horizon, dt):

@@ -56,6 +56,7 @@ from drake_ballbot.control.robot_model import (
     rotation_z,
     rpy_to_rotation,
     skew,
+    skews,
 )
 from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
 from drake_ballbot.control.ticks import counted
@@ -99,18 +100,6 @@ def friction_pyramids(normals, mu):
     t1, t2, n = frames[:, 0], frames[:, 1], frames[:, 2]
     mu_n = mu * n
     return np.stack([mu_n - t1, mu_n + t1, mu_n - t2, mu_n + t2, n], axis=1)
-
-
-def skews(v):
-    """[v]x of each 3-vector in v (..., 3), shape (..., 3, 3), in one
-    product with the basis [e_c]x (each entry is +-1 times one component, so
-    it equals skew's exactly)."""
-    v = np.asarray(v, float)
-    return (v @ _SKEW_BASIS).reshape(v.shape + (3,))
-
-
-# [e_c]x for c = x, y, z, as rows of 9: v @ _SKEW_BASIS = [v]x, flattened.
-_SKEW_BASIS = np.array([skew(e) for e in np.eye(3)]).reshape(3, 9)
 
 
 class SrbModel:

@@ -83,6 +83,18 @@ def skew(v):
                      [-v[1], v[0], 0.0]])
 
 
+def skews(v):
+    """[v]x of each 3-vector in v (..., 3), shape (..., 3, 3), in one
+    product with the basis [e_c]x (each entry is +-1 times one component, so
+    it equals skew's exactly)."""
+    v = np.asarray(v, float)
+    return (v @ _SKEW_BASIS).reshape(v.shape + (3,))
+
+
+# [e_c]x for c = x, y, z, as rows of 9: v @ _SKEW_BASIS = [v]x, flattened.
+_SKEW_BASIS = np.array([skew(e) for e in np.eye(3)]).reshape(3, 9)
+
+
 _RECENT_STATES = {}
 _RECENT_STATES_SIZE = 8
 

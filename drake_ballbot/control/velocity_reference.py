@@ -15,7 +15,7 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot import robot
 from drake_ballbot.control.robot_model import ROBOT_STATE_SIZE, RobotState
-from drake_ballbot.control.signals import BodyReference
+from drake_ballbot.control.signals import planar_body_reference
 from drake_ballbot.control.ticks import (
     counted,
     declare_staged_update,
@@ -23,11 +23,6 @@ from drake_ballbot.control.ticks import (
 )
 
 POSITION_LEASH = 0.1  # m, as MIT's ConvexMPCLocomotion
-# Where BodyReference's fields sit in its vector, to fill one without the
-# namedview's per-attribute cost.
-_BODY_FIELDS = {name: i for i, name in enumerate(BodyReference.get_fields())}
-_BODY_SET = np.array([_BODY_FIELDS[name]
-                      for name in ("x", "y", "z", "yaw", "vx", "vy", "wz")])
 
 
 def velocity_command(config, t):
@@ -97,6 +92,5 @@ class VelocityReference(LeafSystem):
         with."""
         (x, y), (vx, vy) = xy.tolist(), v_W.tolist()
         discrete_state.set_value(self._state, [x, y, yaw])
-        ref = np.zeros(12)
-        ref[_BODY_SET] = x, y, self._z, yaw, vx, vy, yaw_rate
-        discrete_state.set_value(self._reference, ref)
+        discrete_state.set_value(self._reference, planar_body_reference(
+            x, y, self._z, yaw, vx, vy, yaw_rate))

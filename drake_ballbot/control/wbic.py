@@ -114,22 +114,27 @@ def prioritized_accelerations(A, contact_J, contact_bias, tasks):
         diagonal = np.diag(np.linalg.cholesky(G))
     except np.linalg.LinAlgError:
         return _hierarchical_solve(A, J, b, ends)
-    if not _levels_well_conditioned(diagonal, ends - sizes, sizes):
+    starts = (ends - sizes)[np.asarray(sizes) > 0]
+    if not _well_conditioned(diagonal, starts, _rounding_floor(diagonal)):
         return _hierarchical_solve(A, J, b, ends)
     return AJt @ np.linalg.solve(G, b)
 
 
-def _levels_well_conditioned(diagonal, starts, sizes):
-    """Kim's test of each level's J A^-1 J^T in the null space above, on
-    its Cholesky diagonal (`diagonal`, positive): smallest over largest
-    squared above PINV_RCOND, and the smallest above a floor: directions
-    this small against the whole stack's are rounding, and left in, their
-    inverse would swamp every other level."""
-    starts = starts[np.asarray(sizes) > 0]
-    low = np.minimum.reduceat(diagonal, starts)
-    high = np.maximum.reduceat(diagonal, starts)
-    return bool(np.all((low > 1e-9 * high.max())
-                       & (low * low > PINV_RCOND * high * high)))
+def _rounding_floor(diagonal):
+    """Directions this small against the whole stack's are rounding: left
+    in, their inverse would swamp every other level."""
+    return 1e-9 * np.abs(diagonal).max()
+
+
+def _well_conditioned(diagonal, starts, floor):
+    """Kim's test of each level (starting at `starts` along `diagonal`, the
+    Cholesky diagonal of J A^-1 J^T, i.e. |diag R|): its J A^-1 J^T in the
+    null space above has smallest over largest squared above PINV_RCOND,
+    and its smallest above `floor`."""
+    d = np.abs(diagonal)
+    low = np.minimum.reduceat(d, starts)
+    high = np.maximum.reduceat(d, starts)
+    return bool(np.all((low > floor) & (low * low > PINV_RCOND * high * high)))
 
 
 def _hierarchical_solve(A, J, b, ends):
@@ -140,7 +145,8 @@ def _hierarchical_solve(A, J, b, ends):
     L = np.linalg.cholesky(A)
     Q, R = np.linalg.qr(np.linalg.solve(L, J.T))
     rank = R.shape[0]
-    floor = 1e-9 * np.abs(np.diag(R)).max()  # as _levels_well_conditioned
+    diagonal = np.diag(R)
+    floor = _rounding_floor(diagonal)
     w = np.zeros(rank)
     start = 0
     for end in ends:
@@ -151,17 +157,13 @@ def _hierarchical_solve(A, J, b, ends):
         top = min(end, rank)
         block = R[start:top, start:end].T
         residual = b[start:end] - R[:start, start:end].T @ w[:start]
-        if end <= rank and _well_conditioned(np.diag(block), floor):
+        if end <= rank and _well_conditioned(diagonal[start:end], [0],
+                                             floor):
             w[start:top] = np.linalg.solve(block, residual)
         else:
             w[start:top] = _truncated_pinv(block, floor) @ residual
         start = end
     return np.linalg.solve(L.T, Q @ w)
-
-
-def _well_conditioned(diagonal, floor):
-    d = np.abs(diagonal)
-    return d.min() > floor and d.min()**2 > PINV_RCOND * d.max()**2
 
 
 def _truncated_pinv(block, floor):
@@ -211,10 +213,6 @@ class Wbic(LeafSystem):
         self.planned_ball_contact = (planned_ball_contact
                                      and self.equivalent_mass)
         self.model = RobotModel()
-        self._A_b = (ball_model.ball_generalized_mass(ball)
-                     if ball is not None else None)
-        self._A_b_inv = (np.linalg.inv(self._A_b)
-                         if ball is not None and ball.inertia > 0 else None)
         self.evaluations, self.compute_seconds = 0, 0.0
         self._robot = self.DeclareVectorInputPort("robot_state",
                                                   ROBOT_STATE_SIZE)
@@ -287,8 +285,7 @@ class Wbic(LeafSystem):
         if self.equivalent_mass and stance.size:
             coupling = ball_model.BallCoupling.compute(
                 self.ball, ball.p_WC, ball.v_WC, ball.w_WC,
-                p_WF[stance], v_WF[stance], A_b=self._A_b,
-                A_b_inv=self._A_b_inv)
+                p_WF[stance], v_WF[stance])
             A_task = ball_model.equivalent_generalized_mass(A, J_c, coupling)
             # N^T (...) = 0 is P (...) = 0 with independent rows.
             contact_J = coupling.N.T @ J_c

@@ -168,8 +168,9 @@ class StateEstimator(LeafSystem):
         gait = self.gait
         if gait is None or t < gait.start:
             return np.ones(4), np.ones(4)
-        contact = gait.contact(t)
-        trust = stance_trust(contact, gait.phase(t))
+        in_stance, phase = gait.schedule(t)
+        contact = in_stance.astype(float)
+        trust = stance_trust(contact, phase)
         # A leg that never swings is always trusted.
         trust = np.where(np.asarray(gait.durations) >= 1.0, 1.0, trust)
         return contact, trust
