@@ -670,8 +670,11 @@ def _follow_support_change(data, had_ball, overrides):
 
 
 # The baseline's own gains (README "The baseline's own gains"): the defaults
-# of these keys when controller.kind is baseline, found by
-# examples/baseline_search.py.  A value the scenario sets wins.
+# of these keys when controller.kind is baseline on the ball, found by
+# examples/baseline_search.py on the ball.  A value the scenario sets wins.
+# Flat ground keeps the plain defaults: the flat-ground stack (also
+# controller.kind baseline) was tuned with them, and the ball's swing gain
+# and gait cycle slow a flat bound at 0.5 m/s to 0.2 m/s.
 BASELINE_DEFAULTS = {
     "reference.gains.kp_velocity": 3.14,
     "reference.gains.kd_velocity": 2.52,
@@ -686,11 +689,11 @@ BASELINE_DEFAULTS = {
 
 
 def with_baseline_defaults(data):
-    """`data` with BASELINE_DEFAULTS filled in where a baseline scenario
-    leaves those keys unset."""
+    """`data` with BASELINE_DEFAULTS filled in where a baseline scenario on
+    the ball leaves those keys unset."""
     controller = data.get("controller")
-    if not isinstance(controller, dict) or controller.get("kind") != (
-            "baseline"):
+    if (data.get("ball") is None or not isinstance(controller, dict)
+            or controller.get("kind") != "baseline"):
         return data
     data = copy.deepcopy(data)
     for key, value in BASELINE_DEFAULTS.items():

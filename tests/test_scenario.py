@@ -301,3 +301,21 @@ def test_the_baseline_has_its_own_default_gains():
     assert mine.reference.gains.kd_velocity == 0.7
     assert mine.controller.gait_cycle == BASELINE_DEFAULTS[
         "controller.gait_cycle"]
+
+
+def test_flat_ground_keeps_the_plain_defaults():
+    """The baseline's defaults were searched on the ball; the flat-ground
+    stack (controller.kind baseline too) keeps the gains it was tuned
+    with, and gets the ball's once the ball is set."""
+    from drake_ballbot.scenario import BASELINE_DEFAULTS, Scenario
+    plain = Scenario()
+    flat = load_scenario(DIAGRAMS / "flat_bound.yaml")
+    assert flat.controller.kind == "baseline" and flat.ball is None
+    assert flat.controller.gait_cycle == plain.controller.gait_cycle
+    assert (flat.controller.swing.velocity_gain
+            == plain.controller.swing.velocity_gain)
+    assert (flat.controller.wbic.floating_base_weight
+            == plain.controller.wbic.floating_base_weight)
+    on_ball = load_scenario(DIAGRAMS / "flat_bound.yaml", ["ball.radius=1.0"])
+    assert on_ball.controller.gait_cycle == BASELINE_DEFAULTS[
+        "controller.gait_cycle"]
