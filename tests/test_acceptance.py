@@ -89,6 +89,11 @@ def test_flat_turn_in_place():
 def test_flat_other_gaits(gait, vx):
     result = run(f"flat_{gait}", 10.0, f"reference.vx={vx}")
     assert not result.fell, result.fall_reason
+    if vx > 0:
+        # The commanded speed is reached, not only survived (the ball's
+        # baseline gains once slowed the bound to 0.2 m/s without a fall).
+        assert result.summary["mean_forward_speed_mps"] == pytest.approx(
+            vx, rel=0.15)
 
 
 # ------------------------------------------------------------- the ball (#4)
