@@ -326,6 +326,11 @@ class BallPdGains:
             paper's 2 kg, 1 m ball).
         kp_path, kd_path: feedback of the ball's position and velocity error
             into the reference ball velocity (1/s, -).
+        max_pd_acceleration: bound on the PD's acceleration
+            |kp e_p + kd e_v| (m/s^2; 0: none).  The paper's circle peaks
+            at 2.4 as its 0.7 m start error fades in, so 2.5 leaves it as
+            it was; a 1.5 m circle at 0.5 m/s asked 5.2 and threw the robot
+            off the ball.
     """
     kp_velocity: float = 3.0
     kd_velocity: float = 1.0
@@ -333,6 +338,7 @@ class BallPdGains:
     kd_torque: float = 1.8
     kp_path: float = 0.5
     kd_path: float = 0.0
+    max_pd_acceleration: float = 2.5
 
 
 @dc.dataclass

@@ -6,8 +6,8 @@ ball back (no force reference: that follows the path's acceleration);
 ball_path is the path point of paths.make_path; the commanded
 robot velocity pulls the centre of mass back over the ball and damps the
 robot-ball relative velocity; on a line path the lean and the torque
-feed-forward are zero at constant speed; the feed-forward acceleration is
-bounded; during the ease-in the torque
+feed-forward are zero at constant speed; the feed-forward acceleration and
+the PD's acceleration are bounded; during the ease-in the torque
 reference is the rolling ball's m_b R a + I_b a / R computed by hand, and a
 robot leaning by the reference's lean while accelerating with the ball
 puts exactly that torque on the ball; the ablations drop the lean and the
@@ -193,6 +193,27 @@ def test_feedforward_acceleration_is_bounded(model):
     np.testing.assert_allclose(
         _eval(system, context, "force_reference"),
         [robot.TOTAL_MASS * MAX_ACCELERATION, 0.0, 0.0], atol=1e-9)
+
+
+@pytest.mark.parametrize("bound", [2.0, 0.0])
+def test_pd_acceleration_is_bounded(model, bound):
+    """A far ball (1.5 m: kp e_p = 3.75 m/s^2) gets the PD's torque and
+    force at the bound's length, along e_p; a bound of 0 leaves it whole."""
+    config = _config()
+    config.gains.max_pd_acceleration = bound
+    system = _system(config)
+    e_p = np.array([1.2, -0.9])                 # |e_p| = 1.5 m
+    x, ball = _states(model, np.asarray(START_XY) - e_p)
+    context = _context(system, x, ball, 2.0)
+    a_pd = GAINS["kp_torque"] * e_p
+    if bound:
+        a_pd *= bound / np.linalg.norm(a_pd)
+    np.testing.assert_allclose(
+        _eval(system, context, "ball_torque_reference"),
+        [-RHO * a_pd[1], RHO * a_pd[0], 0.0], atol=1e-12)
+    np.testing.assert_allclose(
+        _eval(system, context, "force_reference")[:2],
+        -RHO / system.com_height * a_pd, atol=1e-12)
 
 
 def test_ball_path_output_is_the_path_point(model):

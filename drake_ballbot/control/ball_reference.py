@@ -4,7 +4,9 @@ into one consistent reference (README "Control design", 2).
 From the ball path (paths.py) at time t, with e_p = p_b_ref - p_b and
 e_v = v_b_ref - v_b (xy), the path's acceleration a (bounded by
 MAX_ACCELERATION) and the paper's PD as an acceleration
-a_pd = ease (kp_tau e_p + kd_tau e_v):
+a_pd = ease (kp_tau e_p + kd_tau e_v), bounded in length by the gains'
+max_pd_acceleration (a far start, as on a wide circle, would otherwise ask
+more torque than the robot's lean can give):
 
     lean      = a (rho + H M) / (M g)   (centre of mass ahead of the ground
                                          point G)
@@ -268,8 +270,10 @@ class BallReference(LeafSystem):
         v = self.robot_velocity(
             state, v_ball, point.v,
             ease * (g.kp_path * e_p + g.kd_path * e_v), lean_error)
-        tau_ref, f_ref = self.references(
-            a, ease * (g.kp_torque * e_p + g.kd_torque * e_v), lean_error)
+        a_pd = ease * (g.kp_torque * e_p + g.kd_torque * e_v)
+        if g.max_pd_acceleration > 0:
+            a_pd = _bounded(a_pd, g.max_pd_acceleration)
+        tau_ref, f_ref = self.references(a, a_pd, lean_error)
         # On the leash: np.clip's bounds, without its Python wrapper.
         p_WB_xy = state.p_WB[:2]
         xy = np.minimum(np.maximum(xy + step * v, p_WB_xy - POSITION_LEASH),
