@@ -115,7 +115,10 @@ def compute_summary(result):
         "real_time_factor": (float(result.sim_time / result.wall_time)
                              if result.wall_time > 0 else None),
         "fell": bool(result.fell),
-        "fall_time_s": result.fall_time,
+        # To the microsecond, as sim_time_s: the monitor's time is a sum of
+        # check periods (2.3000000000000003).
+        "fall_time_s": (round(float(result.fall_time), 6)
+                        if result.fall_time is not None else None),
         "fall_reason": result.fall_reason,
     })
     for name, fields, counter, value, prefix in (

@@ -191,10 +191,15 @@ def test_ball_figures():
 
 def test_a_fall_is_reported():
     scenario = scenario_from_data({"ball": {}}, name="ball")
+    # The monitor's time, a sum of 0.01 s check periods, is written to the
+    # microsecond.
+    fall_time = sum([0.01] * 230)
+    assert fall_time != 2.3
     s = compute_summary(_result(scenario, _ball_log(scenario), fell=True,
-                                fall_time=3.2, reason="leg touched the ball"))
+                                fall_time=fall_time,
+                                reason="leg touched the ball"))
     assert s["fell"] is True and s["on_ball"] is False
-    assert s["fall_time_s"] == 3.2
+    assert s["fall_time_s"] == 2.3
     assert s["fall_reason"] == "leg touched the ball"
 
 
