@@ -74,6 +74,25 @@ def test_surface_jacobian_is_rolling_velocity():
         [np.cross(w, p - p_WG) for p in feet]))
 
 
+def test_surface_velocity_of_a_rolling_ball():
+    """Rolling without slip at v_C = (0.4, -0.1): the ground point is at
+    rest, the top moves at 2 v_C, the equator point ahead in x at v_C plus
+    its spin about x; points may carry their own (moved) centres."""
+    radius, v_C = 0.8, np.array([0.4, -0.1, 0.0])
+    w = np.array([-v_C[1], v_C[0], 0.0]) / radius
+    p_WC = np.array([0.3, -0.2, radius])
+    points = p_WC + radius * np.array([[0, 0, -1], [0, 0, 1], [1, 0, 0]])
+    v = bm.surface_velocity(points, p_WC, w, radius)
+    np.testing.assert_allclose(v[0], 0.0, atol=1e-15)
+    np.testing.assert_allclose(v[1], 2 * v_C, atol=1e-15)
+    np.testing.assert_allclose(v[2], v_C + np.cross(w, [radius, 0, 0]),
+                               atol=1e-15)
+    moved = p_WC + np.array([[0.5, 0, 0], [0, 0.2, 0], [0, 0, 0]])
+    np.testing.assert_allclose(
+        bm.surface_velocity(points + moved - p_WC, moved, w, radius), v,
+        atol=1e-15)
+
+
 @pytest.mark.parametrize("stance", [[0, 1, 2, 3], [0, 3], [1, 2, 3], [2]])
 def test_equivalent_mass_symmetric_psd(robot_on_ball, stance):
     scenario, A_r, J, p_WF = robot_on_ball

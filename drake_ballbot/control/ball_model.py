@@ -64,6 +64,14 @@ def drop_onto_sphere(points, centres, radius):
     return points
 
 
+def surface_velocity(points, p_WC, w_WC, radius):
+    """Velocity of the points (... x 3) on the surface of a ball rolling
+    without slip: w_b x (p - p_G), p_G the ground point under the centre
+    p_WC (one centre, or one per point)."""
+    p_WG = np.asarray(p_WC, dtype=float) - np.array([0.0, 0.0, radius])
+    return cross_rows(w_WC, np.asarray(points, dtype=float) - p_WG)
+
+
 def surface_jacobian(p_WF, p_WG):
     """J_b: stacked -[p_F - p_G]x (3 n x 3), so that v_F = J_b w_b."""
     return -skews(np.asarray(p_WF, float).reshape(-1, 3) - p_WG).reshape(

@@ -40,7 +40,7 @@ from pydrake.systems.framework import LeafSystem
 import quadprog
 
 from drake_ballbot import robot
-from drake_ballbot.control.ball_model import drop_onto_sphere
+from drake_ballbot.control.ball_model import drop_onto_sphere, surface_velocity
 from drake_ballbot.control.mpc import GRAVITY
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
@@ -50,7 +50,6 @@ from drake_ballbot.control.robot_model import (
     com_offset_in_trunk,
     cross,
     cross_rows,
-    skew,
     skews,
 )
 from drake_ballbot.control.signals import (
@@ -234,13 +233,12 @@ class FootholdPlanner(LeafSystem):
         p_hip[:, 1] += s * hx + c * hy
         v_support = np.zeros((4, 3))
         if ball is not None and self.moving_support:
-            # The surface velocity w_b x r_G at the point under each hip.
+            # The surface velocity at the point under each hip.
             centres = ball.p_WC + t_td[:, None] * ball.v_WC
             under_hips = drop_onto_sphere(
                 p_hip, centres, self.ball.radius + robot.FOOT_RADIUS)
-            r_G = under_hips - centres + np.array([0.0, 0.0,
-                                                   self.ball.radius])
-            v_support = r_G @ skew(ball.w_WC).T
+            v_support = surface_velocity(under_hips, centres, ball.w_WC,
+                                         self.ball.radius)
             v_support[:, 2] = 0.0
         centrifugal = 0.5 * math.sqrt(height / GRAVITY) * cross(
             v, [0.0, 0.0, ref.wz])
@@ -297,9 +295,8 @@ class FootholdPlanner(LeafSystem):
     def _support_velocities(self, footholds, t, ball):
         if not self.moving_support:
             return np.zeros((4, 3))
-        p_WG = (self._ball_at_touchdown(t, ball)
-                - np.array([0.0, 0.0, self.ball.radius]))
-        return (footholds - p_WG) @ skew(ball.w_WC).T
+        return surface_velocity(footholds, self._ball_at_touchdown(t, ball),
+                                ball.w_WC, self.ball.radius)
 
     # ------------------------------------------------------------------- QP
     def _solve_qp(self, context, discrete_state):

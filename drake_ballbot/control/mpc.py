@@ -45,6 +45,7 @@ import numpy as np
 from pydrake.solvers import MathematicalProgram, OsqpSolver, SolverOptions
 from pydrake.systems.framework import LeafSystem
 
+from drake_ballbot.control.ball_model import surface_velocity
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
     ROBOT_STATE_SIZE,
@@ -55,7 +56,6 @@ from drake_ballbot.control.robot_model import (
     cross_rows,
     rotation_z,
     rpy_to_rotation,
-    skew,
     skews,
 )
 from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
@@ -618,11 +618,9 @@ class ConvexMpc(LeafSystem):
 
     def _surface_velocity(self, ball):
         """v(points) of the ball's surface, rolling without slip."""
-        p_WG = ball.p_WC - np.array([0.0, 0.0, self._ball_radius])
-        w_x_T = skew(ball.w_WC).T
-
         def velocity(points):
-            return (points - p_WG) @ w_x_T
+            return surface_velocity(points, ball.p_WC, ball.w_WC,
+                                    self._ball_radius)
         return velocity
 
     @staticmethod
