@@ -4,6 +4,8 @@ from pathlib import Path
 
 import pytest
 
+from drake_ballbot import jit
+
 ROOT = Path(__file__).resolve().parent.parent
 DIAGRAMS = ROOT / "diagrams"
 MODELS = ROOT / "models"
@@ -18,3 +20,11 @@ def root():
 @pytest.fixture
 def diagrams_dir():
     return DIAGRAMS
+
+
+@pytest.fixture(scope="session", autouse=True)
+def compiled_kernels():
+    """Every numba kernel compiled for its declared types before any test
+    calls one, as make_controller does before a simulation (a test calling
+    a kernel with other types then fails instead of compiling a variant)."""
+    jit.compile_kernels()

@@ -28,6 +28,7 @@ from drake_ballbot.control.swing import SwingController
 from drake_ballbot.control.velocity_reference import VelocityReference
 from drake_ballbot.control.wbic import Wbic
 from drake_ballbot.estimation.noise import stream_seed
+from drake_ballbot.jit import compile_kernels
 from drake_ballbot.scenario import ABLATIONS, waypoints_path
 
 # Controller outputs that `simulation` logs when the controller has them.
@@ -78,6 +79,8 @@ def make_controller(scenario, *, nominal_joints, ball=None, replace=None):
     Returns a ControllerParts.
     """
     c = scenario.controller
+    # Before anything runs: a tick never pays for a compilation.
+    compile_kernels()
     builder = DiagramBuilder()
     if c.kind == "stand":
         stand = builder.AddNamedSystem("stand", StandController(
