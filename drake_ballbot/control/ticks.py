@@ -43,17 +43,32 @@ def tick_time(t, period):
     return period * math.ceil(t / period - 1e-6)
 
 
+# When True, every counted update also appends (simulated time, seconds) to
+# its system's `call_log`, for the per-tick figures of benchmarks/ (off by
+# default: a long run would keep a list growing for nothing).
+RECORD_CALLS = False
+
+
 def counted(update):
     """Decorates a system's update: counts its evaluations and the seconds
-    it takes (system.evaluations, system.compute_seconds), for the
-    once-per-tick test and benchmarks/ball_timing.py."""
+    it takes (system.evaluations, system.compute_seconds, and with
+    RECORD_CALLS system.call_log), for the once-per-tick test and
+    benchmarks/ball_timing.py.  The time logged is that of the update's
+    first argument when it is a context (NaN otherwise)."""
     @functools.wraps(update)
     def wrapper(self, *args, **kwargs):
         start = time.perf_counter()
         try:
             return update(self, *args, **kwargs)
         finally:
+            seconds = time.perf_counter() - start
             self.evaluations = getattr(self, "evaluations", 0) + 1
             self.compute_seconds = (getattr(self, "compute_seconds", 0.0)
-                                    + time.perf_counter() - start)
+                                    + seconds)
+            if RECORD_CALLS:
+                if not hasattr(self, "call_log"):
+                    self.call_log = []
+                clock = getattr(args[0], "get_time", None)
+                self.call_log.append(
+                    (clock() if clock else math.nan, seconds))
     return wrapper
