@@ -21,6 +21,15 @@ over windows of the same scenario that hold one plant step and no other
 event.  The stand controller's run of the same scene is printed for
 comparison only: there the robot falls off the ball, and a fallen robot's
 contacts cost the plant less than a trotting one's.
+
+Per control tick (from the same run, the systems' update timers with
+control/ticks.RECORD_CALLS): the 500 Hz systems' compute summed per tick,
+p50 / p99 / max, on ticks without an MPC solve and, apart, on ticks with
+one (MPC included); the MPC's update per solve.  Against the plant: the
+controller's compute as a fraction of the plant's step cost, and the plant
+step's share of the closed loop's wall time, both per simulated second of
+this invocation.  benchmarks/flat_trot_timing.py runs the same on flat
+ground.
 """
 
 import argparse
@@ -33,6 +42,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from drake_ballbot import scene as scene_module
+from drake_ballbot.control import ticks
 from drake_ballbot.control.signals import MpcDiagnostics, WbicDiagnostics
 from drake_ballbot.metrics import unique_events
 from drake_ballbot.scenario import load_scenario
@@ -40,6 +50,48 @@ from drake_ballbot.simulation import build_simulation
 
 ROOT = Path(__file__).resolve().parent.parent
 PARTS = ("gait", "reference", "footholds", "mpc", "swing", "wbic")
+TICK_PARTS = ("gait", "reference", "footholds", "swing", "wbic")  # 500 Hz
+
+
+def scenario_path(name):
+    """A scenario file: a path, or a name in diagrams/."""
+    path = Path(name)
+    return path if path.suffix else ROOT / "diagrams" / f"{name}.yaml"
+
+
+def per_tick_seconds(systems, period):
+    """({tick index: seconds of the 500 Hz systems}, {tick index: seconds of
+    the MPC}) from the systems' call logs; tick 0 (initialization) is left
+    out."""
+    def by_tick(names):
+        totals = {}
+        for name in names:
+            for t, seconds in getattr(systems.get(name), "call_log", ()):
+                tick = round(ticks.tick_time(t, period) / period)
+                if tick > 0:
+                    totals[tick] = totals.get(tick, 0.0) + seconds
+        return totals
+    return by_tick(TICK_PARTS), by_tick(("mpc",))
+
+
+def print_tick_figures(systems, period):
+    """The per-tick distribution lines; returns nothing."""
+    tick_totals, mpc_totals = per_tick_seconds(systems, period)
+    plain = [s for k, s in tick_totals.items() if k not in mpc_totals]
+    with_mpc = [s + mpc_totals[k] for k, s in tick_totals.items()
+                if k in mpc_totals]
+
+    def line(name, seconds):
+        ms = 1e3 * np.asarray(seconds)
+        if ms.size == 0:
+            return
+        print(f"    {name:<44} p50 {np.percentile(ms, 50):6.3f}  p99 "
+              f"{np.percentile(ms, 99):6.3f}  max {ms.max():6.3f} ms  "
+              f"({ms.size})")
+    print(f"  controller compute per {1e3 * period:.0f} ms tick:")
+    line("500 Hz systems, ticks without an MPC solve", plain)
+    line("whole tick, ticks with an MPC solve", with_mpc)
+    line("MPC update alone, per solve", list(mpc_totals.values()))
 
 
 def simulator_for(scenario):
@@ -97,11 +149,13 @@ def main(argv=None):
                         default=[])
     args = parser.parse_args(argv)
     logging.getLogger("drake").setLevel(logging.ERROR)
-    path = ROOT / "diagrams" / f"{args.scenario}.yaml"
+    path = scenario_path(args.scenario)
     base = ["output.replay=false"] + args.overrides
 
     scenario = load_scenario(path, base)
+    ticks.RECORD_CALLS = True
     wall, sim, context = timed_run(scenario, args.duration)
+    ticks.RECORD_CALLS = False
     systems = sim.controller.systems
     log = {name: logger.FindLog(context).data().T
            for name, logger in sim.loggers.items()}
@@ -117,6 +171,8 @@ def main(argv=None):
     stand = load_scenario(path, base + ["controller.kind=stand",
                                         "output.log_period=1.0"])
     stand_wall, _, stand_context = timed_run(stand, args.duration)
+    stand_note = ("robot off the ball" if scenario.ball is not None
+                  else "standing")
 
     step_p50, step_mean = plant_step(quiet)
     steps_per_second = 1.0 / quiet.plant.time_step
@@ -152,10 +208,16 @@ def main(argv=None):
           f"{controller / simulated:.3f} s")
     print(f"  plant and framework per simulated second {plant / simulated:.3f}"
           f" s")
+    plant_per_second = step_mean * steps_per_second
     print(f"  plant step in the closed loop           p50 {1e3 * step_p50:.3f}"
           f" ms, mean {1e3 * step_mean:.3f} ms: "
-          f"{step_mean * steps_per_second:.3f} s per simulated second")
-    print(f"  stand-controller run (robot off the ball) "
+          f"{plant_per_second:.3f} s per simulated second")
+    print(f"  controller compute / plant step cost     "
+          f"{controller / simulated / plant_per_second:.2f}")
+    print(f"  plant step's share of the wall time      "
+          f"{100 * plant_per_second * simulated / wall:.1f} %")
+    print_tick_figures(systems, scenario.controller.wbic.period)
+    print(f"  stand-controller run ({stand_note}) "
           f"{stand_wall / stand_context.get_time():.3f} s per simulated "
           f"second")
     return 0
