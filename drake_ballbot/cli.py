@@ -12,7 +12,6 @@ summary), 2 for bad input (one line naming the file, key and allowed values),
 """
 
 import argparse
-import logging
 import math
 from pathlib import Path
 import sys
@@ -20,22 +19,15 @@ import time
 
 from drake_ballbot.experiments import report, sweep
 from drake_ballbot.experiments.sweep import SweepError
-from drake_ballbot.scenario import ScenarioError, load_scenario
-
-DIAGRAMS_DIR = Path(__file__).resolve().parent.parent / "diagrams"
-EXIT_BAD_INPUT = 2
-
-
-# Drake log lines that say nothing to a user of this package.
-QUIET_DRAKE_MESSAGES = (
-    "Rigid (non-deformable) half spaces",  # no deformables here
-    "Meshcat listening for connections",   # printed by us when it matters
+from drake_ballbot.logs import quiet_drake_logs
+from drake_ballbot.scenario import (
+    ScenarioError,
+    load_scenario,
+    resolve_scenario_path,
+    scenario_files,
 )
 
-
-class _DropMessages(logging.Filter):
-    def filter(self, record):
-        return not record.getMessage().startswith(QUIET_DRAKE_MESSAGES)
+EXIT_BAD_INPUT = 2
 
 
 class BadInput(Exception):
@@ -68,32 +60,11 @@ def _parser():
     run.add_argument("--quiet", action="store_true",
                      help="no progress bar, no summary table")
     listing = sub.add_parser("list", help="the scenarios in diagrams/")
-    listing.add_argument("--dir", type=Path, default=DIAGRAMS_DIR,
+    listing.add_argument("--dir", type=Path, default=None,
                          help=argparse.SUPPRESS)
     sweep.add_command(sub)
     report.add_command(sub)
     return parser
-
-
-def resolve_scenario_path(text):
-    """A path to a file, else a name in diagrams/ (with or without .yaml)."""
-    path = Path(text)
-    if path.is_file():
-        return path
-    if path.parent == Path("."):
-        name = text if text.endswith(".yaml") else f"{text}.yaml"
-        if (DIAGRAMS_DIR / name).is_file():
-            return DIAGRAMS_DIR / name
-    return path  # load_scenario reports it missing
-
-
-_DROP_MESSAGES = _DropMessages()
-
-
-def quiet_drake_logs():
-    """Drops Drake's log lines that say nothing to a user (also in sweep
-    workers); calling it twice is a no-op."""
-    logging.getLogger("drake").addFilter(_DROP_MESSAGES)
 
 
 def main(argv=None):
@@ -114,7 +85,7 @@ def main(argv=None):
 
 
 def _list(directory):
-    files = sorted(Path(directory).glob("*.yaml"))
+    files = scenario_files(directory)
     width = max((len(f.stem) for f in files), default=0)
     for f in files:
         try:
@@ -200,6 +171,11 @@ def _print_summary(summary, out):
         text = f"{value:.4g}" if isinstance(value, float) else str(value)
         print(f"  {key:<26} {text}")
     print(f"outputs in {out}/")
+
+
+# resolve_scenario_path and quiet_drake_logs live below this module (in
+# drake_ballbot.scenario and drake_ballbot.logs); importable from here too.
+__all__ = ["main", "quiet_drake_logs", "resolve_scenario_path"]
 
 
 if __name__ == "__main__":

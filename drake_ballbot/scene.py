@@ -5,7 +5,7 @@ to a DiagramBuilder and returns a `Scene` describing what it built;
 `set_initial_state(scene, plant_context)` puts the robot in its nominal
 stance, feet touching the sphere (or the ground), everything at rest.
 
-Contact (see README "Contact"): the ball is compliant hydroelastic on a rigid
+Contact (docs/model.md): the ball is compliant hydroelastic on a rigid
 hydroelastic ground.  Feet are point contact by default (no hydroelastic
 properties, so Drake falls back to point contact against the ball and the
 ground); with `plant.feet_contact: hydroelastic` the feet are rigid
@@ -36,7 +36,14 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import SpatialInertia
 
-from drake_ballbot import robot
+from drake_ballbot import resources, robot
+
+# robot.py looks for the model in models/ beside the package, which is the
+# checkout's folder; an installed wheel carries it inside the package
+# (drake_ballbot.models).  Until robot.py reads resources.model_file()
+# itself, point it there when its own path does not exist.
+if not robot.URDF_PATH.is_file():
+    robot.URDF_PATH = resources.model_file("mini_cheetah.urdf")
 
 GROUND_SIZE = 60.0  # visual box edge (m); Meshcat does not draw half-spaces.
 

@@ -7,7 +7,6 @@ ports of the part it replaces (input robot_state, output body_reference).
     python examples/custom_reference.py
 """
 
-from pathlib import Path
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
@@ -15,10 +14,9 @@ from pydrake.systems.framework import LeafSystem
 from drake_ballbot import robot
 from drake_ballbot.control.robot_model import RobotState, rotation_z
 from drake_ballbot.control.signals import BodyReference
-from drake_ballbot.scenario import load_scenario
+from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 from drake_ballbot.simulation import simulate
 
-DIAGRAMS = Path(__file__).resolve().parent.parent / "diagrams"
 
 
 class SlalomReference(LeafSystem):
@@ -46,7 +44,7 @@ class SlalomReference(LeafSystem):
         output.SetFromVector(ref[:])
 
 
-scenario = load_scenario(DIAGRAMS / "flat_trot.yaml")
+scenario = load_scenario(resolve_scenario_path("flat_trot"))
 result = simulate(scenario, duration=8.0,
                   replace={"reference": SlalomReference()})
 xy = result.log["robot_state"][:, 4:6]

@@ -32,7 +32,7 @@ BASE = ["output.replay=false", "output.plots=false"]
 def path_heading(scenario_name, time):
     """Direction of the ball path's velocity at `time` (unit xy, world);
     +x for a path standing still."""
-    from drake_ballbot.cli import resolve_scenario_path
+    from drake_ballbot.scenario import resolve_scenario_path
     scenario = load_scenario(resolve_scenario_path(scenario_name))
     path = make_path(scenario.reference, np.zeros(2), 0.0, None)
     v = np.asarray(path(time).v, dtype=float)

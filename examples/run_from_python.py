@@ -6,12 +6,11 @@
 from pathlib import Path
 
 from drake_ballbot.plots import write_plots
-from drake_ballbot.scenario import load_scenario
+from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 from drake_ballbot.simulation import simulate
 
-DIAGRAMS = Path(__file__).resolve().parent.parent / "diagrams"
 
-scenario = load_scenario(DIAGRAMS / "ball_line.yaml",
+scenario = load_scenario(resolve_scenario_path("ball_line"),
                          ["reference.speed=0.4", "ball.mass=3.0"])
 result = simulate(scenario, duration=8.0)
 

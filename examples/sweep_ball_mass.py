@@ -6,19 +6,17 @@ paper's question "how light a ball can the controller balance on?".
 Each run is a fresh simulation of diagrams/ball_hold.yaml for 10 s.
 """
 
-from pathlib import Path
 import sys
 
-from drake_ballbot.scenario import load_scenario
+from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 from drake_ballbot.simulation import simulate
 
-DIAGRAMS = Path(__file__).resolve().parent.parent / "diagrams"
 MASSES = [4.0, 2.0, 1.0, 0.5]
 
 print(f"{'ball mass (kg)':>14} {'on ball':>8} {'fell at (s)':>11} "
       f"{'drift rms (m)':>13}")
 for mass in MASSES:
-    scenario = load_scenario(DIAGRAMS / "ball_hold.yaml",
+    scenario = load_scenario(resolve_scenario_path("ball_hold"),
                              [f"ball.mass={mass}", *sys.argv[1:]])
     s = simulate(scenario, duration=10.0).summary
     fell = f"{s['fall_time_s']:.2f}" if s["fell"] else "-"

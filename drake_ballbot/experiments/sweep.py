@@ -54,7 +54,7 @@ import traceback
 import numpy as np
 import yaml
 
-from drake_ballbot.scenario import _parse_yaml, load_scenario
+from drake_ballbot.scenario import load_scenario, parse_yaml as _parse_yaml
 
 PACKAGE_ROOT = Path(__file__).resolve().parent.parent.parent
 CONNECT_TIMEOUT_S = 5     # an unreachable --scheduler is reported this fast

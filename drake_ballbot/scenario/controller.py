@@ -1,0 +1,225 @@
+"""The controllers' parameters and their defaults.
+
+Defaults come from the MIT Cheetah-Software controller (gains, weights,
+gaits) and, for the parts the paper adds, from tuning on the paper's 2 kg,
+1 m ball (docs/design.md).  `BASELINE_DEFAULTS` holds the baseline's own
+gains on the ball, found by a search (docs/design.md, "The baseline's own
+gains").
+"""
+
+import copy
+import dataclasses as dc
+from typing import Optional
+
+GAITS = ("stand", "trot", "bound", "pronk", "pace")
+CONTROLLER_KINDS = ("proposed", "baseline", "stand")
+BALL_CONTACT_MODES = ("auto", "planned", "reaction")
+# Parts of the proposed controller that `controller.ablate` can switch off
+# (docs/design.md, "Ablations").
+ABLATIONS = ("equivalent_mass", "force_reference", "torque_tracking",
+             "foot_placement", "moving_support", "lean_feedforward",
+             "relative_damping")
+
+
+@dc.dataclass
+class MpcConfig:
+    """Convex single-rigid-body MPC (Di Carlo 2018) and R-MPC (the paper).
+
+    Args:
+        period: time between solves (s); also the horizon step.
+        horizon: number of steps.
+        mu: friction coefficient of the friction pyramids.
+        f_max: largest normal force per stance foot (N).
+        mass: lumped mass of the model (kg).
+        inertia: lumped body inertia diag in body axes (kg m^2).
+        state_weights: Q for [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy,
+            vz].
+        force_weight: alpha of R = alpha I on the forces.
+        force_reference_weight: extra weight of ||f - f_ref||^2 on the
+            horizontal forces, on the ball (proposed controller only).
+        torque_weight: weight of the ball-torque tracking term, per unit of
+            the ball's time scale: w_tau = torque_weight rho / (m g) on
+            |tau_b - tau_b_ref|^2, rho = m_b R + I_b / R (proposed
+            controller on the ball only; 3e-4 on the paper's ball).
+        eps_abs, eps_rel, max_iter: OSQP tolerances and iteration cap.
+    """
+    period: float = 0.026
+    horizon: int = 10
+    mu: float = 0.4
+    f_max: float = 120.0
+    mass: float = 9.0
+    inertia: list[float] = dc.field(default_factory=lambda: [0.07, 0.26,
+                                                             0.242])
+    state_weights: list[float] = dc.field(default_factory=lambda: [
+        0.25, 0.25, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1])
+    force_weight: float = 4e-5
+    force_reference_weight: float = 1e-3
+    torque_weight: float = 9.5e-3
+    eps_abs: float = 1e-4
+    eps_rel: float = 1e-4
+    max_iter: int = 400
+
+
+@dc.dataclass
+class SwingConfig:
+    """Swing-foot trajectories and the Raibert foothold.
+
+    Args:
+        height: swing apex height above the lift-off/touch-down line (m).
+        velocity_gain: Raibert feedback gain k on (v - v_ref) (s).
+        max_offset: clamp on the foothold offset from the hip (m).
+    """
+    height: float = 0.06
+    velocity_gain: float = 0.03
+    max_offset: float = 0.3
+
+
+@dc.dataclass
+class WbicConfig:
+    """Whole-body impulse control (Kim 2019).
+
+    Args:
+        period: control period (s).
+        kp_orientation, kd_orientation: body orientation task gains.
+        kp_position, kd_position: body position task gains.
+        kp_foot, kd_foot: swing-foot task gains.
+        joint_kp, joint_kd: joint PD gains (abad, hip, knee) sent with the
+            feed-forward torques; executed by the plant at every step.
+        floating_base_weight: Q of the floating-base acceleration relaxation
+            (MIT uses 0.1; 1.0 keeps more of the body tasks, which the ball
+            needs and flat ground tolerates).
+        reaction_force_weight: Q of the reaction-force relaxation.
+        f_max: normal-force bound in the QP (N).
+        ball_contact: how the proposed WBIC treats the ball under the
+            stance feet: planned (a last task turns the ball as the MPC's
+            forces would, so that their tangential parts are applied),
+            reaction (the ball's reaction follows from the body tasks), or
+            auto: planned on balls whose effective mass m_b + I_b / R^2 is
+            at least planned_min_effective_mass, reaction on lighter ones,
+            which the planned forces throw around (docs/design.md).
+        planned_min_effective_mass: the threshold of `auto` (kg).
+    """
+    period: float = 0.002
+    kp_orientation: list[float] = dc.field(default_factory=lambda: [100.0] * 3)
+    kd_orientation: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
+    kp_position: list[float] = dc.field(default_factory=lambda: [100.0] * 3)
+    kd_position: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
+    kp_foot: list[float] = dc.field(default_factory=lambda: [500.0] * 3)
+    kd_foot: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
+    joint_kp: list[float] = dc.field(default_factory=lambda: [3.0, 3.0, 3.0])
+    joint_kd: list[float] = dc.field(default_factory=lambda: [1.0, 0.2, 0.2])
+    floating_base_weight: float = 1.0
+    reaction_force_weight: float = 1.0
+    f_max: float = 1500.0
+    ball_contact: str = "auto"
+    planned_min_effective_mass: float = 2.0
+
+
+@dc.dataclass
+class FootPlacementConfig:
+    """The paper's foot placement QP on the sphere (proposed controller).
+
+    Args:
+        enabled: run the QP (otherwise footholds are the moving-support
+            Raibert heuristic alone).
+        robot_torque_weight: Q_r on the change of torque on the robot.
+        ball_torque_weight: Q_b on the ball-torque tracking error.
+        displacement_weight: R_dp on the foothold displacements (> 0).
+        force_weight: R_df on the force slacks (> 0); the slacks are
+            discarded, so R_df >> R_dp makes the displacements, not the
+            slacks, produce the torque.
+        max_displacement: bound on each component of each displacement
+            (m).
+    """
+    enabled: bool = True
+    robot_torque_weight: float = 0.1
+    ball_torque_weight: float = 1.0
+    displacement_weight: float = 100.0
+    force_weight: float = 100.0
+    max_displacement: float = 0.03
+
+
+@dc.dataclass
+class StandConfig:
+    """Joint PD of the stand controller.
+
+    Args:
+        kp, kd: gains (abad, hip, knee).
+    """
+    kp: list[float] = dc.field(default_factory=lambda: [80.0, 80.0, 80.0])
+    kd: list[float] = dc.field(default_factory=lambda: [1.0, 1.0, 1.0])
+
+
+@dc.dataclass
+class ControllerConfig:
+    """Which controller runs, and its parameters.
+
+    Args:
+        kind: proposed, baseline or stand.
+        gait: stand, trot, bound, pronk or pace.
+        gait_cycle: gait period (s).
+        gait_start: time the gait starts; before it all four feet stand, so
+            that the contacts settle before the first lift-off (s).
+        moving_support: on the ball, account for the rolling surface under
+            the stance feet (MPC lever arms carried by the surface, Raibert
+            foothold relative to the surface, swing feet leaving and landing
+            with it).  null (default): on for the proposed controller, off
+            for the baseline (the flat-ground stack, as the paper's baseline);
+            true/false force it either way.
+        ablate: parts of the proposed controller switched off, from
+            equivalent_mass, force_reference, torque_tracking,
+            foot_placement, moving_support, lean_feedforward,
+            relative_damping (docs/design.md "Ablations").
+        mpc, swing, wbic, foot_placement, stand: the parts' parameters.
+    """
+    kind: str = "proposed"
+    gait: str = "trot"
+    gait_cycle: float = 0.26
+    gait_start: float = 0.1
+    moving_support: Optional[bool] = None
+    ablate: list[str] = dc.field(default_factory=list)
+    mpc: MpcConfig = dc.field(default_factory=MpcConfig)
+    swing: SwingConfig = dc.field(default_factory=SwingConfig)
+    wbic: WbicConfig = dc.field(default_factory=WbicConfig)
+    foot_placement: FootPlacementConfig = dc.field(
+        default_factory=FootPlacementConfig)
+    stand: StandConfig = dc.field(default_factory=StandConfig)
+
+
+# The baseline's own gains (docs/design.md, "The baseline's own gains"): the
+# defaults of these keys when controller.kind is baseline on the ball, found
+# by examples/baseline_search.py on the ball.  A value the scenario sets
+# wins.  Flat ground keeps the plain defaults: the flat-ground stack (also
+# controller.kind baseline) was tuned with them, and the ball's swing gain
+# and gait cycle slow a flat bound at 0.5 m/s to 0.2 m/s.
+BASELINE_DEFAULTS = {
+    "reference.gains.kp_velocity": 3.14,
+    "reference.gains.kd_velocity": 2.52,
+    "reference.gains.kp_path": 0.726,
+    "controller.swing.velocity_gain": 0.0548,
+    "controller.wbic.floating_base_weight": 2.30,
+    "controller.gait_cycle": 0.259,
+    # Searched with a constant relative damping; the rocking schedule came
+    # later and is not part of the baseline's search.
+    "reference.kd_velocity_schedule": "constant",
+}
+
+
+def with_baseline_defaults(data):
+    """`data` with BASELINE_DEFAULTS filled in where a baseline scenario on
+    the ball leaves those keys unset."""
+    controller = data.get("controller")
+    if (data.get("ball") is None or not isinstance(controller, dict)
+            or controller.get("kind") != "baseline"):
+        return data
+    data = copy.deepcopy(data)
+    for key, value in BASELINE_DEFAULTS.items():
+        node = data
+        *sections, leaf = key.split(".")
+        for section in sections:
+            node = node.setdefault(section, {})
+            if not isinstance(node, dict):
+                break
+        else:
+            node.setdefault(leaf, value)
+    return data
