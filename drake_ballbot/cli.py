@@ -18,7 +18,7 @@ import sys
 import time
 
 from drake_ballbot.experiments import report, sweep
-from drake_ballbot.experiments.sweep import SweepError
+from drake_ballbot.experiments.sweep_cases import SweepError
 from drake_ballbot.logs import quiet_drake_logs
 from drake_ballbot.scenario import (
     ScenarioError,

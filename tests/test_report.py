@@ -114,7 +114,7 @@ def test_results_markdown_and_readme_block(smoke, tmp_path):
 def test_rerun_would_resume_every_case(smoke):
     """The same report into the same folder finds every case finished (the
     rerun itself is the sweep engine's, tested in test_sweep)."""
-    from drake_ballbot.experiments.sweep import _SweepState
+    from drake_ballbot.experiments.sweep_engine import _SweepState
     sweeps = report_module._prepare(list(EXPERIMENTS), smoke.output, True,
                                     0.2, [])
     assert set(sweeps) == {e.name for e in EXPERIMENTS}

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from drake_ballbot import cli
-from drake_ballbot.experiments import sweep
+from drake_ballbot.experiments import sweep, sweep_engine
 from drake_ballbot.metrics import SUMMARY_KEYS
 
 from conftest import BALLBOT, DIAGRAMS, ROOT
@@ -131,7 +131,7 @@ def test_failing_cases_become_error_rows(tmp_path):
     assert "deliberate failure" in (failed / "error.txt").read_text()
     assert not (failed / "summary.json").exists()
     assert json.loads((tmp_path / "sweep.json").read_text())["errors"] == 2
-    pending = sweep._SweepState.load(sweep.prepare_sweep(
+    pending = sweep_engine._SweepState.load(sweep.prepare_sweep(
         PASSIVE, CHEAP, cases, duration=0.3, output=tmp_path)).todo
     assert [values["ball.mass"] for _, values in pending] == [2.0, 3.0]
 

@@ -15,7 +15,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from drake_ballbot.experiments.sweep import succeeded as stayed_up  # noqa
+from drake_ballbot.experiments.sweep_results import (  # noqa: E402
+    succeeded as stayed_up,
+)
 
 # Tracking figures worth a plot, in order of preference; a sweep plots the
 # ones its runs have values for.

@@ -1,0 +1,342 @@
+"""The report's tables, from its runs: the paper against this project,
+the contact-force MSE, the stabilization map, the ablation and every run.
+Each table is a `Table` that the page and results.md both render."""
+
+import dataclasses as dc
+
+from drake_ballbot.experiments.report_set import (
+    ABLATION_PARTS,
+    ABLATION_RADII,
+    CONTROLLERS,
+    FORCE_WINDOW,
+    PAPER,
+)
+from drake_ballbot.experiments.sweep_results import succeeded as stayed_up
+from drake_ballbot.scenario.loading import load_scenario
+
+
+@dc.dataclass
+class Table:
+    """A table for both the HTML page and results.md."""
+    key: str
+    title: str
+    header: list
+    rows: list
+    note: str = ""
+
+
+class Runs:
+    """The report's access to its results: rows and logs by experiment."""
+
+    def __init__(self, results, experiments):
+        self.results = results
+        self.experiments = experiments
+        self._logs = {}
+
+    def has(self, name):
+        return name in self.results
+
+    def rows(self, name):
+        return self.results[name].rows if name in self.results else []
+
+    def row(self, name, **values):
+        """The row of experiment `name` whose swept keys have `values`
+        (keyword `kind` stands for controller.kind)."""
+        wanted = {("controller.kind" if k == "kind" else k): v
+                  for k, v in values.items()}
+        for row in self.rows(name):
+            if all(row.get(k) == v for k, v in wanted.items()):
+                return row
+        return None
+
+    def folder(self, name, row):
+        return self.results[name].output / "cases" / row["case"]
+
+    def run(self, name, label, **values):
+        """The figures.Run of a case, or None."""
+        row = self.row(name, **values)
+        if row is None or row["status"] != "ok":
+            return None
+        if (name, row["case"]) not in self._logs:
+            self._logs[name, row["case"]] = self._load(name, row, label)
+        return self._logs[name, row["case"]]
+
+    def _load(self, name, row, label):
+        from drake_ballbot.experiments import figures
+        sweep = self.results[name].sweep
+        spec = sweep.spec(row["case"], {k: row[k] for k in sweep.keys})
+        scenario = load_scenario(spec.scenario, list(spec.overrides))
+        radius = scenario.ball.radius if scenario.ball else None
+        return figures.load_run(self.folder(name, row), label, radius)
+
+    def duration(self, name):
+        return self.results[name].sweep.case_duration if self.has(
+            name) else None
+
+
+
+def _fmt(value, digits=3, unit=""):
+    if value is None:
+        return "—"
+    return f"{value:.{digits}g}{unit}"
+
+
+def _up(row):
+    """On the ball, or the fall time; "error" for a case that failed."""
+    if row is None:
+        return "no run"
+    if row["status"] != "ok":
+        return "error"
+    if stayed_up(row):
+        return "on the ball" if row.get("on_ball") is not None else "up"
+    return f"fell at {row['fall_time_s']:.2f} s"
+
+
+def _command(runs, name, **values):
+    """The `ballbot run` command of one case of an experiment."""
+    e = runs.experiments[name]
+    row = runs.row(name, **values)
+    sets = [o for o in e.overrides]
+    if row is not None:
+        sets += [f"{k}={row[k]}" for k in runs.results[name].sweep.keys]
+    text = f"ballbot run {e.scenario} --duration {runs.duration(name):g}"
+    return text + "".join(f" --set {s}" for s in sets)
+
+
+def _map_command(runs, kind):
+    grid = runs.results["map"].sweep.definition["grid"]
+    grids = "".join(f" --grid {k}={','.join(str(v) for v in values)}"
+                    for k, values in grid.items() if k != "controller.kind")
+    return (f"ballbot sweep ball_hold --set controller.kind={kind}{grids} "
+            f"--duration {runs.duration('map'):g}")
+
+
+def lightest_and_smallest(rows):
+    """'M kg / R m': the lightest ball mass held at any radius and the
+    smallest radius held at any mass; "none held" if none."""
+    held = [r for r in rows if stayed_up(r)]
+    if not held:
+        return "none held"
+    mass = min(r["ball.mass"] for r in held)
+    radius = min(r["ball.radius"] for r in held)
+    return f"{mass:g} kg / {radius:g} m"
+
+
+def _lightest_at(rows, radius):
+    """The lightest mass held at `radius`; "none" if every one run there
+    fell, "—" if none ran there (the quick map has fewer radii)."""
+    at = [r for r in rows if r.get("ball.radius") == radius]
+    held = [r["ball.mass"] for r in at if stayed_up(r)]
+    return f"{min(held):g} kg" if held else ("none" if at else "—")
+
+
+def _force_comparison(runs):
+    """Rows of the contact-force table, and (proposed / baseline ratio, the
+    seconds it covers).  Each circle run's MSE over its own window (the
+    summary's) and over the window it shares with the proposed run: the
+    paper compares both over the same first 10 s, and a run that falls
+    covers fewer."""
+    proposed = runs.run("circle", "proposed", kind="proposed")
+    window = min(FORCE_WINDOW, runs.duration("circle") or FORCE_WINDOW)
+    compared = [("proposed", proposed, _command(runs, "circle",
+                                                kind="proposed")),
+                ("baseline", runs.run("circle", "baseline", kind="baseline"),
+                 _command(runs, "circle", kind="baseline"))]
+    if runs.has("circle_baseline_moving_support"):
+        compared.append(("baseline + moving support",
+                         runs.run("circle_baseline_moving_support", "b+ms"),
+                         _command(runs, "circle_baseline_moving_support")))
+    rows, ratio = [], (None, None)
+    for label, run, command in compared:
+        row, pair, common = _force_row(label, run, proposed, window)
+        rows.append([*row, command])
+        if label == "baseline":
+            ratio = (pair, common)
+    return rows, ratio
+
+
+def _force_row(label, run, proposed, window):
+    """([label, own MSE, own window, shared-window MSE, ratio], ratio,
+    shared seconds) of one run against the proposed one."""
+    from drake_ballbot.experiments import figures
+    if run is None:
+        return [label, "no run", "—", "—", "—"], None, None
+    own_end = min(window, run.fall_time() or window)
+    own = _fmt(run.summary.get("contact_force_mse_n2"), 4, " N²")
+    if proposed is None:
+        return [label, own, f"0–{own_end:.2f} s", "—", "—"], None, None
+    common = min(own_end, proposed.fall_time() or window)
+    mine = figures.force_mse(run, common)
+    if run is proposed:
+        shared = f"{_fmt(mine, 4, ' N²')} (0–{common:.2f} s)"
+        return [label, own, f"0–{own_end:.2f} s", shared, "—"], None, common
+    theirs = figures.force_mse(proposed, common)
+    pair = theirs / mine if mine and theirs else None
+    shared = (f"{_fmt(mine, 4, ' N²')} against the proposed "
+              f"{_fmt(theirs, 4, ' N²')} (0–{common:.2f} s)")
+    return ([label, own, f"0–{own_end:.2f} s", shared, _fmt(pair, 3)], pair,
+            common)
+
+
+def report_tables(runs):
+    """The report's tables, in the order the page shows them."""
+    force_rows, ratio = _force_comparison(runs)
+    tables = [_paper_table(runs, ratio)]
+    tables.append(Table(
+        "force_mse", "Contact-force MSE on the circle (simulated force "
+        "against the WBIC command, stance feet, all four legs)",
+        ["controller", "MSE over its window", "its window",
+         "MSE over the window shared with the proposed run",
+         "proposed / this (same window)", "reproduce"], force_rows,
+        "A run that falls covers only the seconds before its fall; the "
+        "ratio compares both controllers over the same seconds."))
+    tables.append(_map_table(runs))
+    ablation = _ablation_table(runs)
+    if ablation is not None:
+        tables.append(ablation)
+    tables.append(_runs_table(runs))
+    return tables
+
+
+def _paper_table(runs, force_ratio):
+    header = ["result", "paper: proposed", "paper: baseline",
+              "here: proposed", "here: baseline", "reproduce"]
+    rows = []
+
+    def ramp(kind):
+        row = runs.row("ramp", kind=kind)
+        if row is None or row["status"] != "ok":
+            return _up(row)
+        speed = _fmt(row.get("ball_speed_max_mps"), 3, " m/s")
+        return speed if stayed_up(row) else f"{speed}, {_up(row)}"
+    rows.append(["top ball speed under a step + ramp command (held 1 s)",
+                 *PAPER["ramp"], ramp("proposed"), ramp("baseline"),
+                 _command(runs, "ramp", kind="proposed")])
+
+    def mse(kind):
+        row = runs.row("circle", kind=kind)
+        if row is None or row["status"] != "ok":
+            return _up(row)
+        text = _fmt(row.get("contact_force_mse_n2"), 4, " N²")
+        return text if stayed_up(row) else f"{text} (until its fall at " \
+            f"{row['fall_time_s']:.2f} s)"
+    rows.append([f"contact-force MSE vs the WBIC command, first "
+                 f"{min(FORCE_WINDOW, runs.duration('circle')):g} s, "
+                 "4 legs (circle)", *PAPER["force_mse"], mse("proposed"),
+                 mse("baseline"), _command(runs, "circle", kind="proposed")])
+    ratio, common = force_ratio
+    rows.append(["proposed / baseline contact-force MSE", *PAPER[
+        "force_ratio"], f"{_fmt(ratio, 3)} over the same 0–{common:.2f} s"
+        if ratio is not None else "—", "", "see the contact-force table"])
+    rows.append(["lightest ball (any radius) / smallest (any mass) "
+                 f"stabilized ({runs.duration('map'):g} s hold)",
+                 *PAPER["map"],
+                 *(lightest_and_smallest([r for r in runs.rows("map")
+                                          if r["controller.kind"] == k])
+                   for k in CONTROLLERS), _map_command(runs, "proposed")])
+    paths = []
+    for name in ("line", "sinusoid"):
+        paths.append(_path_text(name, runs.row(name)))
+    paths.append(_path_text("circle", runs.row("circle", kind="proposed")))
+    turn = runs.row("turn")
+    paths.append(f"turn: {_up(turn)}" + (
+        f", yaw RMSE {_fmt(turn.get('robot_yaw_rmse_rad'), 2, ' rad')}"
+        if turn is not None and turn["status"] == "ok" else ""))
+    rows.append(["paths at 0.3 m/s, 2 kg ball, R = 1 m, μ = 0.9",
+                 *PAPER["paths"], "; ".join(paths), "-",
+                 "; ".join(_command(runs, n) for n in ("line", "sinusoid",
+                                                       "turn"))])
+    gaits = [f"trot: {_up(runs.row('circle', kind='proposed'))} (circle)"]
+    gaits += [f"{g}: {_up(runs.row(g))}" for g in ("bound", "pronk")]
+    rows.append(["gaits on the ball", *PAPER["gaits"], "; ".join(gaits), "-",
+                 "; ".join(_command(runs, g) for g in ("bound", "pronk"))])
+    circle = runs.row("circle", kind="proposed")
+    pitch = None if circle is None else circle.get("pitch_mean_rad")
+    rows.append(["pitch while rolling the circle", *PAPER["pitch"],
+                 f"{_fmt(pitch, 2, ' rad')} mean (after the settling time)",
+                 "-", _command(runs, "circle", kind="proposed")])
+    return Table("paper", "The paper's results and this project's", header,
+                 rows)
+
+
+def _path_text(name, row):
+    if row is None or row["status"] != "ok":
+        return f"{name}: {_up(row)}"
+    return (f"{name}: {_up(row)}, position RMSE "
+            f"{_fmt(row.get('ball_position_rmse_m'), 2, ' m')}")
+
+
+def _map_table(runs):
+    rows = []
+    for kind in CONTROLLERS:
+        own = [r for r in runs.rows("map") if r["controller.kind"] == kind]
+        held = sum(bool(stayed_up(r)) for r in own)
+        rows.append([kind, lightest_and_smallest(own),
+                     f"{held} of {len(own)}", _map_command(runs, kind)])
+    return Table("map", "Stabilization map: ball mass x radius, "
+                 f"{runs.duration('map'):g} s hold (stabilization_map.png)",
+                 ["controller", "lightest ball held (any radius) / "
+                  "smallest (any mass)", "cells held", "reproduce"], rows)
+
+
+def _ablation_table(runs):
+    """One row per part switched off alone, plus none and the baseline;
+    None when the ablation did not run."""
+    parts = [p for p in ABLATION_PARTS if runs.has(f"ablate_{p}_circle")]
+    if not parts:
+        return None
+    c, r, h = (runs.duration(n) for n in ("circle", "ramp", "map"))
+    header = ["switched off", f"circle {c:g} s", "position RMSE (m)",
+              f"contact-force MSE, first {min(FORCE_WINDOW, c):g} s (N²)",
+              "torque-tracking RMSE (N m)",
+              f"ramp {r:g} s: top speed held 1 s (m/s)",
+              f"lightest ball held {h:g} s at R = "
+              + " / ".join(f"{x:g}" for x in ABLATION_RADII) + " m"]
+    sources = [("none (proposed)", runs.row("circle", kind="proposed"),
+                runs.row("ramp", kind="proposed"),
+                [x for x in runs.rows("map")
+                 if x["controller.kind"] == "proposed"])]
+    for part in parts:
+        hold = f"ablate_{part}_hold"
+        sources.append((part, runs.row(f"ablate_{part}_circle"),
+                        runs.row(f"ablate_{part}_ramp"),
+                        runs.rows(hold) if runs.has(hold) else None))
+    sources.append(("baseline", runs.row("circle", kind="baseline"),
+                    runs.row("ramp", kind="baseline"),
+                    [x for x in runs.rows("map")
+                     if x["controller.kind"] == "baseline"]))
+    def get(row, key):
+        return None if row is None else row.get(key)
+
+    rows = []
+    for label, circle, ramp, hold in sources:
+        rows.append([
+            label, _up(circle), _fmt(get(circle, "ball_position_rmse_m")),
+            _fmt(get(circle, "contact_force_mse_n2"), 4),
+            _fmt(get(circle, "ball_torque_tracking_rmse_nm")),
+            _fmt(get(ramp, "ball_speed_max_mps")),
+            "—" if hold is None else
+            " / ".join(_lightest_at(hold, x) for x in ABLATION_RADII)])
+    return Table("ablation", "Ablation: one part of the proposed controller "
+                 "switched off at a time", header, rows,
+                 "controller.ablate=[part]; `none` and `baseline` are the "
+                 "circle, ramp and map runs above.")
+
+
+def _runs_table(runs):
+    rows = []
+    for name, result in runs.results.items():
+        for row in result.rows:
+            values = ", ".join(f"{k}={row[k]}" for k in result.sweep.keys)
+            rows.append([name, values or "-", _up(row),
+                         _fmt(row.get("ball_position_rmse_m")),
+                         _fmt(row.get("contact_force_mse_n2"), 4),
+                         _fmt(row.get("ball_speed_max_mps")),
+                         _fmt(row.get("real_time_factor"), 2),
+                         f"runs/{name}/cases/{row['case']}/"])
+    return Table("runs", "Every run", ["experiment", "case", "outcome",
+                                       "position RMSE (m)",
+                                       "force MSE (N²)",
+                                       "top speed (m/s)", "real-time factor",
+                                       "folder"], rows)
+
