@@ -1,11 +1,13 @@
 # One command sets everything up and runs something:
 #   make demo        the main demo (ball_circle), outputs in runs/ball_circle/
-#   make test        the test suite (fast; what CI runs)
+#   make test        the test suite (fast; what CI runs after make lint)
+#   make lint        ruff over the project's own files (pyproject [tool.ruff])
 #   make acceptance  the slow acceptance runs (the issues' figures)
 #   make bench       timing figures (benchmarks/), the sweep's speed-up too
 #   make report-quick  the paper's experiments, short versions (a few minutes)
 #   make report      the paper's experiments in full, runs/report/index.html,
-#                    and their tables into README.md (between its markers)
+#                    and their tables into docs/results.md (between its
+#                    markers)
 #   make browser-check  the report's page and a replay in headless Chromium
 #                    (installs Debian's chromium when missing)
 # Each creates .venv (with a Python >= 3.12 found by scripts/find_python.sh)
@@ -15,7 +17,8 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test acceptance bench report report-quick browser-check venv clean
+.PHONY: demo test lint acceptance bench report report-quick browser-check venv \
+	clean
 
 venv: $(STAMP)
 
@@ -33,6 +36,12 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q
 
+# The folders of the project's own Python files.
+LINT_PATHS := drake_ballbot tests examples benchmarks models scripts
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check $(LINT_PATHS)
+
 acceptance: $(STAMP)
 	$(PY) -m pytest -q -m slow
 
@@ -45,7 +54,7 @@ report-quick: $(STAMP)
 	$(VENV)/bin/ballbot report --quick
 
 report: $(STAMP)
-	$(VENV)/bin/ballbot report --readme README.md
+	$(VENV)/bin/ballbot report --readme docs/results.md
 
 browser-check: $(STAMP)
 	@command -v chromium >/dev/null 2>&1 || { \
