@@ -8,8 +8,9 @@
 #   make report      the paper's experiments in full, runs/report/index.html,
 #                    and their tables into docs/results.md (between its
 #                    markers)
-#   make browser-check  the report's page and a replay in headless Chromium
-#                    (installs Debian's chromium when missing)
+#   make browser-check  the report's page and a replay in headless Chromium:
+#                    the replay frames the robot (installs Debian's chromium
+#                    when missing)
 # Each creates .venv (with a Python >= 3.12 found by scripts/find_python.sh)
 # and installs the package into it when missing or out of date.
 
@@ -61,7 +62,7 @@ browser-check: $(STAMP)
 		echo "installing Debian's chromium (apt-get)"; \
 		apt-get update -q && DEBIAN_FRONTEND=noninteractive \
 		apt-get install -y -q --no-install-recommends chromium; }
-	$(PY) -m pytest -q -m slow tests/test_browser.py
+	$(PY) -m pytest -q -m slow tests/test_browser.py tests/test_replay_view.py
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache

@@ -22,6 +22,7 @@ from pydrake.geometry import (
     AddRigidHydroelasticProperties,
     Box,
     CollisionFilterDeclaration,
+    Cylinder,
     GeometrySet,
     HalfSpace,
     ProximityProperties,
@@ -46,6 +47,10 @@ if not robot.URDF_PATH.is_file():
     robot.URDF_PATH = resources.model_file("mini_cheetah.urdf")
 
 GROUND_SIZE = 60.0  # visual box edge (m); Meshcat does not draw half-spaces.
+BALL_COLOR = np.array([0.95, 0.55, 0.15, 1.0])         # orange
+BALL_STRIPE_COLOR = np.array([0.12, 0.25, 0.75, 1.0])  # blue
+BALL_STRIPE_RADIUS = 1.004   # of the ball's radius: the rim stands out
+BALL_STRIPE_WIDTH = 0.08     # of the ball's radius
 
 
 @dc.dataclass
@@ -131,14 +136,17 @@ def _add_ball(plant, ball):
                                     Sphere(ball.radius), "ball_collision",
                                     props)
     plant.RegisterVisualGeometry(body, RigidTransform(), Sphere(ball.radius),
-                                 "ball_visual",
-                                 np.array([0.95, 0.55, 0.15, 0.85]))
-    # Dots on the surface so that the ball's rotation can be seen.
-    marker = Sphere(0.06 * ball.radius)
-    for i, axis in enumerate(np.vstack([np.eye(3), -np.eye(3)])):
-        plant.RegisterVisualGeometry(
-            body, RigidTransform(axis * ball.radius), marker,
-            f"ball_marker_{i}", np.array([0.1, 0.1, 0.45, 1.0]))
+                                 "ball_visual", BALL_COLOR)
+    # Three stripes along great circles, so that the ball's rotation can be
+    # seen: thin discs a little wider than the sphere, whose rims alone
+    # show (visual geometry only; the collision sphere is the one above).
+    stripe = Cylinder(BALL_STRIPE_RADIUS * ball.radius,
+                      BALL_STRIPE_WIDTH * ball.radius)
+    for i, R_BS in enumerate((RotationMatrix(),
+                              RotationMatrix.MakeXRotation(np.pi / 2),
+                              RotationMatrix.MakeYRotation(np.pi / 2))):
+        plant.RegisterVisualGeometry(body, RigidTransform(R_BS), stripe,
+                                     f"ball_stripe_{i}", BALL_STRIPE_COLOR)
     return instance, body
 
 
