@@ -1,8 +1,8 @@
 """Summary figures of a run, computed from its log (never set by hand).
 
-Every key of README "summary.json" is present; figures that do not apply to
-the run (ball figures on flat ground, controller timings of the stand
-controller) are None.  Tracking figures skip the first
+Every key of docs/usage.md "summary.json" is present; figures that do not
+apply to the run (ball figures on flat ground, controller timings of the
+stand controller) are None.  Tracking figures skip the first
 `metrics.settle_time` seconds.
 """
 

@@ -1,5 +1,5 @@
-"""The ball's rocking under the robot (README "Why turning loses light
-balls"): for each run folder with a log.npz, the RMS of the ball's
+"""The ball's rocking under the robot (docs/design.md, "The rocking
+mode"): for each run folder with a log.npz, the RMS of the ball's
 velocity along and across the robot's heading after `--after` s, and the
 frequency at which each peaks.
 

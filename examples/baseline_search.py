@@ -1,5 +1,5 @@
-"""The search that gave the baseline controller its own gains (README "The
-baseline's own gains").
+"""The search that gave the baseline controller its own gains
+(docs/design.md, "The baseline's own gains").
 
 The paper tuned its baseline separately from the proposed controller; so
 does this project.  Stage 1 samples the baseline's ball PD gains, its swing

@@ -1,4 +1,4 @@
-"""The push table (README "Pushes"): impulses on the trunk while holding the
+"""The push table (docs/estimation.md): impulses on the trunk while holding the
 ball and while rolling the circle, forward and lateral, with the true state
 and with the state estimator; survived or not.
 

@@ -3,7 +3,7 @@
 Run `python models/generate_mini_cheetah.py` after changing a number here; the
 test suite checks that the committed URDF matches this script's output.
 
-Conventions (see README "Model"):
+Conventions (see docs/model.md):
   * Trunk frame B: x forward, y left, z up, origin at the trunk box centre.
   * Legs FR, FL, HR, HL; per leg the joints abad (about +x), hip and knee
     (both about -y, so a positive hip or knee angle swings the foot forward,
@@ -31,7 +31,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-FOOT_RADIUS = 0.02  # m; documented in README; the foot point is its centre.
+FOOT_RADIUS = 0.02  # m (docs/model.md); the foot point is its centre.
 # Leg collision shapes (m), sized to the links' visual extent.
 THIGH_CAPSULE_RADIUS = 0.018
 KNEE_SPHERE_RADIUS = 0.022

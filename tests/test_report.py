@@ -1,7 +1,7 @@
 """`ballbot report` (drake_ballbot.experiments.report): the experiment set
 runs through the sweep engine and writes index.html whose every image
-exists, results.md with the README's tables, and a rerun resumes; bad input
-exits 2 with one line before anything runs.
+exists, results.md with the tables of docs/results.md, and a rerun
+resumes; bad input exits 2 with one line before anything runs.
 
 The runs are 0.2 s long (the report's smoke duration): the page and its
 plumbing are what is tested here, not the numbers."""
@@ -163,3 +163,15 @@ def test_bad_report_input_exits_2_with_one_line(args, fragments, tmp_path,
         assert fragment in lines[0], (fragment, lines[0])
     assert "Traceback" not in captured.err
     assert not (out / "runs").exists()
+
+
+def test_readme_option_writes_docs_results_by_default():
+    """`ballbot report --readme` (no FILE) writes the tables into
+    docs/results.md, the page that holds the markers; a FILE still wins."""
+    from pathlib import Path
+    parser = cli._parser()
+    assert parser.parse_args(["report", "--readme"]).readme == Path(
+        "docs/results.md")
+    assert parser.parse_args(["report", "--readme", "x.md"]).readme == Path(
+        "x.md")
+    assert parser.parse_args(["report"]).readme is None

@@ -16,7 +16,7 @@ BLOCK = 1024
 # The time before each controller tick at which the sensors are sampled and
 # the estimator runs: the plant is discrete, so its state there is the one
 # the controller would read at the tick, and the estimate is ready for it
-# (no extra tick of delay; see README "Sensors and estimation").
+# (no extra tick of delay; see docs/estimation.md, "Timing").
 SAMPLE_LEAD = 1e-4
 
 

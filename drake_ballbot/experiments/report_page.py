@@ -128,7 +128,8 @@ def _md_table(table):
 
 
 def results_markdown(tables, meta, notes):
-    """The README's results tables (every table but the list of runs)."""
+    """The results tables of docs/results.md (every table but the list of
+    runs)."""
     parts = [f"{html.unescape(meta_text(meta))}\n"]
     parts += [f"{n}\n" for n in notes]
     parts += [_md_table(t) for t in tables if t.key != "runs"]
