@@ -7,7 +7,7 @@ segments of 26 ms).  Leg i is in stance at cycle phase phi when
 
 The schedule is asked for several times per 2 ms control tick (the
 scheduler, the foothold planner, the estimator), so a Gait keeps its tables
-as arrays and each query computes the legs' phases once.
+as arrays and each query is one compiled call (gait_kernels.py).
 """
 
 import dataclasses as dc
@@ -15,6 +15,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_ballbot.control import gait_kernels
 from drake_ballbot.control.ticks import (
     counted,
     declare_staged_update,
@@ -47,14 +48,16 @@ class Gait:
 
     def __post_init__(self):
         # The tables as arrays, once (the fields are frozen): offsets,
-        # stance fractions, and the swing fractions that divide a swing's
-        # progress (1 for a leg that never swings, whose swing never comes).
-        durations = np.asarray(self.durations, dtype=float)
+        # stance fractions, the swing fractions that divide a swing's
+        # progress (1 for a leg that never swings, whose swing never
+        # comes), and the swing durations (s).
+        durations = np.array(self.durations, dtype=float)
         for name, value in (
-                ("_offsets", np.asarray(self.offsets, dtype=float)),
+                ("_offsets", np.array(self.offsets, dtype=float)),
                 ("_durations", durations),
                 ("_swing_fractions",
-                 np.where(durations < 1.0, 1.0 - durations, 1.0))):
+                 np.where(durations < 1.0, 1.0 - durations, 1.0)),
+                ("_swing_time", (1.0 - durations) * self.cycle)):
             object.__setattr__(self, name, value)
 
     @property
@@ -65,25 +68,25 @@ class Gait:
     @property
     def swing_time(self):
         """Swing duration of each leg (s); 0 for a leg that never swings."""
-        return (1.0 - self._durations) * self.cycle
+        return self._swing_time.copy()
 
-    def _leg_phase(self, t):
-        """Phase of each leg inside its own cycle, relative to touch-down."""
-        phi = (t - self.start) / self.cycle
-        return np.mod(phi - self._offsets, 1.0)
+    def kernel_arguments(self):
+        """(start, cycle, offsets, stance fractions, swing fractions, swing
+        durations): the gait as gait_kernels' functions take it."""
+        return (float(self.start), float(self.cycle), self._offsets,
+                self._durations, self._swing_fractions, self._swing_time)
 
     def schedule(self, t):
         """(in_stance (4, bool), phase (4)) at time t: which legs are
         scheduled in stance, and the progress (0..1) of each through its
-        current stance or swing; from one evaluation of the legs'
-        phases."""
-        if t < self.start:
-            return np.ones(4, dtype=bool), np.zeros(4)
-        leg_phase = self._leg_phase(t)
-        in_stance = leg_phase < self._durations
-        stance_progress = leg_phase / self._durations
-        swing_progress = (leg_phase - self._durations) / self._swing_fractions
-        return in_stance, np.where(in_stance, stance_progress, swing_progress)
+        current stance or swing."""
+        contact, phase, _ = self.contact_phase_touchdown(t)
+        return contact > 0.5, phase
+
+    def contact_phase_touchdown(self, t):
+        """(contact (4, 1.0 in stance), phase (4), time to touch-down (4))
+        at time t, in one compiled call."""
+        return gait_kernels.schedule(float(t), *self.kernel_arguments())
 
     def contact(self, t):
         """1.0 for legs scheduled in stance at time t, else 0.0."""
@@ -95,7 +98,7 @@ class Gait:
 
     def time_to_touchdown(self, t):
         """Seconds until each leg's next touch-down (0 for a leg in stance)."""
-        return self.touchdown_in(*self.schedule(t))
+        return self.contact_phase_touchdown(t)[2]
 
     def touchdown_in(self, in_stance, phase):
         """time_to_touchdown from schedule(t)'s (in_stance, phase), for a
@@ -111,13 +114,18 @@ class Gait:
         return self.contact_at(t + (np.arange(horizon) + 0.5) * dt)
 
     def contact_at(self, times):
-        """Contact of each leg at each of `times` (n), shape (n, 4)."""
-        times = times[:, None]
-        in_stance = np.mod((times - self.start) / self.cycle - self._offsets,
-                           1.0) < self._durations
-        # Every foot stands before the start (an | costs less than numpy's
-        # boolean-mask assignment).
-        return (in_stance | (times < self.start)).astype(float)
+        """Contact of each leg at each of `times` (n), shape (n, 4); every
+        foot stands before the start."""
+        return gait_kernels.contact_at(
+            np.array(times, dtype=float), self.start, self.cycle,
+            self._offsets, self._durations)
+
+    def scheduler_outputs(self, t, sample_offsets):
+        """(contact (4), phase (4), contact table at t + sample_offsets
+        (4 n, row-major)) at the tick t, in one compiled call."""
+        return gait_kernels.scheduler_tick(
+            float(t), self.start, self.cycle, self._offsets, self._durations,
+            self._swing_fractions, self._swing_time, sample_offsets)
 
 
 class GaitScheduler(LeafSystem):
@@ -142,6 +150,9 @@ class GaitScheduler(LeafSystem):
         self._held = {name: self.DeclareDiscreteState(size) for name, size in
                       (("contact", 4), ("phase", 4),
                        ("contact_table", 4 * horizon))}
+        # In the order of Gait.scheduler_outputs.
+        self._indices = [self._held[name] for name in
+                         ("contact", "phase", "contact_table")]
         declare_staged_update(self, period, "gait", self._update)
         for name, index in self._held.items():
             self.DeclareStateOutputPort(name, index)
@@ -149,10 +160,6 @@ class GaitScheduler(LeafSystem):
     @counted
     def _update(self, context, discrete_state):
         t = tick_time(context.get_time(), self._period)
-        in_stance, phase = self.gait.schedule(t)
-        for name, value in (
-                ("contact", in_stance.astype(float)),
-                ("phase", phase),
-                ("contact_table",
-                 self.gait.contact_at(t + self._sample_offsets).ravel())):
-            discrete_state.set_value(self._held[name], value)
+        for index, value in zip(self._indices, self.gait.scheduler_outputs(
+                t, self._sample_offsets)):
+            discrete_state.set_value(index, value)
