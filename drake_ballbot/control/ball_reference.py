@@ -58,76 +58,42 @@ path that starts away from the ball (the paper's circle) is joined gently;
 v_r_ref integrated (held within POSITION_LEASH of the trunk), its height the
 support under the hips plus `body_height`, roll and pitch zero, yaw from the
 path.  Every output is computed once per control tick and held
-(control/ticks.py).  At 500 Hz numpy's ~1 us per call on these 2- and
-3-vectors is most of the cost, so each term is computed once (the ease,
-the lean, d - lean), the support height on floats, and no numpy function
-whose Python wrapper costs more than its arithmetic (norm, clip) is used.
+(control/ticks.py), by one compiled call (ball_reference_kernels.py: at
+500 Hz numpy's ~1 us per call on these 2- and 3-vectors was most of the
+cost).
 
 Ablations (`ablate`): "lean_feedforward" drops the lean from v_r_ref,
 "relative_damping" damps the robot's own velocity (the paper's form).
 """
 
-import math
-
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot import robot
+from drake_ballbot.control import ball_reference_kernels as kernels
 from drake_ballbot.control.ball_model import BallParameters
+from drake_ballbot.control.ball_reference_kernels import (  # noqa: F401
+    FINITE_DIFFERENCE_STEP,
+    MAX_ACCELERATION,
+    MAX_CORRECTION,
+    POSITION_LEASH,
+    support_height,
+)
 from drake_ballbot.control.paths import make_path
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
     ROBOT_STATE_SIZE,
-    BallState,
     RobotState,
     com_offset_in_trunk,
 )
-from drake_ballbot.control.signals import planar_body_reference
 from drake_ballbot.control.ticks import (
     counted,
     declare_staged_update,
     tick_time,
 )
 
-POSITION_LEASH = 0.1  # m
-MAX_CORRECTION = 0.3  # m/s, bound on the path feedback velocity
-MAX_ACCELERATION = 0.5  # m/s^2, bound on the feed-forward acceleration
 ROBOT_MASS = robot.TOTAL_MASS
 GRAVITY = 9.81
-FINITE_DIFFERENCE_STEP = 0.01  # s, for the path's acceleration
-
-
-_NOMINAL_HIPS = [tuple(p) for p in robot.p_BF_nominal_xy.tolist()]
-
-
-def _bounded(v, limit):
-    """v (2) scaled down to length `limit` if longer."""
-    norm = math.hypot(v[0], v[1])
-    return v * (limit / norm) if norm > limit else v
-
-
-def z_cross(v):
-    """z x v for a horizontal vector v (2) -> (3)."""
-    return np.array([-v[1], v[0], 0.0])
-
-
-def support_height(p_WB_xy, yaw, p_WC, radius):
-    """Mean height of the foot centres on the sphere under the four hips:
-    the mean z of ball_model.drop_onto_sphere's points under the hips of
-    the trunk at p_WB_xy (xy) with `yaw`, on floats (four points are too
-    few for numpy to pay)."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    x_B, y_B = float(p_WB_xy[0]), float(p_WB_xy[1])
-    x_C, y_C, z_C = float(p_WC[0]), float(p_WC[1]), float(p_WC[2])
-    r_sq = (radius + robot.FOOT_RADIUS) ** 2
-    total = 0.0
-    for x, y in _NOMINAL_HIPS:
-        # The hip in W (xy), from the sphere's centre.
-        dx = x_B + (c * x - s * y) - x_C
-        dy = y_B + (s * x + c * y) - y_C
-        # On the upper half; beyond the sphere's extent, on its equator.
-        total += z_C + math.sqrt(max(r_sq - (dx * dx + dy * dy), 0.0))
-    return total / 4
 
 
 def rolling_inertia(ball):
@@ -185,6 +151,7 @@ class BallReference(LeafSystem):
         self.com_height = 2 * ball.radius + body_height + self._p_BCm[2]
         self.lean_per_acceleration = (
             (self.rho + self.com_height * ROBOT_MASS) / (ROBOT_MASS * GRAVITY))
+        self._settings = self._kernel_settings()
         self._robot = self.DeclareVectorInputPort("robot_state",
                                                   ROBOT_STATE_SIZE)
         self._ball = self.DeclareVectorInputPort("ball_state",
@@ -193,19 +160,35 @@ class BallReference(LeafSystem):
         self._held = {name: self.DeclareDiscreteState(size) for name, size in
                       (("body_reference", 12), ("ball_path", 4),
                        ("force_reference", 3), ("ball_torque_reference", 3))}
+        # Where each held vector sits in the kernel's output.
+        self._outputs = [
+            (self._xy if name == "xy" else self._held[name], (start, end))
+            for name, start, end in kernels.OUTPUTS]
         declare_staged_update(self, period, "reference", self._update,
                               initialize=self._initialize)
         for name, index in self._held.items():
             self.DeclareStateOutputPort(name, index)
 
-    # The terms, as functions of the plant state.
-    def _ease(self, t):
-        """Feedback fades in from start_time over ramp_time."""
-        tau = t - self.config.start_time
-        if tau <= 0:
-            return 0.0
-        ramp = self.config.ramp_time
-        return 1.0 if ramp <= 0 else min(1.0, tau / ramp)
+    def _kernel_settings(self):
+        """The numbers of ball_reference_kernels.reference_tick (SETTINGS).
+        """
+        g = self.gains
+        settings = dict(
+            start_time=self.config.start_time,
+            ramp_time=self.config.ramp_time, kp_path=g.kp_path,
+            kd_path=g.kd_path, kp_torque=g.kp_torque, kd_torque=g.kd_torque,
+            max_pd_acceleration=g.max_pd_acceleration,
+            kp_velocity=g.kp_velocity, kd_velocity=self.kd_velocity,
+            relative_damping=float(self.relative_damping), rho=self.rho,
+            com_height=self.com_height,
+            lean_per_acceleration=(self.lean_per_acceleration
+                                   if self.lean_feedforward else 0.0),
+            robot_mass=ROBOT_MASS, gravity=GRAVITY,
+            body_height=self.body_height, ball_radius=self.ball.radius,
+            p_BCm_x=self._p_BCm[0], p_BCm_y=self._p_BCm[1],
+            p_BCm_z=self._p_BCm[2])
+        return np.array([settings[name] for name in kernels.SETTINGS],
+                        dtype=float)
 
     def path_acceleration(self, t):
         """The path's acceleration at t, a central difference of its
@@ -214,35 +197,6 @@ class BallReference(LeafSystem):
         t_before = max(t - h, 0.0)
         return (self.path(t + h).v - self.path(t_before).v) / (
             t + h - t_before)
-
-    def lean(self, a):
-        """Where the centre of mass must lead the ball (2) to accelerate
-        with it at a."""
-        return (self.lean_per_acceleration * a if self.lean_feedforward
-                else np.zeros(2))
-
-    def references(self, a, a_pd, lean_error):
-        """(tau_b_ref (3), f_ref (3)) for the path's acceleration a, the PD
-        acceleration a_pd and the lean error d - lean (2) of the robot's
-        centre of mass where it is."""
-        tau = z_cross(self.rho * (a + a_pd)
-                      + ROBOT_MASS * GRAVITY * lean_error)
-        f_x, f_y = (ROBOT_MASS * a - self.rho / self.com_height * a_pd
-                    ).tolist()
-        return tau, np.array([f_x, f_y, 0.0])
-
-    def centre_of_mass_xy(self, state):
-        """p_Cm (xy): the trunk's origin plus R_WB p_BCm's first rows."""
-        return state.p_WB[:2] + state.R_WB[:2] @ self._p_BCm
-
-    def robot_velocity(self, state, v_ball, v_path, correction, lean_error):
-        """v_r_ref (2) from the path velocity, the path feedback
-        (unbounded) and the lean error d - lean."""
-        v_ball_cmd = v_path + _bounded(correction, MAX_CORRECTION)
-        damped = (state.v_WB[:2] - v_ball if self.relative_damping
-                  else state.v_WB[:2])
-        return (v_ball_cmd - self.gains.kp_velocity * lean_error
-                - self.kd_velocity * damped)
 
     def _initialize(self, context, discrete_state):
         state = RobotState.from_vector(self._robot.Eval(context))
@@ -256,38 +210,10 @@ class BallReference(LeafSystem):
     @counted
     def _compute(self, context, discrete_state, xy, step):
         t = tick_time(context.get_time(), self._period)
-        state = RobotState.from_vector(self._robot.Eval(context))
-        ball = BallState.from_vector(self._ball.Eval(context))
-        p_ball, v_ball = ball.p_WC[:2], ball.v_WC[:2]
-        point = self.path(t)
-        e_p, e_v = point.p - p_ball, point.v - v_ball
-        ease = self._ease(t)
-        g = self.gains
-        a = _bounded(self.path_acceleration(t), MAX_ACCELERATION)
-        # d - lean: the centre of mass's offset from the ball beyond the
-        # lean it needs.
-        lean_error = (self.centre_of_mass_xy(state) - p_ball) - self.lean(a)
-        v = self.robot_velocity(
-            state, v_ball, point.v,
-            ease * (g.kp_path * e_p + g.kd_path * e_v), lean_error)
-        a_pd = ease * (g.kp_torque * e_p + g.kd_torque * e_v)
-        if g.max_pd_acceleration > 0:
-            a_pd = _bounded(a_pd, g.max_pd_acceleration)
-        tau_ref, f_ref = self.references(a, a_pd, lean_error)
-        # On the leash: np.clip's bounds, without its Python wrapper.
-        p_WB_xy = state.p_WB[:2]
-        xy = np.minimum(np.maximum(xy + step * v, p_WB_xy - POSITION_LEASH),
-                        p_WB_xy + POSITION_LEASH)
-        z = support_height(xy, point.yaw, ball.p_WC,
-                           self.ball.radius) + self.body_height
-        (x, y), (vx, vy) = xy.tolist(), v.tolist()
-        ref = planar_body_reference(x, y, z, point.yaw, vx, vy,
-                                    point.yaw_rate)
-        discrete_state.set_value(self._xy, xy)
-        for name, value in (
-                ("body_reference", ref),
-                # BallPath's layout: x, y, vx, vy.
-                ("ball_path", np.concatenate([point.p, point.v])),
-                ("force_reference", f_ref),
-                ("ball_torque_reference", tau_ref)):
-            discrete_state.set_value(self._held[name], value)
+        # The kernel evaluates the path up to t + FINITE_DIFFERENCE_STEP.
+        self.path.cover(t + FINITE_DIFFERENCE_STEP)
+        out = kernels.reference_tick(
+            t, step, np.array(xy, dtype=float), self._robot.Eval(context),
+            self._ball.Eval(context), *self.path.arrays(), self._settings)
+        for index, (start, end) in self._outputs:
+            discrete_state.set_value(index, out[start:end])

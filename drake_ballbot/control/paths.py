@@ -7,18 +7,19 @@ callable path(t) -> PathPoint.  Paths start moving at
 `reference.ramp_time` (their time runs at a rate rising linearly from 0 to 1),
 the ramp path steps to its speed as in the paper's speed experiment.
 
-The reference evaluates its path three times per control tick (the point
-and a central difference for the acceleration), so the paths do their
-scalar arithmetic on floats (math) and build each returned vector once:
-numpy costs about a microsecond per call on these 2-vectors.
+A path is evaluated by a kernel (paths_kernels.py): the reference
+evaluates it three times per control tick (the point and a central
+difference for the acceleration) inside its own compiled tick
+(ball_reference_kernels.py), from the Path's arrays.
 """
 
-import bisect
 import dataclasses as dc
 import csv
 import math
 
 import numpy as np
+
+from drake_ballbot.control import paths_kernels
 
 
 @dc.dataclass
@@ -27,15 +28,6 @@ class PathPoint:
     v: np.ndarray        # ball centre velocity xy (2)
     yaw: float           # robot yaw reference
     yaw_rate: float
-
-
-def _eased_time(tau, ramp_time):
-    """Path time and its rate for a rate rising linearly over ramp_time."""
-    if tau <= 0:
-        return 0.0, 0.0
-    if ramp_time <= 0 or tau >= ramp_time:
-        return tau - 0.5 * max(ramp_time, 0.0), 1.0
-    return tau * tau / (2 * ramp_time), tau / ramp_time
 
 
 def read_waypoints(path):
@@ -78,43 +70,27 @@ def read_waypoints(path):
 
 class WaypointSpline:
     """C1 cubic Hermite (Catmull-Rom on non-uniform times) through (t, x, y)
-    with zero velocity at both ends; holds the end points outside."""
+    with zero velocity at both ends; holds the end points outside.  Its
+    knots are what paths_kernels.spline_point evaluates."""
 
     def __init__(self, rows):
-        self.t = rows[:, 0]
-        self.p = rows[:, 1:3]
+        self.t = np.array(rows[:, 0], dtype=float)
+        self.p = np.array(rows[:, 1:3], dtype=float)
         n = len(self.t)
         self.m = np.zeros_like(self.p)
         for i in range(1, n - 1):
             self.m[i] = ((self.p[i + 1] - self.p[i - 1])
                          / (self.t[i + 1] - self.t[i - 1]))
-        self._times = self.t.tolist()  # for bisect, as floats
-        # Segment i's knots (p_i, h m_i, p_i+1, h m_i+1), rows of a (4, 2)
-        # matrix that the Hermite basis multiplies.
-        self._knots = [np.array([self.p[i], (self.t[i + 1] - self.t[i])
-                                 * self.m[i], self.p[i + 1],
-                                 (self.t[i + 1] - self.t[i]) * self.m[i + 1]])
-                       for i in range(n - 1)]
+        # Segment i's knots (p_i, h m_i, p_i+1, h m_i+1), (n - 1, 4, 2).
+        h = np.diff(self.t)[:, None]
+        self.knots = np.ascontiguousarray(np.stack(
+            [self.p[:-1], h * self.m[:-1], self.p[1:], h * self.m[1:]],
+            axis=1))
 
     def __call__(self, t):
-        times = self._times
-        if t <= times[0]:
-            return self.p[0].copy(), np.zeros(2)
-        if t >= times[-1]:
-            return self.p[-1].copy(), np.zeros(2)
-        # The segment [t_i, t_i+1) holding t.
-        i = bisect.bisect_right(times, t) - 1
-        h = times[i + 1] - times[i]
-        s = (t - times[i]) / h
-        s2, s3 = s**2, s**3
-        # Rows: the basis (h00, h10, h01, h11) and its derivative in time.
-        basis = np.array([
-            [2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2,
-             s3 - s2],
-            [(6 * s2 - 6 * s) / h, (3 * s2 - 4 * s + 1) / h,
-             (-6 * s2 + 6 * s) / h, (3 * s2 - 2 * s) / h]])
-        p, v = basis @ self._knots[i]
-        return p, v
+        x, y, vx, vy = paths_kernels.spline_point(float(t), self.t,
+                                                  self.knots)
+        return np.array([x, y]), np.array([vx, vy])
 
 
 def _sinusoid_table(amplitude, wavelength, length):
@@ -128,95 +104,80 @@ def _sinusoid_table(amplitude, wavelength, length):
     return s, a
 
 
+class Path:
+    """A ball reference path: path(t) -> PathPoint, evaluated by
+    paths_kernels.path_point from the path's kind, numbers and tables
+    (which the ball reference's kernel reads directly)."""
+
+    def __init__(self, kind, parameters, table=None, spline=None,
+                 extend=None):
+        self.kind = kind
+        self.code = paths_kernels.KINDS.index(kind)
+        self.parameters = np.array(
+            [parameters.get(name, 0.0) for name in paths_kernels.PARAMETERS],
+            dtype=float)
+        self.table_s, self.table_a = (
+            table if table is not None else (np.zeros(1), np.zeros(1)))
+        self.knot_times, self.knots = (
+            (spline.t, spline.knots) if spline is not None
+            else (np.zeros(1), np.zeros((1, 4, 2))))
+        # extend(t) -> the longer sinusoid table when t goes beyond it.
+        self._extend = extend
+
+    def cover(self, t):
+        """Makes the tables hold the path up to time t (the sinusoid's arc
+        length table grows when a run goes further than planned)."""
+        if self._extend is not None:
+            table = self._extend(t, self.table_s, self.table_a)
+            if table is not None:
+                self.table_s, self.table_a = table
+
+    def arrays(self):
+        """The kernel's arguments after the time: (kind, parameters,
+        table_s, table_a, knot_times, knots)."""
+        return (self.code, self.parameters, self.table_s, self.table_a,
+                self.knot_times, self.knots)
+
+    def __call__(self, t):
+        t = float(t)
+        self.cover(t)
+        point = paths_kernels.path_point(*self.arrays(), t)
+        return PathPoint(point[0:2].copy(), point[2:4].copy(),
+                         float(point[4]), float(point[5]))
+
+
 def make_path(config, start_xy, start_yaw, waypoints=None, duration=600.0):
     """The path of `config.kind` starting at the ball's start point."""
-    start = np.asarray(start_xy, dtype=float)
-    x0, y0 = start.tolist()
+    x0, y0 = np.asarray(start_xy, dtype=float).tolist()
     kind = config.kind
-    u = np.array([np.cos(config.heading), np.sin(config.heading)])
-    n = np.array([-u[1], u[0]])
-    (ux, uy), (nx, ny) = u.tolist(), n.tolist()
-
-    def timed(t):
-        return max(0.0, t - config.start_time)
-
-    if kind == "hold":
-        return lambda t: PathPoint(start.copy(), np.zeros(2), start_yaw, 0.0)
-    if kind == "line":
-        def line(t):
-            s, rate = _eased_time(timed(t), config.ramp_time)
-            distance, speed = config.speed * s, config.speed * rate
-            return PathPoint(np.array([x0 + distance * ux,
-                                       y0 + distance * uy]),
-                             np.array([speed * ux, speed * uy]), start_yaw,
-                             0.0)
-        return line
+    if kind not in paths_kernels.KINDS:
+        raise ValueError(f"unknown ball path {kind!r}")
+    ux, uy = math.cos(config.heading), math.sin(config.heading)
+    parameters = dict(
+        x0=x0, y0=y0, yaw0=float(start_yaw),
+        start_time=config.start_time, ramp_time=config.ramp_time,
+        speed=config.speed, ux=ux, uy=uy, nx=-uy, ny=ux,
+        radius=config.radius, amplitude=config.amplitude,
+        wavenumber=2 * np.pi / config.wavelength, yaw_rate=config.yaw_rate,
+        acceleration=config.acceleration, top_speed=config.top_speed)
     if kind == "sinusoid":
-        k = 2 * np.pi / config.wavelength
         # Arc length -> along-axis coordinate, extended whenever a run goes
         # further than the table.
-        table = [_sinusoid_table(config.amplitude, config.wavelength,
-                                 config.speed * duration + config.wavelength)]
+        table = _sinusoid_table(config.amplitude, config.wavelength,
+                                config.speed * duration + config.wavelength)
 
-        def along_axis(s):
-            while s > table[0][0][-1]:
-                length = 2 * table[0][1][-1] + config.wavelength
-                table[0] = _sinusoid_table(config.amplitude,
-                                           config.wavelength, length)
-            return float(np.interp(s, *table[0]))
-
-        def sinusoid(t):
-            tau, rate = _eased_time(timed(t), config.ramp_time)
-            a = along_axis(config.speed * tau)
-            slope = config.amplitude * k * math.cos(k * a)
-            da = config.speed * rate / math.sqrt(1 + slope**2)
-            # p = start + a u + amplitude sin(k a) n, v = da (u + slope n).
-            offset = config.amplitude * math.sin(k * a)
-            p = np.array([x0 + a * ux + offset * nx, y0 + a * uy + offset * ny])
-            v = np.array([da * (ux + slope * nx), da * (uy + slope * ny)])
-            return PathPoint(p, v, start_yaw, 0.0)
-        return sinusoid
-    if kind == "circle":
-        r, v = config.radius, config.speed
-
-        def circle(t):
-            tau, rate = _eased_time(timed(t), config.ramp_time)
-            theta = tau * v / r
-            c, s = math.cos(theta), math.sin(theta)
-            # p = start + r (sin, -cos), v = speed (cos, sin).
-            speed = v * rate
-            return PathPoint(np.array([x0 + r * s, y0 - r * c]),
-                             np.array([speed * c, speed * s]),
-                             start_yaw + theta, rate * v / r)
-        return circle
-    if kind == "turn":
-        def turn(t):
-            tau, rate = _eased_time(timed(t), config.ramp_time)
-            return PathPoint(start.copy(), np.zeros(2),
-                             start_yaw + config.yaw_rate * tau,
-                             config.yaw_rate * rate)
-        return turn
-    if kind == "ramp":
-        v0, acc, top = config.speed, config.acceleration, config.top_speed
-
-        def ramp(t):
-            tau = timed(t)
-            if tau <= 0:
-                return PathPoint(start.copy(), np.zeros(2), start_yaw, 0.0)
-            t_top = (top - v0) / acc if acc > 0 and top > v0 else 0.0
-            if tau < t_top:
-                speed = v0 + acc * tau
-                s = v0 * tau + 0.5 * acc * tau**2
-            else:
-                speed = max(top, v0) if acc > 0 else v0
-                s = v0 * t_top + 0.5 * acc * t_top**2 + speed * (tau - t_top)
-            return PathPoint(start + s * u, speed * u, start_yaw, 0.0)
-        return ramp
+        def extend(t, table_s, table_a):
+            tau, _ = paths_kernels.eased_time(
+                max(0.0, t - config.start_time), config.ramp_time)
+            s = config.speed * tau
+            if s <= table_s[-1]:
+                return None
+            while s > table_s[-1]:
+                length = 2 * table_a[-1] + config.wavelength
+                table_s, table_a = _sinusoid_table(
+                    config.amplitude, config.wavelength, length)
+            return table_s, table_a
+        return Path(kind, parameters, table=table, extend=extend)
     if kind == "waypoints":
-        spline = WaypointSpline(waypoints)
-
-        def through_waypoints(t):
-            p, v = spline(timed(t))
-            return PathPoint(p, v, start_yaw, 0.0)
-        return through_waypoints
-    raise ValueError(f"unknown ball path {kind!r}")
+        return Path(kind, parameters, spline=WaypointSpline(waypoints))
+    return Path(kind, parameters)

@@ -1,0 +1,154 @@
+"""Kernels: the ball reference's tick (control/ball_reference.py) in one
+compiled call: the path's point and acceleration (paths_kernels.py), the
+paper's PD terms with the lean (f_ref, tau_b_ref), the commanded robot
+velocity, the desired trunk position on its leash and the support height
+under the hips.  The formulas are those of ball_reference.py's docstring.
+"""
+
+import math
+
+import numpy as np
+
+from drake_ballbot import jit, robot
+from drake_ballbot.control.feet_kernels import trunk_rotation
+from drake_ballbot.control.paths_kernels import path_point
+
+POSITION_LEASH = 0.1  # m
+MAX_CORRECTION = 0.3  # m/s, bound on the path feedback velocity
+MAX_ACCELERATION = 0.5  # m/s^2, bound on the feed-forward acceleration
+FINITE_DIFFERENCE_STEP = 0.01  # s, for the path's acceleration
+
+# The reference's numbers (BallReference builds them once), by name.
+SETTINGS = ("start_time", "ramp_time", "kp_path", "kd_path", "kp_torque",
+            "kd_torque", "max_pd_acceleration", "kp_velocity", "kd_velocity",
+            "relative_damping", "rho", "com_height", "lean_per_acceleration",
+            "robot_mass", "gravity", "body_height", "ball_radius", "p_BCm_x",
+            "p_BCm_y", "p_BCm_z")
+(START_TIME, RAMP_TIME, KP_PATH, KD_PATH, KP_TORQUE, KD_TORQUE, MAX_PD,
+ KP_VELOCITY, KD_VELOCITY, RELATIVE_DAMPING, RHO, COM_HEIGHT,
+ LEAN_PER_ACCELERATION, ROBOT_MASS, GRAVITY, BODY_HEIGHT, BALL_RADIUS,
+ P_BCM_X, P_BCM_Y, P_BCM_Z) = range(len(SETTINGS))
+
+# The tick's outputs, one vector: BodyReference (12), BallPath (4),
+# force_reference (3), ball_torque_reference (3), the desired trunk xy (2).
+OUTPUTS = (("body_reference", 0, 12), ("ball_path", 12, 16),
+           ("force_reference", 16, 19), ("ball_torque_reference", 19, 22),
+           ("xy", 22, 24))
+OUTPUT_SIZE = 24
+
+_NOMINAL_HIPS = np.ascontiguousarray(robot.p_BF_nominal_xy, dtype=float)
+_FOOT_RADIUS = robot.FOOT_RADIUS
+# planar_body_reference's fields (signals.BodyReference): x y z . . yaw
+# vx vy . . . wz.
+_X, _Y, _Z, _YAW, _VX, _VY, _WZ = 0, 1, 2, 5, 6, 7, 11
+
+
+@jit.kernel(jit.F8_1D, jit.F8, jit.F8_1D, jit.F8)
+def support_height(p_WB_xy, yaw, p_WC, radius):
+    """Mean height of the foot centres on the sphere under the four hips
+    of the trunk at p_WB_xy (xy) with `yaw`: the mean z of
+    ball_model.drop_onto_sphere's points under the hips."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    r_sq = (radius + _FOOT_RADIUS) ** 2
+    total = 0.0
+    for i in range(4):
+        x, y = _NOMINAL_HIPS[i, 0], _NOMINAL_HIPS[i, 1]
+        # The hip in W (xy), from the sphere's centre.
+        dx = p_WB_xy[0] + (c * x - s * y) - p_WC[0]
+        dy = p_WB_xy[1] + (s * x + c * y) - p_WC[1]
+        # On the upper half; beyond the sphere's extent, on its equator.
+        total += p_WC[2] + math.sqrt(max(r_sq - (dx * dx + dy * dy), 0.0))
+    return total / 4
+
+
+@jit.kernel(jit.F8, jit.F8, jit.F8)
+def bounded(x, y, limit):
+    """(x, y) scaled down to length `limit` if longer."""
+    norm = math.hypot(x, y)
+    if norm > limit:
+        return x * (limit / norm), y * (limit / norm)
+    return x, y
+
+
+@jit.kernel(jit.F8, jit.F8, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.I8,
+            jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_3D, jit.F8_1D)
+def reference_tick(t, step, xy, x_robot, x_ball, kind, path_parameters,
+                   table_s, table_a, knot_times, knots, settings):
+    """The reference at the tick t (OUTPUTS), the desired trunk xy moved
+    `step` seconds along the commanded velocity from `xy`.
+
+    x_robot (37), x_ball (13): the plant states; the path: its kind and
+    arrays (paths.Path.arrays); settings: SETTINGS."""
+    S = settings
+    out = np.zeros(OUTPUT_SIZE)
+    # The ball: centre p_WC, its velocity (xy).
+    px_b, py_b = x_ball[4], x_ball[5]
+    vx_b, vy_b = x_ball[10], x_ball[11]
+    point = path_point(kind, path_parameters, table_s, table_a, knot_times,
+                       knots, t)
+    e_px, e_py = point[0] - px_b, point[1] - py_b
+    e_vx, e_vy = point[2] - vx_b, point[3] - vy_b
+    # The feedback fades in from start_time over ramp_time.
+    since = t - S[START_TIME]
+    ease = 0.0
+    if since > 0:
+        ease = 1.0 if S[RAMP_TIME] <= 0 else min(1.0, since / S[RAMP_TIME])
+    # The path's acceleration: a central difference of its velocity
+    # (one-sided at t = 0), bounded.
+    h = FINITE_DIFFERENCE_STEP
+    t_before = max(t - h, 0.0)
+    after = path_point(kind, path_parameters, table_s, table_a, knot_times,
+                       knots, t + h)
+    before = path_point(kind, path_parameters, table_s, table_a, knot_times,
+                        knots, t_before)
+    ax, ay = bounded((after[2] - before[2]) / (t + h - t_before),
+                     (after[3] - before[3]) / (t + h - t_before),
+                     MAX_ACCELERATION)
+    # d - lean: the centre of mass's offset from the ball beyond the lean
+    # it needs (p_Cm = p_WB + R_WB p_BCm, xy).
+    R_WB = trunk_rotation(x_robot)
+    cm_x = x_robot[4] + (R_WB[0, 0] * S[P_BCM_X] + R_WB[0, 1] * S[P_BCM_Y]
+                         + R_WB[0, 2] * S[P_BCM_Z])
+    cm_y = x_robot[5] + (R_WB[1, 0] * S[P_BCM_X] + R_WB[1, 1] * S[P_BCM_Y]
+                         + R_WB[1, 2] * S[P_BCM_Z])
+    lean_x = S[LEAN_PER_ACCELERATION] * ax
+    lean_y = S[LEAN_PER_ACCELERATION] * ay
+    lean_error_x = (cm_x - px_b) - lean_x
+    lean_error_y = (cm_y - py_b) - lean_y
+    # v_r_ref = v_b_ref + sat(path feedback) - kp_v (d - lean) - kd_v v_rel.
+    cx, cy = bounded(ease * (S[KP_PATH] * e_px + S[KD_PATH] * e_vx),
+                     ease * (S[KP_PATH] * e_py + S[KD_PATH] * e_vy),
+                     MAX_CORRECTION)
+    damped_x, damped_y = x_robot[22], x_robot[23]     # v_WB (xy)
+    if S[RELATIVE_DAMPING] > 0:
+        damped_x, damped_y = damped_x - vx_b, damped_y - vy_b
+    vx = (point[2] + cx) - S[KP_VELOCITY] * lean_error_x - S[
+        KD_VELOCITY] * damped_x
+    vy = (point[3] + cy) - S[KP_VELOCITY] * lean_error_y - S[
+        KD_VELOCITY] * damped_y
+    # The PD as an acceleration, bounded in length.
+    a_pd_x = ease * (S[KP_TORQUE] * e_px + S[KD_TORQUE] * e_vx)
+    a_pd_y = ease * (S[KP_TORQUE] * e_py + S[KD_TORQUE] * e_vy)
+    if S[MAX_PD] > 0:
+        a_pd_x, a_pd_y = bounded(a_pd_x, a_pd_y, S[MAX_PD])
+    # tau_b_ref = z x [rho (a + a_pd) + M g (d - lean)];
+    # f_ref = M a - (rho / H) a_pd.
+    weight = S[ROBOT_MASS] * S[GRAVITY]
+    wx = S[RHO] * (ax + a_pd_x) + weight * lean_error_x
+    wy = S[RHO] * (ay + a_pd_y) + weight * lean_error_y
+    out[19], out[20] = -wy, wx
+    out[16] = S[ROBOT_MASS] * ax - S[RHO] / S[COM_HEIGHT] * a_pd_x
+    out[17] = S[ROBOT_MASS] * ay - S[RHO] / S[COM_HEIGHT] * a_pd_y
+    # The desired trunk xy, on its leash.
+    x = min(max(xy[0] + step * vx, x_robot[4] - POSITION_LEASH),
+            x_robot[4] + POSITION_LEASH)
+    y = min(max(xy[1] + step * vy, x_robot[5] - POSITION_LEASH),
+            x_robot[5] + POSITION_LEASH)
+    out[22], out[23] = x, y
+    trunk_xy = out[22:24]
+    z = support_height(trunk_xy, point[4], x_ball[4:7],
+                       S[BALL_RADIUS]) + S[BODY_HEIGHT]
+    out[_X], out[_Y], out[_Z], out[_YAW] = x, y, z, point[4]
+    out[_VX], out[_VY], out[_WZ] = vx, vy, point[5]
+    out[12:16] = point[0:4]
+    return out

@@ -1,0 +1,133 @@
+"""The ball reference's tick kernel (control/ball_reference_kernels.py)
+against the formulas of ball_reference.py's docstring evaluated here with
+numpy, on random robot and ball states, desired positions and times along
+a circle (its closed form): the path's acceleration by central
+differences, the lean, tau_b_ref, f_ref, the commanded robot velocity, the
+leash, and the height from the hips dropped onto the sphere; the robot's
+centre of mass from Drake's plant.  With and without the ablations."""
+
+import dataclasses as dc
+
+import numpy as np
+import pytest
+
+from drake_ballbot import robot
+from drake_ballbot.control import ball_reference_kernels as kernels
+from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
+from drake_ballbot.control.ball_reference import BallReference
+from drake_ballbot.control.robot_model import RobotModel, rpy_to_rotation
+from drake_ballbot.scenario import ReferenceConfig
+
+BALL = BallParameters(radius=0.8, mass=1.5, inertia=0.4 * 1.5 * 0.8**2)
+BODY_HEIGHT = 0.28
+START = np.array([0.2, -0.1])
+M, G = robot.TOTAL_MASS, 9.81
+
+
+@pytest.fixture(scope="module")
+def model():
+    return RobotModel()
+
+
+def _circle(config, t):
+    """Point and velocity (xy) and yaw, yaw rate of the circle at t."""
+    tau = max(t - config.start_time, 0.0)
+    ramp = config.ramp_time
+    s, rate = ((0.0, 0.0) if tau <= 0 else
+               (tau - ramp / 2, 1.0) if tau >= ramp else
+               (tau**2 / (2 * ramp), tau / ramp))
+    r, w = config.radius, config.speed / config.radius
+    theta = w * s
+    p = START + r * np.array([np.sin(theta), -np.cos(theta)])
+    v = config.speed * rate * np.array([np.cos(theta), np.sin(theta)])
+    return p, v, theta, w * rate
+
+
+def _bounded(v, limit):
+    norm = np.linalg.norm(v)
+    return v * limit / norm if norm > limit else v
+
+
+def _expected(system, model, t, step, xy, x, ball):
+    config, g = system.config, system.gains
+    p, v_path, yaw, yaw_rate = _circle(config, t)
+    p_b, v_b = ball[4:6], ball[10:12]
+    e_p, e_v = p - p_b, v_path - v_b
+    ease = float(np.clip((t - config.start_time) / config.ramp_time, 0, 1))
+    h = kernels.FINITE_DIFFERENCE_STEP
+    a = _bounded((_circle(config, t + h)[1] - _circle(config, max(
+        t - h, 0.0))[1]) / (t + h - max(t - h, 0.0)),
+        kernels.MAX_ACCELERATION)
+    model.update(x[:19], x[19:])
+    p_Cm = model.plant.CalcCenterOfMassPositionInWorld(model.context)[:2]
+    rho = BALL.mass * BALL.radius + BALL.inertia / BALL.radius
+    H = 2 * BALL.radius + BODY_HEIGHT + system._p_BCm[2]
+    lean = (rho + H * M) / (M * G) * a if system.lean_feedforward else 0 * a
+    lean_error = p_Cm - p_b - lean
+    relative = x[22:24] - v_b if system.relative_damping else x[22:24]
+    v = (v_path + _bounded(ease * (g.kp_path * e_p + g.kd_path * e_v),
+                           kernels.MAX_CORRECTION)
+         - g.kp_velocity * lean_error - system.kd_velocity * relative)
+    a_pd = _bounded(ease * (g.kp_torque * e_p + g.kd_torque * e_v),
+                    g.max_pd_acceleration)
+    torque = np.cross([0, 0, 1], [*(rho * (a + a_pd) + M * G * lean_error),
+                                  0])
+    force = np.array([*(M * a - rho / H * a_pd), 0.0])
+    xy = np.clip(xy + step * v, x[4:6] - kernels.POSITION_LEASH,
+                 x[4:6] + kernels.POSITION_LEASH)
+    hips = xy + robot.p_BF_nominal_xy @ rpy_to_rotation([0, 0, yaw])[
+        :2, :2].T
+    z = drop_onto_sphere(np.column_stack([hips, np.zeros(4)]), ball[4:7],
+                         BALL.radius + robot.FOOT_RADIUS)[:, 2].mean()
+    reference = np.zeros(12)
+    reference[[0, 1, 2, 5, 6, 7, 11]] = [*xy, z + BODY_HEIGHT, yaw, *v,
+                                         yaw_rate]
+    return np.concatenate([reference, p, v_path, force, torque, xy])
+
+
+def _random_states(rng):
+    x = np.zeros(37)
+    R = rpy_to_rotation([*rng.normal(scale=0.1, size=2),
+                         rng.uniform(-np.pi, np.pi)])
+    from pydrake.math import RotationMatrix
+    x[:4] = RotationMatrix(R).ToQuaternion().wxyz()
+    x[4:7] = [*(START + rng.normal(scale=0.3, size=2)), 2 * BALL.radius
+              + 0.3]
+    x[7:19] = np.tile(robot.STAND_JOINT_ANGLES, 4)
+    x[19:25] = rng.normal(scale=0.3, size=6)
+    ball = np.zeros(13)
+    ball[0] = 1.0
+    ball[4:7] = [*(START + rng.normal(scale=0.3, size=2)), BALL.radius]
+    ball[7:10] = rng.normal(scale=0.5, size=3)
+    ball[10:13] = [*rng.normal(scale=0.3, size=2), 0.0]
+    return x, ball
+
+
+@pytest.mark.parametrize("ablate", [(), ("lean_feedforward",),
+                                    ("relative_damping",)])
+def test_reference_tick_is_the_formulas(model, ablate):
+    config = dc.replace(ReferenceConfig(), kind="circle", start_time=1.0,
+                        ramp_time=2.0, radius=0.7, speed=0.3)
+    config = dc.replace(config, gains=dc.replace(config.gains, kp_path=0.5,
+                                                 kd_path=0.2))
+    system = BallReference(config, ball=BALL, body_height=BODY_HEIGHT,
+                           period=0.002, start_xy=START, ablate=ablate)
+    rng = np.random.default_rng(41)
+    for _ in range(40):
+        x, ball = _random_states(rng)
+        t = float(rng.choice([0.0, 0.004, rng.uniform(0.0, 12.0)]))
+        step = float(rng.choice([0.0, 0.002]))
+        xy = x[4:6] + rng.normal(scale=0.1, size=2)
+        got = kernels.reference_tick(t, step, xy, x, ball,
+                                     *system.path.arrays(), system._settings)
+        np.testing.assert_allclose(
+            got, _expected(system, model, t, step, xy, x, ball),
+            rtol=1e-10, atol=1e-10)
+
+
+def test_support_height_beyond_the_sphere_is_on_the_equator():
+    """A trunk far off a small ball: every hip lies beyond the sphere's
+    extent, the height is the centre's."""
+    p_WC = np.array([0.3, 0.2, 0.15])
+    assert kernels.support_height(np.array([2.0, 2.0]), 0.3, p_WC,
+                                  0.1) == pytest.approx(0.15, abs=1e-15)
