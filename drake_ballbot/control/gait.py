@@ -100,11 +100,6 @@ class Gait:
         """Seconds until each leg's next touch-down (0 for a leg in stance)."""
         return self.contact_phase_touchdown(t)[2]
 
-    def touchdown_in(self, in_stance, phase):
-        """time_to_touchdown from schedule(t)'s (in_stance, phase), for a
-        caller that has them already."""
-        return np.where(in_stance, 0.0, (1.0 - phase) * self.swing_time)
-
     def contact_table(self, t, horizon, dt):
         """Contact of each leg over the MPC horizon, shape (horizon, 4).
 
