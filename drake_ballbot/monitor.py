@@ -17,74 +17,46 @@ faulty signal), what it reads is watched too, and checked for non-finite
 values just before every controller tick, after the sensors and the
 estimator have produced it (estimation/noise.py, SAMPLE_LEAD): the run stops
 before the controller computes anything from a NaN (its robot model would
-refuse it).
+refuse it).  A check is one compiled call (monitor_kernels.py).
 """
 
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from drake_ballbot import robot
+from drake_ballbot import monitor_kernels as kernels
 from drake_ballbot.contact_forces import LEG_NAMES, ContactFlags
-from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.ticks import counted
 from drake_ballbot.estimation.noise import SAMPLE_LEAD
+from drake_ballbot.monitor_kernels import FALL_REASONS, NON_FINITE  # noqa
 
-FALL_REASONS = ("", "trunk touched the ground", "trunk touched the ball",
-                "roll beyond limit", "pitch beyond limit",
-                "no foot on the ball", "leg touched the ball",
-                "leg touched the ground", "foot on the ground",
-                "non-finite state")
 REASON = {name: index for index, name in enumerate(FALL_REASONS)}
-NON_FINITE = REASON["non-finite state"]
 NUM_CONTACT_FLAGS = len(ContactFlags._fields)
-
-_HALF_BOX = 0.5 * np.array(robot.TRUNK_COLLISION_BOX)
-_BOX_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
-                         for sz in (-1, 1)]) * _HALF_BOX
+_FOOT_BALL = [ContactFlags._fields.index(f"foot_ball_{leg}")
+              for leg in LEG_NAMES]
 
 
 def geometric_fall_reason(state, p_WC, ball_radius, config):
     """Index into FALL_REASONS of the first condition read from the state
-    alone (trunk clearance, tilt), 0 if none.  p_WC: ball centre or None."""
-    corners_W = state.p_WB + _BOX_CORNERS @ state.R_WB.T
-    if corners_W[:, 2].min() < config.trunk_clearance:
-        return REASON["trunk touched the ground"]
-    if p_WC is not None:
-        p_BC = state.R_WB.T @ (p_WC - state.p_WB)
-        closest = np.clip(p_BC, -_HALF_BOX, _HALF_BOX)
-        if np.linalg.norm(p_BC - closest) < (ball_radius
-                                             + config.trunk_clearance):
-            return REASON["trunk touched the ball"]
-    if abs(state.rpy[0]) > config.max_tilt:
-        return REASON["roll beyond limit"]
-    if abs(state.rpy[1]) > config.max_tilt:
-        return REASON["pitch beyond limit"]
-    return 0
+    (a RobotState) alone (trunk clearance, tilt), 0 if none.  p_WC: ball
+    centre or None."""
+    on_ball = p_WC is not None
+    return kernels.geometric_reason(
+        np.concatenate([state.q, state.v]),
+        np.array(p_WC if on_ball else np.zeros(3), dtype=float), on_ball,
+        float(ball_radius) if on_ball else 0.0,
+        float(config.trunk_clearance), float(config.max_tilt))
 
 
 def contact_fall_reason(flags, on_ball_scene):
     """Index into FALL_REASONS of the first fall read from the contact
     flags (ContactFlags), 0 if none."""
-    flags = ContactFlags(np.asarray(flags))
-    if flags.trunk_ground > 0.5:
-        return REASON["trunk touched the ground"]
-    if flags.trunk_ball > 0.5:
-        return REASON["trunk touched the ball"]
-    if flags.leg_ball > 0.5:
-        return REASON["leg touched the ball"]
-    if flags.leg_ground > 0.5:
-        return REASON["leg touched the ground"]
-    if on_ball_scene and any(
-            getattr(flags, f"foot_ground_{leg}") > 0.5 for leg in LEG_NAMES):
-        return REASON["foot on the ground"]
-    return 0
+    return kernels.contact_reason(np.array(flags, dtype=float),
+                                  bool(on_ball_scene))
 
 
 def feet_on_ball(flags):
     """Which feet (4 bools) touch the ball in the contact flags."""
-    flags = ContactFlags(np.asarray(flags))
-    return np.array([getattr(flags, f"foot_ball_{leg}") > 0.5
-                     for leg in LEG_NAMES])
+    return np.asarray(flags)[_FOOT_BALL] > 0.5
 
 
 class FallMonitor(LeafSystem):
@@ -113,6 +85,9 @@ class FallMonitor(LeafSystem):
         super().__init__()
         self._config = config
         self._ball_radius = ball_radius
+        # The kernel's ball numbers (a dummy ball state off the ball).
+        self._radius = float(ball_radius) if ball_radius is not None else 0.0
+        self._no_ball = np.zeros(13)
         self._off_ball_time = off_ball_time
         self._robot_port = self.DeclareVectorInputPort("robot_state", 37)
         self._contacts_port = self.DeclareVectorInputPort("contacts",
@@ -135,28 +110,24 @@ class FallMonitor(LeafSystem):
                 self._check_finite)
         self.DeclareStateOutputPort("status", self._state)
 
-    def _all_finite(self, context):
-        ports = [self._robot_port, self._ball_port, *self._watched]
-        return all(np.all(np.isfinite(port.Eval(context))) for port in ports
+    def _all_finite(self, context, ports=None):
+        ports = ([self._robot_port, self._ball_port, *self._watched]
+                 if ports is None else ports)
+        return all(kernels.all_finite(port.Eval(context)) for port in ports
                    if port is not None)
 
     def fall_reason(self, context, last_on_ball):
         """(reason index, updated last time a foot was on the ball)."""
-        t = context.get_time()
-        if not self._all_finite(context):
+        if self._watched and not self._all_finite(context, self._watched):
             return NON_FINITE, last_on_ball
-        state = RobotState.from_vector(self._robot_port.Eval(context))
-        flags = self._contacts_port.Eval(context)
         on_ball_scene = self._ball_port is not None
-        p_WC = self._ball_port.Eval(context)[4:7] if on_ball_scene else None
-        reason = (contact_fall_reason(flags, on_ball_scene)
-                  or geometric_fall_reason(state, p_WC, self._ball_radius,
-                                           self._config))
-        if on_ball_scene:
-            if feet_on_ball(flags).any() or t == 0:
-                last_on_ball = t
-            elif reason == 0 and t - last_on_ball > self._off_ball_time:
-                reason = REASON["no foot on the ball"]
+        reason, last_on_ball = kernels.fall_check(
+            context.get_time(), last_on_ball,
+            self._robot_port.Eval(context),
+            self._contacts_port.Eval(context),
+            self._ball_port.Eval(context) if on_ball_scene else self._no_ball,
+            on_ball_scene, self._radius, self._config.trunk_clearance,
+            self._config.max_tilt, self._off_ball_time)
         return reason, last_on_ball
 
     @counted
