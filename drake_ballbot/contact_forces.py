@@ -5,7 +5,9 @@ Turns the plant's abstract ContactResults into vectors that can be logged
 and read by the fall monitor: the total force on each foot (on the robot, in
 W), and flags for each kind of contact between the robot's parts (feet;
 legs: thighs, knees, shanks; trunk) and the environment (ball, ground).
-Point-pair and hydroelastic contacts are both attributed by geometry.
+Point-pair and hydroelastic contacts are both attributed by geometry (by
+the geometries' integer ids; a contact without a robot geometry, the ball
+on the ground, is skipped without reading its force).
 """
 
 import numpy as np
@@ -13,6 +15,8 @@ from pydrake.common.containers import namedview
 from pydrake.common.value import Value
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from drake_ballbot.control.ticks import counted
 
 LEG_NAMES = ("FR", "FL", "HR", "HL")
 
@@ -24,6 +28,8 @@ ContactFlags = namedview("ContactFlags", [
 
 _FOOT, _LEG, _TRUNK = "foot", "leg", "trunk"
 _BALL, _GROUND = "ball", "ground"
+_FLAG = {name: index for index, name in enumerate(ContactFlags._fields)}
+NUM_FORCES = 12
 
 
 class ContactForceReporter(LeafSystem):
@@ -33,13 +39,16 @@ class ContactForceReporter(LeafSystem):
         foot_forces (12): force on each foot from whatever it touches (W).
         foot_on_ball (4): 1 where a foot touches the ball.
         contacts (12): ContactFlags.
+    The outputs share one summary of the contact results, computed when a
+    reader (the fall monitor, the loggers) asks for it after the plant
+    stepped, never per plant step otherwise (counted: `evaluations`).
     """
 
     def __init__(self, plant, foot_bodies, ball_body=None, *, leg_bodies=(),
                  trunk_body=None):
         super().__init__()
-        # geometry -> (part, foot index or None) for the robot;
-        # geometry -> ball/ground for the environment.
+        # geometry id -> (part, foot index or None) for the robot;
+        # geometry id -> ball/ground for the environment.
         self._robot_part = {}
         for i, body in enumerate(foot_bodies):
             self._add(plant, body, (_FOOT, i))
@@ -48,12 +57,22 @@ class ContactForceReporter(LeafSystem):
         if trunk_body is not None:
             self._add(plant, trunk_body, (_TRUNK, None))
         self._environment = {
-            g: _GROUND for g in plant.GetCollisionGeometriesForBody(
-                plant.world_body())}
+            g.get_value(): _GROUND for g in
+            plant.GetCollisionGeometriesForBody(plant.world_body())}
         if ball_body is not None:
             self._environment.update({
-                g: _BALL for g in plant.GetCollisionGeometriesForBody(
-                    ball_body)})
+                g.get_value(): _BALL for g in
+                plant.GetCollisionGeometriesForBody(ball_body)})
+        # (robot geometry id, environment geometry id or None) -> the
+        # contact's flag index (None: no flag), and the foot index or None.
+        self._flag = {}
+        for robot_id, (kind, foot) in self._robot_part.items():
+            for other_id, where in [*self._environment.items(),
+                                    (None, None)]:
+                name = (None if where is None else
+                        f"foot_{where}_{LEG_NAMES[foot]}" if kind == _FOOT
+                        else f"{kind}_{where}")
+                self._flag[robot_id, other_id] = (_FLAG.get(name), foot)
         self._input = self.DeclareAbstractInputPort(
             "contact_results", Value(ContactResults()))
         # One pass over the contact results per context serves all outputs.
@@ -71,42 +90,54 @@ class ContactForceReporter(LeafSystem):
 
     def _add(self, plant, body, part):
         for geometry in plant.GetCollisionGeometriesForBody(body):
-            self._robot_part[geometry] = part
+            self._robot_part[geometry.get_value()] = part
 
     def summarize(self, results):
         """(4x3 forces on the feet, ContactFlags) of a ContactResults."""
-        forces = np.zeros((4, 3))
-        flags = ContactFlags(np.zeros(len(ContactFlags._fields)))
-        pairs = []
+        summary = self.summary_vector(results)
+        return (summary[:NUM_FORCES].reshape(4, 3),
+                ContactFlags(summary[NUM_FORCES:]))
+
+    def summary_vector(self, results):
+        """[forces on the feet (12), ContactFlags (12)] of a ContactResults.
+        """
+        summary = np.zeros(NUM_FORCES + len(ContactFlags._fields))
+        robot = self._robot_part
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
-            pairs.append((info.point_pair().id_A, info.point_pair().id_B,
-                          info.contact_force()))   # force on B
+            pair = info.point_pair()
+            id_A, id_B = pair.id_A.get_value(), pair.id_B.get_value()
+            if id_A in robot or id_B in robot:
+                # contact_force is the force on B.
+                self._attribute(summary, id_A, id_B, info.contact_force())
         for k in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(k)
             surface = info.contact_surface()
-            # F_Ac_W is the force on the body of geometry M; on N it is -F.
-            pairs.append((surface.id_N(), surface.id_M(),
-                          info.F_Ac_W().translational()))
-        for id_A, id_B, f_on_B in pairs:
-            for robot_id, other_id, sign in ((id_B, id_A, 1.0),
-                                             (id_A, id_B, -1.0)):
-                part = self._robot_part.get(robot_id)
-                if part is None:
-                    continue
-                where = self._environment.get(other_id)
-                kind, foot = part
-                if kind == _FOOT:
-                    forces[foot] += sign * f_on_B
-                    if where is not None:
-                        setattr(flags, f"foot_{where}_{LEG_NAMES[foot]}", 1.0)
-                elif where is not None:
-                    setattr(flags, f"{kind}_{where}", 1.0)
-        return forces, flags
+            id_N, id_M = surface.id_N().get_value(), surface.id_M().get_value()
+            if id_N in robot or id_M in robot:
+                # F_Ac_W is the force on the body of geometry M; on N -F.
+                self._attribute(summary, id_N, id_M,
+                                info.F_Ac_W().translational())
+        return summary
 
+    def _attribute(self, summary, id_A, id_B, f_on_B):
+        """Adds a contact between geometries A and B (force f_on_B on B)
+        to the summary: the force to a foot's, the contact's flag."""
+        environment = self._environment
+        for robot_id, other_id, sign in ((id_B, id_A, 1.0),
+                                         (id_A, id_B, -1.0)):
+            if robot_id not in self._robot_part:
+                continue
+            flag, foot = self._flag[
+                robot_id, other_id if other_id in environment else None]
+            if foot is not None:
+                summary[3 * foot:3 * foot + 3] += sign * f_on_B
+            if flag is not None:
+                summary[NUM_FORCES + flag] = 1.0
+
+    @counted
     def _calc_summary(self, context, value):
-        forces, flags = self.summarize(self._input.Eval(context))
-        value.set_value(np.concatenate([forces.ravel(), flags[:]]))
+        value.set_value(self.summary_vector(self._input.Eval(context)))
 
     def _summary_of(self, context):
         return self._summary.Eval(context)

@@ -2,14 +2,20 @@
 ball and on flat ground, every 500 Hz controller system computes its
 outputs exactly once per control tick (plus once at initialization), the
 MPC once per MPC step, whatever reads their outputs and however often the
-plant steps; and the staged updates come in the order of the data flow,
-each before the tick it computes for."""
+plant steps; the fall monitor checks once per check period and the contact
+reporter summarizes the contact results only when its readers (the
+monitor's checks, the log's samples) ask, once for all its outputs, never
+per plant step; and the staged updates come in the order of the data
+flow, each before the tick it computes for."""
+
+import functools
 
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
 from drake_ballbot import scene as scene_module
+from drake_ballbot.control import ticks
 from drake_ballbot.control.ticks import (
     STAGE_LEAD,
     STAGES,
@@ -24,6 +30,7 @@ from conftest import DIAGRAMS
 DURATION = 0.3
 
 
+@functools.lru_cache(maxsize=None)
 def _run(name):
     scenario = load_scenario(DIAGRAMS / f"{name}.yaml",
                              ["output.replay=false"])
@@ -32,14 +39,19 @@ def _run(name):
     context = simulator.get_mutable_context()
     scene_module.set_initial_state(
         sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(context))
-    simulator.Initialize()
-    simulator.AdvanceTo(DURATION)
-    return scenario, sim.controller.systems
+    ticks.RECORD_CALLS = True    # the contact reporter's times
+    try:
+        simulator.Initialize()
+        simulator.AdvanceTo(DURATION)
+    finally:
+        ticks.RECORD_CALLS = False
+    return scenario, sim
 
 
 @pytest.mark.parametrize("name", ["ball_hold", "flat_trot"])
 def test_each_system_computes_once_per_tick(name):
-    scenario, systems = _run(name)
+    scenario, sim = _run(name)
+    systems = sim.controller.systems
     period = scenario.controller.wbic.period
     ticks = int(round(DURATION / period))
     for part in ("gait", "reference", "footholds", "swing", "wbic"):
@@ -48,6 +60,33 @@ def test_each_system_computes_once_per_tick(name):
     mpc_period = scenario.controller.mpc.period
     assert systems["mpc"].evaluations == int(np.ceil(DURATION / mpc_period)
                                              ) + 1
+
+
+def _multiples(period, duration, last=True):
+    """The multiples of `period` in [0, duration] ([0, duration) without
+    `last`), in microseconds."""
+    count = int(np.floor(duration / period + 1e-9)) + 1
+    times = {round(k * period * 1e6) for k in range(count)}
+    return times if last else times - {round(duration * 1e6)}
+
+
+@pytest.mark.parametrize("name", ["ball_hold", "flat_trot"])
+def test_monitor_and_contact_reporter_only_when_read(name):
+    scenario, sim = _run(name)
+    # The discrete updates due at the run's end time come with the next
+    # step (as the controller's ticks).
+    checks = _multiples(scenario.fall.check_period, DURATION, last=False)
+    assert sim.monitor.evaluations == len(checks)
+    # Read by the monitor's checks and the log's samples (three outputs,
+    # one summary): at most once per check and per sample (at a time with
+    # both, the log samples at the end of the step and the check comes
+    # with the next one, after the simulator has set the time again).
+    samples = _multiples(scenario.output.log_period, DURATION)
+    reporter = sim.diagram.GetSubsystemByName("contact_forces")
+    steps = int(round(DURATION / scenario.plant.time_step))
+    assert 0 < reporter.evaluations <= len(samples) + len(checks) < steps
+    times = {round(t * 1e6) for t, _ in reporter.call_log}
+    assert times <= samples | checks
 
 
 def test_stages_run_in_data_flow_order_before_their_tick():
