@@ -10,6 +10,7 @@ import dataclasses as dc
 
 import numpy as np
 import pytest
+from pydrake.math import RotationMatrix
 
 from drake_ballbot import robot
 from drake_ballbot.control import ball_reference_kernels as kernels
@@ -89,7 +90,6 @@ def _random_states(rng):
     x = np.zeros(37)
     R = rpy_to_rotation([*rng.normal(scale=0.1, size=2),
                          rng.uniform(-np.pi, np.pi)])
-    from pydrake.math import RotationMatrix
     x[:4] = RotationMatrix(R).ToQuaternion().wxyz()
     x[4:7] = [*(START + rng.normal(scale=0.3, size=2)), 2 * BALL.radius
               + 0.3]

@@ -194,3 +194,50 @@ def test_foot_placement_qp_data_are_the_per_foot_blocks():
             atol=1e-12)
         np.testing.assert_array_equal(b, np.r_[np.zeros(n),
                                                np.full(6 * n, -0.05)])
+
+
+def test_foot_placement_problem_and_result_are_the_plain_ones():
+    """The QP's legs (swing legs loaded somewhere in the plan), their
+    forces at their first loaded step and their geometry at the landed
+    heuristic footholds; then the displacements spread to the four legs
+    and the touch-down torque errors before and after."""
+    rng = np.random.default_rng(55)
+    p_BCm = np.array([0.01, -0.005, -0.02])
+    for _ in range(30):
+        x, _, ball, R = _states(rng)
+        contact = rng.integers(0, 2, size=4).astype(float)
+        plan = rng.normal(size=(10, 4, 3))
+        plan[rng.uniform(size=(10, 4)) < 0.6] = 0.0
+        heuristic = x[4:7] + rng.normal(scale=0.15, size=(4, 3))
+        ttd = rng.uniform(0.0, 0.2, size=4) * (1 - contact)
+        legs, f, r, r_b, p_b, p_WG = kernels.foot_placement_problem(
+            x, plan, contact, heuristic, ball, ttd, RADIUS, p_BCm)
+        loaded = np.abs(plan).sum(axis=2) > 0
+        expected_legs = np.flatnonzero((contact == 0) & loaded.any(axis=0))
+        np.testing.assert_array_equal(legs, expected_legs)
+        centres = ball[4:7] + ttd[:, None] * ball[10:13]
+        landed = _drop(heuristic, centres, RADIUS + robot.FOOT_RADIUS
+                       - kernels.TOUCHDOWN_DEPTH)
+        ground = centres - [0.0, 0.0, RADIUS]
+        p_WCm = x[4:7] + R @ p_BCm
+        np.testing.assert_array_equal(
+            f, plan[loaded.argmax(axis=0)[legs], legs])
+        np.testing.assert_allclose(r, landed[legs] - p_WCm, atol=1e-12)
+        np.testing.assert_allclose(r_b, landed[legs] - ground[legs],
+                                   atol=1e-12)
+        np.testing.assert_allclose(p_b, landed[legs] - centres[legs],
+                                   atol=1e-12)
+        np.testing.assert_allclose(p_WG, ground[legs], atol=1e-12)
+        dp = rng.normal(scale=0.02, size=(len(legs), 3))
+        tau_ref = rng.normal(size=3)
+        displacements, before, after = kernels.foot_placement_result(
+            heuristic, legs, dp, ball, ttd, RADIUS, f, p_WG, tau_ref)
+        expected_dp = np.zeros((4, 3))
+        expected_dp[legs] = dp
+        np.testing.assert_array_equal(displacements, expected_dp.ravel())
+        adjusted = _drop(heuristic + expected_dp, centres, RADIUS
+                         + robot.FOOT_RADIUS - kernels.TOUCHDOWN_DEPTH)
+        for footholds, error in ((landed, before), (adjusted, after)):
+            tau = np.cross(footholds[legs] - p_WG, -f).sum(axis=0)
+            assert error == pytest.approx(
+                np.linalg.norm((tau - tau_ref)[:2]), abs=1e-12)

@@ -46,7 +46,6 @@ from drake_ballbot.control.gait_kernels import schedule
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
     ROBOT_STATE_SIZE,
-    RobotState,
     com_offset_in_trunk,
 )
 from drake_ballbot.control.signals import FootPlacementDiagnostics
@@ -55,6 +54,11 @@ from drake_ballbot.control.ticks import (
     declare_staged_update,
     tick_time,
 )
+
+# FootPlacementDiagnostics' entries.
+_HEURISTIC_ERROR, _ADJUSTED_ERROR, _SOLVES = (
+    FootPlacementDiagnostics._fields.index(name)
+    for name in ("heuristic_error", "adjusted_error", "solves"))
 
 
 def foot_placement_qp(f, r, r_b, p_b, tau_ref, config):
@@ -131,7 +135,7 @@ class FootholdPlanner(LeafSystem):
         self._velocities = self.DeclareDiscreteState(12)
         if self.qp is not None:
             self._horizon = mpc_config.horizon
-            self._p_BCm = com_offset_in_trunk()
+            self._p_BCm = np.array(com_offset_in_trunk(), dtype=float)
             self._plan = self.DeclareVectorInputPort(
                 "force_plan", 12 * self._horizon)
             self._tau_ref = self.DeclareVectorInputPort(
@@ -206,37 +210,22 @@ class FootholdPlanner(LeafSystem):
         heuristic, contact, time_to_touchdown = self.heuristic_footholds(
             t, x_robot, reference, x_ball)
         plan = self._plan.Eval(context).reshape(self._horizon, 4, 3)
-        dp_all = np.zeros((4, 3))
-        # The force planned for each swing leg's next stance: its first
-        # loaded step in the plan (swing steps carry exactly zero); legs
-        # with none in the horizon are left out.
-        loaded = np.abs(plan).sum(axis=2) > 0.0            # (step, leg)
-        legs = np.flatnonzero((contact < 0.5) & loaded.any(axis=0))
-        diag = FootPlacementDiagnostics(
-            context.get_discrete_state(self._fp_diag).value().copy())
+        # The swing legs loaded in the plan, their forces and geometry.
+        legs, forces, r, r_b, p_b, p_WG = kernels.foot_placement_problem(
+            x_robot, plan, contact, heuristic, x_ball, time_to_touchdown,
+            self._radius, self._p_BCm)
+        diag = context.get_discrete_state(self._fp_diag).value().copy()
+        displacements = np.zeros(12)
         if legs.size:
-            forces = plan[loaded.argmax(axis=0)[legs], legs]
-            landed = kernels.land(heuristic, x_ball, time_to_touchdown, True,
-                                  self._radius)[legs]
-            # The ball's centre and ground point at each leg's touch-down.
-            centres = kernels.ball_at_touchdown(x_ball,
-                                                time_to_touchdown)[legs]
-            p_WG = centres - np.array([0.0, 0.0, self._radius])
-            state = RobotState.from_vector(x_robot)
-            p_WCm = state.p_WB + state.R_WB @ self._p_BCm
             tau_ref = self._tau_ref.Eval(context)
-            dp, _ = foot_placement_qp(
-                f=forces, r=landed - p_WCm, r_b=landed - p_WG,
-                p_b=landed - centres, tau_ref=tau_ref, config=self.qp)
-            dp_all[legs] = dp
-            adjusted = kernels.land(heuristic + dp_all, x_ball,
-                                    time_to_touchdown, True,
-                                    self._radius)[legs]
-            diag.heuristic_error = np.linalg.norm(
-                (touchdown_ball_torque(forces, landed - p_WG) - tau_ref)[:2])
-            diag.adjusted_error = np.linalg.norm(
-                (touchdown_ball_torque(forces, adjusted - p_WG)
-                 - tau_ref)[:2])
-            diag.solves += 1
-        discrete_state.set_value(self._dp, dp_all.ravel())
-        discrete_state.set_value(self._fp_diag, diag[:])
+            dp, _ = foot_placement_qp(f=forces, r=r, r_b=r_b, p_b=p_b,
+                                      tau_ref=tau_ref, config=self.qp)
+            displacements, heuristic_error, adjusted_error = (
+                kernels.foot_placement_result(
+                    heuristic, legs, dp, x_ball, time_to_touchdown,
+                    self._radius, forces, p_WG, tau_ref))
+            diag[_HEURISTIC_ERROR] = heuristic_error
+            diag[_ADJUSTED_ERROR] = adjusted_error
+            diag[_SOLVES] += 1
+        discrete_state.set_value(self._dp, displacements)
+        discrete_state.set_value(self._fp_diag, diag)

@@ -246,3 +246,74 @@ def foot_placement_qp_data(f, r, r_b, p_b, tau_ref, robot_torque_weight,
         C[j, 4 * n + j] = -1.0          # -dp >= -max
         b[n + j] = b[4 * n + j] = -max_displacement
     return H, g, C, b
+
+
+@jit.kernel(jit.F8_1D, jit.F8_3D, jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.F8_1D,
+            jit.F8, jit.F8_1D)
+def foot_placement_problem(x_robot, plan, contact, heuristic, x_ball,
+                           time_to_touchdown, radius, p_BCm):
+    """The foot placement QP's legs and data (footstep.py docstring).
+
+    The legs: those in swing (contact 0) with a loaded step in the force
+    plan (horizon x 4 x 3; swing steps carry exactly zero), each with its
+    force at its first loaded step.  For them, at their heuristic
+    footholds (4 x 3) landed on the ball where it will be at their
+    touch-down: (legs (n, int), forces f, r (from the robot's centre of
+    mass p_WB + R_WB p_BCm), r_b (from the ball's ground point), p_b
+    (from the ball's centre), the ground points p_WG; n x 3 each)."""
+    horizon = plan.shape[0]
+    first = np.full(4, -1)
+    for i in range(4):
+        if contact[i] > 0.5:
+            continue
+        for k in range(horizon):
+            if (abs(plan[k, i, 0]) + abs(plan[k, i, 1])
+                    + abs(plan[k, i, 2])) > 0.0:
+                first[i] = k
+                break
+    legs = np.flatnonzero(first >= 0)
+    n = legs.shape[0]
+    landed = land(heuristic, x_ball, time_to_touchdown, True, radius)
+    centres = ball_at_touchdown(x_ball, time_to_touchdown)
+    R_WB = trunk_rotation(x_robot)
+    p_WCm = x_robot[4:7].copy()
+    for k in range(3):
+        for c in range(3):
+            p_WCm[k] += R_WB[k, c] * p_BCm[c]
+    f, r, r_b = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+    p_b, p_WG = np.empty((n, 3)), np.empty((n, 3))
+    for j in range(n):
+        i = legs[j]
+        for k in range(3):
+            f[j, k] = plan[first[i], i, k]
+            p_WG[j, k] = centres[i, k]
+        p_WG[j, 2] -= radius
+        for k in range(3):
+            r[j, k] = landed[i, k] - p_WCm[k]
+            r_b[j, k] = landed[i, k] - p_WG[j, k]
+            p_b[j, k] = landed[i, k] - centres[i, k]
+    return legs, f, r, r_b, p_b, p_WG
+
+
+@jit.kernel(jit.F8_2D, jit.I8_1D, jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.F8,
+            jit.F8_2D, jit.F8_2D, jit.F8_1D)
+def foot_placement_result(heuristic, legs, dp, x_ball, time_to_touchdown,
+                          radius, forces, p_WG, tau_ref):
+    """(displacements of all four legs (12, zero for legs without),
+    |tau_b - tau_b_ref| (xy) of the touch-down forces at the heuristic
+    footholds and at the adjusted ones) after the QP's displacements dp
+    (n x 3) of `legs`."""
+    displacements = np.zeros((4, 3))
+    for j in range(legs.shape[0]):
+        displacements[legs[j]] = dp[j]
+    landed = land(heuristic, x_ball, time_to_touchdown, True, radius)
+    adjusted = land(heuristic + displacements, x_ball, time_to_touchdown,
+                    True, radius)
+    errors = np.zeros(2)
+    for e, footholds in enumerate((landed, adjusted)):
+        r_b = np.empty((legs.shape[0], 3))
+        for j in range(legs.shape[0]):
+            r_b[j] = footholds[legs[j]] - p_WG[j]
+        tau = touchdown_ball_torque(forces, r_b)
+        errors[e] = math.hypot(tau[0] - tau_ref[0], tau[1] - tau_ref[1])
+    return displacements.ravel(), errors[0], errors[1]
