@@ -106,6 +106,11 @@ class FootholdPlanner(LeafSystem):
             touch-down (W; zero on flat ground), for the swing to land with.
         foot_placement_diagnostics (3): FootPlacementDiagnostics of the last
             QP (zeros without QP).
+    The footholds follow the state every tick (one compiled call, about as
+    much as a port evaluation or two): held between R-MPC solves and
+    contact changes instead, the ball scenarios tracked differently by a
+    few percent (ball position RMSE 0.7 to 3.4 % worse on the circle, the
+    hold and the line, better on the bound; issue 18's report).
     """
 
     def __init__(self, gait, swing_config, *, period=0.002, ball=None,
