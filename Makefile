@@ -1,6 +1,6 @@
 # One command sets everything up and runs something:
 #   make demo        the main demo (ball_circle), outputs in runs/ball_circle/
-#   make test        the test suite (fast; what CI runs after make lint)
+#   make test        lint, then the test suite (fast; what CI runs)
 #   make lint        ruff over the project's own files (pyproject [tool.ruff])
 #   make acceptance  the slow acceptance runs (the issues' figures)
 #   make bench       timing figures (benchmarks/), the sweep's speed-up too
@@ -34,7 +34,7 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/ballbot run diagrams/ball_circle.yaml
 
-test: $(STAMP)
+test: lint
 	$(PY) -m pytest -q
 
 # The folders of the project's own Python files.

@@ -278,7 +278,8 @@ def test_relative_damping_follows_the_balls_rocking_frequency(
     v = np.array([0.15, -0.25])
     x, ball = _states(model, START_XY, v_robot=v, radius=radius)
     speeds = {}
-    for schedule, kd in (("rocking", GAINS["kd_velocity"] * np.sqrt(2.8 / rho)),
+    rocking_kd = GAINS["kd_velocity"] * np.sqrt(2.8 / rho)
+    for schedule, kd in (("rocking", rocking_kd),
                          ("constant", GAINS["kd_velocity"])):
         system = BallReference(_config(kd_velocity_schedule=schedule),
                                ball=ball_parameters, body_height=BODY_HEIGHT,
