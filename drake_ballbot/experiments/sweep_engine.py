@@ -38,6 +38,7 @@ from drake_ballbot.experiments.sweep_results import (
     write_results_csv,
     write_sweep_json,
 )
+from drake_ballbot.jit import compile_kernels
 from drake_ballbot.logs import quiet_drake_logs
 from drake_ballbot.scenario.loading import load_scenario
 
@@ -179,6 +180,10 @@ def run_sweeps(sweeps, *, workers=None, scheduler=None, progress=True,
     states = [_SweepState.load(sweep) for sweep in sweeps]
     todo = [(state, case_id, values) for state in states
             for case_id, values in state.todo]
+    if todo:
+        # Once here, into numba's disk cache, rather than in every worker at
+        # once: the workers then load the kernels.
+        compile_kernels()
     if not todo:
         for state in states:
             state.begin()
