@@ -521,7 +521,7 @@ def test_reference_trajectory_per_step():
 
 
 def test_pattern_program_places_each_stance_foot_pyramid(config):
-    from drake_ballbot.control.mpc import _PatternProgram
+    from drake_ballbot.control.mpc_program import _PatternProgram
     rng = np.random.default_rng(14)
     contact = TROT.copy()
     contact[2] = [1.0, 1.0, 0.0, 1.0]
