@@ -25,10 +25,10 @@ def discrete_horizon(yaw, lever_arms, dt, mass, inertia):
     """(A_d, B_d(k) (N, 12, 12), c_d): the exact zero-order hold of the
     linearized model with yaw frozen, for the lever arms r_i(k) (N, 4, 3).
 
-    A_c's only blocks are rpy_dot = Rz^T w and p_dot = v, so A_c^2 = 0 and
-    A_c B_c = 0 apart from the orientation rows: A_d = I + A_c dt and B_d =
-    B_c dt + A_c B_c dt^2 / 2.  B_c's state-dependent rows are w_dot =
-    I_W^-1 [r_i]x u_i, I_W^-1 = Rz I_B^-1 Rz^T; v_dot = u_i / m."""
+    A_c's only blocks are rpy_dot = Rz^T w and p_dot = v, so A_c^2 = 0:
+    A_d = I + A_c dt and B_d = B_c dt + A_c B_c dt^2 / 2.  B_c's rows are
+    w_dot = I_W^-1 [r_i]x u_i (I_W^-1 = Rz I_B^-1 Rz^T) and v_dot = u_i / m,
+    which A_c carries into the orientation and position rows."""
     N = lever_arms.shape[0]
     c, s = math.cos(yaw), math.sin(yaw)
     Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -231,15 +231,16 @@ def qp_cost(x0, x_ref, lever_arms, contact, index, state_weights, dt, mass,
         x[11] -= GRAVITY * dt
         error[k] = x - x_ref[k]
     # Per step s, the weighted errors ahead that a force at s meets:
-    # E_lag = sum_{k >= s} (k - s + 1/2) S e(k) (rpy, p rows), E = sum S e.
-    E_lag = np.zeros((N, 6))
-    E = np.zeros((N, 6))
+    # E_pose = sum_{k >= s} (k - s + 1/2) S e(k) over the rpy and p rows,
+    # E_twist = sum_{k >= s} S e(k) over the w and v rows.
+    E_pose = np.zeros((N, 6))
+    E_twist = np.zeros((N, 6))
     for step in range(N):
         for k in range(step, N):
             lag = k - step + 0.5
             for a in range(6):
-                E_lag[step, a] += lag * state_weights[a] * error[k, a]
-                E[step, a] += state_weights[6 + a] * error[k, 6 + a]
+                E_pose[step, a] += lag * state_weights[a] * error[k, a]
+                E_twist[step, a] += state_weights[6 + a] * error[k, 6 + a]
     # lagged[s, t] = sum_{k >= max(s, t)} (k - s + 1/2)(k - t + 1/2), and
     # ahead[s, t] the number of those steps.
     lagged = np.zeros((N, N))
@@ -279,24 +280,25 @@ def qp_cost(x0, x_ref, lever_arms, contact, index, state_weights, dt, mass,
         sc, jc = step_of[col], axis_of[col]
         for d in range(col, n):
             sd, jd = step_of[d], axis_of[d]
-            rotation = (o[col, 0] * state_weights[0] * o[d, 0]
-                        + o[col, 1] * state_weights[1] * o[d, 1]
-                        + o[col, 2] * state_weights[2] * o[d, 2])
-            spin = (w[col, 0] * state_weights[6] * w[d, 0]
-                    + w[col, 1] * state_weights[7] * w[d, 1]
-                    + w[col, 2] * state_weights[8] * w[d, 2])
-            if jc == jd:
-                rotation += state_weights[3 + jc] * inv_m2
-                spin += state_weights[9 + jc] * inv_m2
-            H[col, d] = 2.0 * (lagged[sc, sd] * dt4 * rotation
-                               + ahead[sc, sd] * dt2 * spin)
+            pose = (o[col, 0] * state_weights[0] * o[d, 0]
+                    + o[col, 1] * state_weights[1] * o[d, 1]
+                    + o[col, 2] * state_weights[2] * o[d, 2])
+            twist = (w[col, 0] * state_weights[6] * w[d, 0]
+                     + w[col, 1] * state_weights[7] * w[d, 1]
+                     + w[col, 2] * state_weights[8] * w[d, 2])
+            if jc == jd:       # e_j / m in the p and v rows
+                pose += state_weights[3 + jc] * inv_m2
+                twist += state_weights[9 + jc] * inv_m2
+            H[col, d] = 2.0 * (lagged[sc, sd] * dt4 * pose
+                               + ahead[sc, sd] * dt2 * twist)
         weight = force_weight + (force_reference_weight if jc < 2 else 0.0)
         H[col, col] += 2.0 * weight
-        gradient = (dt2 * (o[col, 0] * E_lag[sc, 0] + o[col, 1] * E_lag[sc, 1]
-                           + o[col, 2] * E_lag[sc, 2] + E_lag[sc, 3 + jc]
-                           / mass)
-                    + dt * (w[col, 0] * E[sc, 0] + w[col, 1] * E[sc, 1]
-                            + w[col, 2] * E[sc, 2] + E[sc, 3 + jc] / mass))
+        gradient = (
+            dt2 * (o[col, 0] * E_pose[sc, 0] + o[col, 1] * E_pose[sc, 1]
+                   + o[col, 2] * E_pose[sc, 2] + E_pose[sc, 3 + jc] / mass)
+            + dt * (w[col, 0] * E_twist[sc, 0] + w[col, 1] * E_twist[sc, 1]
+                    + w[col, 2] * E_twist[sc, 2]
+                    + E_twist[sc, 3 + jc] / mass))
         g[col] = 2.0 * gradient - 2.0 * weight * u_ref[index[col]]
     if torque_weight > 0:
         # Column c of tau_b,xy(k): -(r_b,i(k) x e_j)_xy of its force.

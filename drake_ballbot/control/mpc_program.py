@@ -13,6 +13,7 @@ at most ~10).
 """
 
 import dataclasses as dc
+import math
 import time
 
 import numpy as np
@@ -279,10 +280,11 @@ class MpcProblem:
         timing.osqp_iterations += details.iter
         if not result.is_success():
             return None, result
-        u = np.zeros(self.n)
-        u[idx] = result.get_x_val()
-        if not np.all(np.isfinite(u)):
+        x = result.get_x_val()
+        if not math.isfinite(x.sum()):      # a NaN or inf anywhere
             return None, result
+        u = np.zeros(self.n)
+        u[idx] = x
         self._last_solution = (x0.copy(), lever_arms.copy(), u)
         return u.reshape(self.N, NU), result
 
