@@ -1,5 +1,6 @@
-"""The MPC's kernels (control/mpc_kernels.py) against independent
-computations on random inputs: the zero-order hold against
+"""The MPC's kernels (control/mpc_kernels.py, mpc_horizon_kernels.py)
+against independent computations on random inputs: the zero-order hold
+against
 scipy.linalg.expm of the continuous model written foot by foot, the
 condensed prediction against a step-by-step rollout, the QP's cost against
 the sum of squares evaluated directly along that rollout (with the ball
@@ -12,10 +13,11 @@ import pytest
 import scipy.linalg
 import scipy.sparse
 
-from drake_ballbot.control import mpc_kernels as kernels
+from drake_ballbot.control import mpc_horizon_kernels, mpc_kernels as kernels
 from drake_ballbot.control.robot_model import (
     quaternion_to_rotation,
     rotation_to_rpy,
+    rotation_z,
 )
 
 GRAVITY = 9.81
@@ -52,6 +54,12 @@ def _expm_hold(A, B, drift, dt):
 def _random_model(rng):
     return (rng.uniform(-3, 3), rng.uniform(0.01, 0.04),
             rng.uniform(5.0, 15.0), rng.uniform(0.05, 0.4, size=3))
+
+
+def test_yaw_rotation():
+    for yaw in np.random.default_rng(20).uniform(-7, 7, size=5):
+        np.testing.assert_allclose(kernels.yaw_rotation(yaw),
+                                   rotation_z(yaw), atol=1e-15)
 
 
 def test_discrete_horizon_is_the_matrix_exponential():
@@ -159,6 +167,16 @@ def test_qp_cost_is_the_sum_of_squares_along_the_rollout():
             q["tau_ref"], q["torque_weight"])
         n = index.size
         np.testing.assert_array_equal(H, H.T)
+        # qp_data is the same cost with the pyramids of these normals.
+        normals = rng.normal(size=q["lever_arms"].shape)
+        fused = kernels.qp_data(
+            q["x0"], q["x_ref"], q["lever_arms"], normals, q["contact"],
+            index, q["weights"], q["dt"], q["mass"], q["inertia"],
+            q["force_weight"], q["force_reference_weight"], q["total"], r_b,
+            q["tau_ref"], q["torque_weight"], 0.6)
+        for got, expected in zip(fused, (H, g) + kernels.pyramid_columns(
+                normals, index, 0.6)):
+            np.testing.assert_array_equal(got, expected)
         assert np.trace(H) == pytest.approx(n, rel=1e-12)
 
         def J(u_active):
@@ -220,12 +238,12 @@ def test_horizon_data_is_the_per_step_construction():
         reference = rng.normal(size=12)
         p_WF, footholds = rng.normal(size=(4, 3)), rng.normal(size=(4, 3))
         contact = (rng.random((N, 4)) < 0.6).astype(float)
-        x0, x_ref, r, normals, r_b = kernels.horizon_data(
+        x0, x_ref, r, normals, r_b = mpc_horizon_kernels.horizon_data(
             x_robot, p_BCm, reference, p_WF, footholds, contact, dt, x_ball,
             radius, moving)
-        flat = kernels.horizon_data(x_robot, p_BCm, reference, p_WF,
-                                    footholds, contact, dt, x_ball, 0.0,
-                                    moving)
+        flat = mpc_horizon_kernels.horizon_data(
+            x_robot, p_BCm, reference, p_WF, footholds, contact, dt, x_ball,
+            0.0, moving)
         # The state from robot_model's own unpacking.
         R_WB = quaternion_to_rotation(q)
         w_WB, v_WB = x_robot[19:22], x_robot[22:25]

@@ -19,7 +19,8 @@ forces alone is
 built with MathematicalProgram's matrix API (one program per contact
 pattern, built on first use, its numbers updated at every solve) and solved
 with OsqpSolver (mpc_program.py); the horizon's data, the prediction, the
-cost and the pyramids are compiled kernels (mpc_kernels.py).
+cost and the pyramids are compiled kernels (mpc_horizon_kernels.py,
+mpc_kernels.py).
 
 u_ref shares the reference force among the stance feet of each step: its
 vertical part is the weight m g, its horizontal part the paper's f_ref (zero
@@ -45,7 +46,7 @@ import time
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_ballbot.control import mpc_kernels as kernels
+from drake_ballbot.control import mpc_horizon_kernels as horizon_kernels
 from drake_ballbot.control.mpc_kernels import GRAVITY, NU, NX, ROWS_PER_FOOT
 from drake_ballbot.control.mpc_program import (  # noqa: F401 (the API)
     MpcProblem,
@@ -78,8 +79,8 @@ _SOLVE_MS, _ITERATIONS, _FAILURES, _SOLVES, _SUCCESS = (
 def reference_trajectory(reference, x0, horizon, dt, p_BCm=np.zeros(3)):
     """x_ref(1..N) (N, 12) extrapolated from the body reference at time t
     (a reference for the trunk origin, turned into one for the centre of
-    mass at p_BCm; mpc_kernels.reference_states)."""
-    return kernels.reference_states(floats(reference), float(x0[2]),
+    mass at p_BCm; mpc_horizon_kernels.reference_states)."""
+    return horizon_kernels.reference_states(floats(reference), float(x0[2]),
                                     int(horizon), float(dt), floats(p_BCm))
 
 
@@ -87,11 +88,11 @@ def loaded_feet_over_horizon(p_WF, footholds, contact, dt=0.0,
                              ball_centre=None, ball_spin=None,
                              ball_radius=0.0):
     """Where each foot bears load at each step, shape (N, 4, 3)
-    (mpc_kernels.loaded_feet): on a rolling ball (its centre, angular
+    (mpc_horizon_kernels.loaded_feet): on a rolling ball (its centre, angular
     velocity and radius given) the loaded feet are carried along."""
     if ball_centre is None:
         ball_centre, ball_spin, ball_radius = np.zeros(3), np.zeros(3), 0.0
-    return kernels.loaded_feet(floats(p_WF), floats(footholds),
+    return horizon_kernels.loaded_feet(floats(p_WF), floats(footholds),
                                floats(contact), float(dt), floats(ball_centre),
                                floats(ball_spin), float(ball_radius))
 
@@ -199,7 +200,7 @@ class ConvexMpc(LeafSystem):
                   else self._no_ball)
         # Timed from here: the inputs above are other systems' work.
         start = time.perf_counter()
-        x0, x_ref, r, normals, r_b = kernels.horizon_data(
+        x0, x_ref, r, normals, r_b = horizon_kernels.horizon_data(
             floats(x_robot), self._p_BCm, floats(reference),
             floats(state.p_WF), floats(footholds), floats(table), cfg.period,
             floats(x_ball), self._ball_radius, self._moving_support)

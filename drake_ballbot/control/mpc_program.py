@@ -162,9 +162,14 @@ class _PatternProgram:
     def set_constraints(self, normals, f_max):
         """Friction pyramid about each stance foot's normal (normals (N, 4,
         3)), 0 <= f.n <= f_max."""
+        self.set_pyramids(
+            *kernels.pyramid_columns(normals, self.index, self.mu), f_max)
+
+    def set_pyramids(self, data, rows, starts, f_max):
+        """The pyramids' rows from mpc_kernels.pyramid_columns (compressed
+        columns), 0 <= f.n <= f_max."""
         A = self._A
-        A.data, A.indices, A.indptr = kernels.pyramid_columns(
-            normals, self.index, self.mu)
+        A.data, A.indices, A.indptr = data, rows, starts
         self.ub[ROWS_PER_FOOT - 1::ROWS_PER_FOOT] = f_max
         self.constraint.evaluator().UpdateCoefficients(A, self.lb, self.ub)
 
@@ -258,15 +263,16 @@ class MpcProblem:
         if ball_torque is None or ball_torque[2] <= 0:
             ball_torque = self._no_torque
         r_b, tau_ref, w_tau = ball_torque
-        H, g = kernels.qp_cost(
-            x0, floats(x_ref), lever_arms, contact, idx, self._state_weights,
-            self.model.dt, self.model.mass, self.model.inertia,
-            cfg.force_weight, float(force_reference_weight), total,
-            floats(r_b), floats(tau_ref), float(w_tau))
+        H, g, *pyramids = kernels.qp_data(
+            x0, floats(x_ref), lever_arms, floats(normals), contact, idx,
+            self._state_weights, self.model.dt, self.model.mass,
+            self.model.inertia, cfg.force_weight,
+            float(force_reference_weight), total, floats(r_b),
+            floats(tau_ref), float(w_tau), qp.mu)
         # H is symmetric: its transpose is the column-major matrix the
         # binding takes without a copy.
         qp.cost.evaluator().UpdateCoefficients(H.T, g, 0.0, True)
-        qp.set_constraints(floats(normals), cfg.f_max)
+        qp.set_pyramids(*pyramids, cfg.f_max)
         guess = (np.asarray(initial_guess)[idx] if initial_guess is not None
                  else np.full(idx.size, np.nan))
         start = time.perf_counter()
