@@ -15,6 +15,8 @@ import scipy.sparse
 
 from drake_ballbot.control import mpc_horizon_kernels, mpc_kernels as kernels
 from drake_ballbot.control.robot_model import (
+    RobotModel,
+    RobotState,
     quaternion_to_rotation,
     rotation_to_rpy,
     rotation_z,
@@ -226,6 +228,21 @@ def test_pyramid_columns_hold_each_stance_foot_pyramid():
         np.testing.assert_array_equal(block, 0.0)
 
 
+def test_feet_in_world_are_the_plants_foot_points():
+    rng = np.random.default_rng(26)
+    model = RobotModel()
+    for _ in range(5):
+        q = np.concatenate([rng.normal(size=4), rng.normal(size=3),
+                            rng.uniform(-1.5, 1.5, size=12)])
+        x_robot = np.concatenate([q, rng.normal(size=18)])
+        R_WB = quaternion_to_rotation(q[:4])
+        q[:4] /= np.linalg.norm(q[:4])
+        model.update(q, np.zeros(18))
+        np.testing.assert_allclose(
+            mpc_horizon_kernels.feet_in_world(x_robot, R_WB),
+            model.foot_positions(), atol=1e-12)
+
+
 def test_horizon_data_is_the_per_step_construction():
     rng = np.random.default_rng(25)
     N, dt, radius = 6, 0.026, 0.8
@@ -236,14 +253,15 @@ def test_horizon_data_is_the_per_step_construction():
         x_ball = rng.normal(size=13)
         p_BCm = rng.normal(scale=0.02, size=3)
         reference = rng.normal(size=12)
-        p_WF, footholds = rng.normal(size=(4, 3)), rng.normal(size=(4, 3))
+        footholds = rng.normal(size=(4, 3))
         contact = (rng.random((N, 4)) < 0.6).astype(float)
         x0, x_ref, r, normals, r_b = mpc_horizon_kernels.horizon_data(
-            x_robot, p_BCm, reference, p_WF, footholds, contact, dt, x_ball,
+            x_robot, p_BCm, reference, footholds, contact, dt, x_ball,
             radius, moving)
         flat = mpc_horizon_kernels.horizon_data(
-            x_robot, p_BCm, reference, p_WF, footholds, contact, dt, x_ball,
-            0.0, moving)
+            x_robot, p_BCm, reference, footholds, contact, dt, x_ball, 0.0,
+            moving)
+        p_WF = RobotState(x_robot).p_WF
         # The state from robot_model's own unpacking.
         R_WB = quaternion_to_rotation(q)
         w_WB, v_WB = x_robot[19:22], x_robot[22:25]

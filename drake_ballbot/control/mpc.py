@@ -63,7 +63,6 @@ from drake_ballbot.control.mpc_program import (  # noqa: F401 (the API)
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
     ROBOT_STATE_SIZE,
-    RobotState,
     com_offset_in_trunk,
 )
 from drake_ballbot.control.signals import MpcDiagnostics
@@ -188,7 +187,6 @@ class ConvexMpc(LeafSystem):
         cfg = self.config
         N = cfg.horizon
         x_robot = self._robot.Eval(context)
-        state = RobotState.from_vector(x_robot)
         reference = self._reference.Eval(context)
         table = self._table.Eval(context).reshape(N, 4)
         footholds = self._footholds.Eval(context).reshape(4, 3)
@@ -200,10 +198,12 @@ class ConvexMpc(LeafSystem):
                   else self._no_ball)
         # Timed from here: the inputs above are other systems' work.
         start = time.perf_counter()
+        # The feet from the joint angles too: no other system computes
+        # RobotState.p_WF at an MPC tick, and unpacking it costs ~10x more.
         x0, x_ref, r, normals, r_b = horizon_kernels.horizon_data(
             floats(x_robot), self._p_BCm, floats(reference),
-            floats(state.p_WF), floats(footholds), floats(table), cfg.period,
-            floats(x_ball), self._ball_radius, self._moving_support)
+            floats(footholds), floats(table), cfg.period, floats(x_ball),
+            self._ball_radius, self._moving_support)
         previous = context.get_discrete_state(self._plan).value()
         diag = context.get_discrete_state(self._diag).value().copy()
         solves = int(diag[_SOLVES])
