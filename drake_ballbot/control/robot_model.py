@@ -168,7 +168,7 @@ class RobotModel:
     """A robot-only continuous MultibodyPlant with its own context.
 
     Call `update(q, v)` once per control tick, then ask for the dynamics
-    terms and the feet's Jacobians.
+    terms and the feet's Jacobians (or `dynamics(x)` for the first two).
     """
 
     def __init__(self):
@@ -187,8 +187,14 @@ class RobotModel:
         self._zero = np.zeros(3)
 
     def update(self, q, v):
-        self.plant.SetPositions(self.context, q)
-        self.plant.SetVelocities(self.context, v)
+        self.plant.SetPositionsAndVelocities(self.context,
+                                             np.concatenate([q, v]))
+
+    def dynamics(self, x):
+        """(M, nle) at the robot's plant state x = [q, v] (37), in one state
+        update: the mass matrix and C(q, v) v - tau_g(q)."""
+        self.plant.SetPositionsAndVelocities(self.context, x)
+        return self.mass_matrix(), self.nonlinear_terms()
 
     def mass_matrix(self):
         return self.plant.CalcMassMatrix(self.context)
