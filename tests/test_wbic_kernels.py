@@ -1,7 +1,8 @@
-"""The WBIC's compiled kinematics and task stack (control/wbic_kernels.py)
-against independent computations: Drake's own foot Jacobians, bias
-accelerations and rotations, the numpy ball model, the leg kinematics of
-robot.py, and the tasks' formulas written out here."""
+"""The WBIC's compiled kinematics and task stack
+(control/wbic_kinematics_kernels.py, control/wbic_task_kernels.py) against
+independent computations: Drake's own foot Jacobians, bias accelerations
+and rotations, the numpy ball model, the leg kinematics of robot.py, and
+the tasks' formulas written out here."""
 
 import numpy as np
 import pytest
@@ -10,10 +11,12 @@ from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_ballbot import robot
-from drake_ballbot.control import ball_model, wbic_kernels as wk
+from drake_ballbot.control import ball_model
+from drake_ballbot.control import wbic_kinematics_kernels as wk
+from drake_ballbot.control import wbic_task_kernels as wt
 from drake_ballbot.control.mpc import friction_pyramids
 from drake_ballbot.control.robot_model import RobotModel, skew
-from drake_ballbot.control.wbic_solve_kernels import friction_rows
+from drake_ballbot.control.wbic_qp_kernels import friction_rows
 
 NV = 18
 
@@ -37,7 +40,7 @@ def _random_state(rng):
 
 
 def test_constants_match_their_sources():
-    assert wk.BALL_PINV_RCOND == ball_model.PINV_RCOND
+    assert wt.BALL_PINV_RCOND == ball_model.PINV_RCOND
     assert (wk.L1, wk.L2, wk.L3, wk.L4) == (
         robot.ABAD_LINK_LENGTH, robot.HIP_LINK_LENGTH,
         robot.KNEE_LINK_LENGTH, robot.KNEE_LINK_Y_OFFSET)
@@ -183,14 +186,14 @@ def test_thin_svd_and_complement_basis():
     for M in (rng.normal(size=(12, 3)), rng.normal(size=(6, 3)),
               skew(rng.normal(size=3)),  # rank 2
               np.outer(rng.normal(size=9), rng.normal(size=3))):  # rank 1
-        U, sigma, V = wk.thin_svd(M)
+        U, sigma, V = wt.thin_svd(M)
         np.testing.assert_allclose(sigma, np.linalg.svd(M)[1], atol=1e-13)
         np.testing.assert_allclose(U * sigma @ V.T, M, atol=1e-13)
         np.testing.assert_allclose(V.T @ V, np.eye(3), atol=1e-14)
         rank = int(np.sum(sigma > 1e-6 * sigma[0]))
         np.testing.assert_allclose(U[:, :rank].T @ U[:, :rank],
                                    np.eye(rank), atol=1e-13)
-        N = wk.complement_basis(U, rank)
+        N = wt.complement_basis(U, rank)
         assert N.shape == (M.shape[0], M.shape[0] - rank)
         np.testing.assert_allclose(N.T @ N, np.eye(N.shape[1]), atol=1e-13)
         np.testing.assert_allclose(N.T @ M, 0.0, atol=1e-12)
@@ -207,7 +210,7 @@ def test_ball_coupling_matches_the_numpy_model(n):
     v_WF = rng.normal(size=(n, 3))
     expected = ball_model.BallCoupling.compute(ball, p_WC, v_WC, w_WC,
                                                p_WF, v_WF)
-    J_b, J_b_pinv, N, P, K, bias, A_b = wk.ball_coupling(
+    J_b, J_b_pinv, N, P, K, bias, A_b = wt.ball_coupling(
         p_WF, v_WF, p_WC, v_WC, w_WC, ball.radius, ball.mass, ball.inertia)
     np.testing.assert_allclose(J_b, expected.J_b, atol=1e-14)
     np.testing.assert_allclose(J_b_pinv, expected.J_b_pinv, atol=1e-10)
@@ -231,7 +234,7 @@ def test_friction_rows_are_the_mpc_pyramids_with_an_upper_bound():
 
 
 def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
-                       gains, params, planned):
+                       gains, params, equivalent_mass, planned):
     """The task stack from Drake's foot Jacobians and the formulas of
     wbic.py's docstring, level by level: (J, b) of each level, the contact
     level as P J_c and -P a_c on the ball (P from the numpy model)."""
@@ -247,7 +250,7 @@ def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
     a_c = Jdv[stance].ravel()
     levels = []
     coupling = None
-    if ball is not None and stance.size:
+    if equivalent_mass and stance.size:
         radius, mass, inertia = params
         coupling = ball_model.BallCoupling.compute(
             ball_model.BallParameters(radius, mass, inertia), ball[4:7],
@@ -281,13 +284,13 @@ def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
     return levels, J_c, a_c, coupling, p_WF
 
 
-@pytest.mark.parametrize("contact, with_ball, planned", [
-    ([1, 1, 1, 1], False, False), ([1, 0, 0, 1], False, False),
-    ([0, 0, 0, 0], False, False), ([1, 0, 0, 1], True, True),
-    ([1, 1, 1, 1], True, False), ([0, 1, 0, 0], True, True),
-    ([0, 0, 0, 0], True, True)])
+@pytest.mark.parametrize("contact, with_ball, equivalent_mass, planned", [
+    ([1, 1, 1, 1], False, False, False), ([1, 0, 0, 1], False, False, False),
+    ([0, 0, 0, 0], False, False, False), ([1, 0, 0, 1], True, True, True),
+    ([1, 1, 1, 1], True, True, False), ([0, 1, 0, 0], True, True, True),
+    ([0, 0, 0, 0], True, True, True), ([1, 0, 0, 1], True, False, False)])
 def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
-                                                planned):
+                                                equivalent_mass, planned):
     rng = np.random.default_rng(20 + sum(contact) + 5 * with_ball)
     contact = np.asarray(contact, float)
     x = _random_state(rng)
@@ -305,14 +308,17 @@ def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
         ball[0] = 1.0
         ball[4:7] = x[4:7] + [0.0, 0.0, -0.6]
         ball[7:13] = rng.normal(size=6)
-    (J, b, levels, J_c, a_c, P, K, coupled, f_mpc, normals,
-     targets) = wk.tick_tasks(
+    p_WF, v_WF, J_feet, Jdv_feet, e_R, targets = wk.tick_kinematics(
+        x, reference, swing, contact)
+    (J, b, levels, J_c, a_c, P, K, coupled, f_mpc,
+     normals) = wt.tick_tasks(
         x, contact, forces, reference, swing,
         np.zeros(13) if ball is None else ball, gains, params,
-        ball is not None, planned)
+        ball is not None, equivalent_mass, planned, p_WF, v_WF, J_feet,
+        Jdv_feet, e_R)
     expected, J_c_ref, a_c_ref, coupling, p_WF = _tasks_written_out(
         model, x, contact, forces, reference, swing, ball, gains, params,
-        planned)
+        equivalent_mass, planned)
     np.testing.assert_allclose(J_c, J_c_ref, atol=1e-12)
     np.testing.assert_allclose(a_c, a_c_ref, rtol=1e-10, atol=1e-10)
     assert len(levels) == len(expected)
@@ -335,6 +341,7 @@ def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
     if coupling is not None:
         np.testing.assert_allclose(P, coupling.P, atol=1e-12)
         np.testing.assert_allclose(K, coupling.K, rtol=1e-9, atol=1e-9)
+    if ball is not None:
         n = p_WF[stance] - ball[4:7]
         np.testing.assert_allclose(
             normals, n / np.linalg.norm(n, axis=1, keepdims=True),
@@ -342,4 +349,6 @@ def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
     else:
         np.testing.assert_array_equal(normals, np.tile([0, 0, 1.0],
                                                        (stance.size, 1)))
-    assert targets.shape == (24,)
+    np.testing.assert_allclose(
+        targets, wk.joint_targets(x, reference, swing, contact, p_WF, v_WF),
+        rtol=1e-12, atol=1e-12)

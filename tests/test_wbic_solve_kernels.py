@@ -1,16 +1,21 @@
-"""The WBIC's compiled solve (control/wbic_solve_kernels.py) against
-independent computations: numpy's factorizations, Kim 2019's recursion
-written out level by level, the relaxation QP's definition evaluated at
-random points, and the WBIC system's NaN guard."""
+"""The WBIC's compiled solve (control/wbic_priority_kernels.py,
+control/wbic_qp_kernels.py) and the fused tick (control/wbic_kernels.py)
+against independent computations: numpy's factorizations, Kim 2019's
+recursion written out level by level, the relaxation QP's definition
+evaluated at random points; and the WBIC system's rare paths and NaN
+guard."""
 
 import numpy as np
 import pytest
 
-from drake_ballbot.control import ball_model
-from drake_ballbot.control import wbic_solve_kernels as ws
+from drake_ballbot.control import ball_model, wbic_kernels
+from drake_ballbot.control import wbic_priority_kernels as wp
+from drake_ballbot.control import wbic_qp_kernels as wq
 from drake_ballbot.control.wbic import Wbic
+from drake_ballbot import scene as scene_module
+from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import WbicDiagnostics
-from drake_ballbot.scenario import WbicConfig
+from drake_ballbot.scenario import WbicConfig, scenario_from_data
 
 NV = 18
 
@@ -23,29 +28,29 @@ def _spd(rng, n):
 def test_small_factorizations_match_numpy():
     rng = np.random.default_rng(30)
     M = _spd(rng, 18)
-    L, positive = ws.cholesky(M)
+    L, positive = wp.cholesky(M)
     assert positive
     np.testing.assert_allclose(L, np.linalg.cholesky(M), atol=1e-12)
     B = rng.normal(size=(18, 5))
-    np.testing.assert_allclose(ws.solve_triangular(L, B, False),
+    np.testing.assert_allclose(wp.solve_triangular(L, B, False),
                                np.linalg.solve(L, B), atol=1e-12)
-    np.testing.assert_allclose(ws.solve_triangular(L, B, True),
+    np.testing.assert_allclose(wp.solve_triangular(L, B, True),
                                np.linalg.solve(L.T, B), atol=1e-12)
     y = rng.normal(size=18)
-    np.testing.assert_allclose(ws.cholesky_solve(L, y),
-                               np.linalg.solve(M, y), atol=1e-12)
+    np.testing.assert_allclose(wp.solve_triangular_vector(L, y, False),
+                               np.linalg.solve(L, y), atol=1e-12)
     general = rng.normal(size=(24, 24))
-    x, regular = ws.lu_solve(general, y.repeat(2)[:24])
+    x, regular = wq.lu_solve(general, y.repeat(2)[:24])
     assert regular
     np.testing.assert_allclose(general @ x, y.repeat(2)[:24], atol=1e-10)
     # Exactly singular: no solution, as LAPACK's gesv says.
     general[:, 3] = 0.0
-    assert not ws.lu_solve(general, np.ones(24))[1]
+    assert not wq.lu_solve(general, np.ones(24))[1]
     # Positive semidefinite (a repeated row) and indefinite: not PD.
     J = rng.normal(size=(4, 6))
     J[3] = J[1]
-    assert not ws.cholesky(J @ J.T)[1]
-    assert not ws.cholesky(np.diag([1.0, -1.0]))[1]
+    assert not wp.cholesky(J @ J.T)[1]
+    assert not wp.cholesky(np.diag([1.0, -1.0]))[1]
 
 
 def _kim_recursion(A, J, b, levels):
@@ -86,13 +91,13 @@ def test_both_passes_match_kims_recursion(levels):
     A = _spd(rng, NV)
     J, b, levels = _stack(rng, levels)
     expected = _kim_recursion(A, J, b, levels)
-    np.testing.assert_allclose(ws.prioritized_pass(A, J, b, levels),
-                               expected, rtol=1e-8, atol=1e-8)
+    qdd, solved = wp.prioritized_pass(A, J, b, levels)
+    assert solved
+    np.testing.assert_allclose(qdd, expected, rtol=1e-8, atol=1e-8)
     # The level-by-level path alone (the fallback) gives the same.
-    L = np.linalg.cholesky(A)
-    M_T = np.linalg.solve(L, J.T)
-    np.testing.assert_allclose(ws.hierarchical_pass(L, M_T, b, levels),
-                               expected, rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(
+        wp.hierarchical_accelerations(A, J, b, levels), expected, rtol=1e-8,
+        atol=1e-8)
 
 
 def test_a_level_with_a_redundant_row_is_met_in_least_squares():
@@ -108,7 +113,8 @@ def test_a_level_with_a_redundant_row_is_met_in_least_squares():
     J[8] = J[6] + J[7]
     b[8] = b[6] + b[7] + 1.0
     expected = _kim_recursion(A, J, b, levels)
-    qdd = ws.prioritized_pass(A, J, b, levels)
+    assert not wp.prioritized_pass(A, J, b, levels)[1]
+    qdd = wp.hierarchical_accelerations(A, J, b, levels)
     np.testing.assert_allclose(J[:6] @ qdd, b[:6], atol=1e-9)
     np.testing.assert_allclose(J[6:9] @ qdd - b[6:9],
                                J[6:9] @ expected - b[6:9], atol=1e-9)
@@ -120,7 +126,8 @@ def test_a_matrix_that_is_not_positive_definite_gives_nan():
     rng = np.random.default_rng(32)
     J, b, levels = _stack(rng, (3, 3))
     A = -np.eye(NV)
-    assert np.isnan(ws.prioritized_pass(A, J, b, levels)).all()
+    assert np.isnan(wp.prioritized_pass(A, J, b, levels)[0]).all()
+    assert np.isnan(wp.hierarchical_accelerations(A, J, b, levels)).all()
 
 
 def _qp_inputs(rng, n, coupled):
@@ -151,7 +158,7 @@ def test_force_qp_is_the_relaxation_it_describes(n, coupled):
     A, nle, qdd, J_c, a_c, P, K, f_mpc, normals = _qp_inputs(rng, n,
                                                              coupled)
     mu, f_max, w_fb, w_rf = 0.5, 200.0, 1.5, 0.7
-    H, g, E, e, C, c, f0, F = ws.force_qp(A, nle, qdd, J_c, a_c, P, K,
+    H, g, E, e, C, c, f0, F = wq.force_qp(A, nle, qdd, J_c, a_c, P, K,
                                           coupled, f_mpc, normals, mu,
                                           f_max, w_fb, w_rf)
     # The forces as a function of z: f_mpc + d_f, or on the ball
@@ -196,10 +203,10 @@ def test_force_qp_is_the_relaxation_it_describes(n, coupled):
 def test_equality_optimum_meets_the_kkt_conditions():
     rng = np.random.default_rng(34)
     A, nle, qdd, J_c, a_c, P, K, f_mpc, normals = _qp_inputs(rng, 2, False)
-    H, g, E, e, C, c, f0, F = ws.force_qp(A, nle, qdd, J_c, a_c, P, K,
+    H, g, E, e, C, c, f0, F = wq.force_qp(A, nle, qdd, J_c, a_c, P, K,
                                           False, f_mpc, normals, 0.5, 200.0,
                                           1.0, 1.0)
-    z, regular = ws.equality_optimum(H, g, E, e)
+    z, regular = wq.equality_optimum(H, g, E, e)
     assert regular
     np.testing.assert_allclose(E @ z, e, atol=1e-9)
     # H z + g in the range of E^T.
@@ -214,7 +221,7 @@ def test_relaxed_command_and_flight():
     z = rng.normal(size=12)
     f0, F = rng.normal(size=6), rng.normal(size=(6, 12))
     limits = np.full(12, 5.0)
-    tau, forces = ws.relaxed_command(A, nle, contact, qdd, J_c, f0, F, z,
+    tau, forces = wq.relaxed_command(A, nle, contact, qdd, J_c, f0, F, z,
                                      limits)
     qdd_cmd = qdd + np.concatenate([z[:6], np.zeros(12)])
     f = f0 + F @ z
@@ -225,30 +232,109 @@ def test_relaxed_command_and_flight():
     np.testing.assert_allclose(forces.reshape(4, 3)[[1, 3]],
                                f.reshape(2, 3), atol=1e-12)
     # Flight: the floating base as the dynamics make it, no forces.
-    J, b, levels = _stack(rng, (0, 3, 3, 12))
     none = np.zeros((0, NV))
-    tau, forces, violated, qdd, z = ws.solve_tick(
-        A, nle, np.zeros(4), J, b, levels, none, np.zeros(0),
-        np.zeros((0, 0)), np.zeros((0, 0)), False, np.zeros(0),
-        np.zeros((0, 3)), 0.5, 200.0, 1.0, 1.0, np.full(12, 1e3))
+    tau, forces, violated, z = wq.relaxation(
+        A, nle, np.zeros(4), qdd, none, np.zeros(0), np.zeros((0, 0)),
+        np.zeros((0, 0)), False, np.zeros(0), np.zeros((0, 3)), 0.5, 200.0,
+        1.0, 1.0, np.full(12, 1e3))
     assert not violated and not forces.any()
     qdd_cmd = qdd + np.concatenate([z, np.zeros(12)])
     np.testing.assert_allclose(A[:6] @ qdd_cmd + nle[:6], 0.0, atol=1e-9)
     np.testing.assert_allclose(tau, (A @ qdd_cmd + nle)[6:], atol=1e-9)
-    np.testing.assert_allclose(qdd, _kim_recursion(A, J, b, levels),
-                               rtol=1e-8, atol=1e-8)
 
 
-def test_solve_tick_projects_with_the_equivalent_mass():
+def test_the_task_mass_is_the_equivalent_generalized_mass():
     rng = np.random.default_rng(36)
-    A, nle, _, J_c, a_c, P, K, f_mpc, normals = _qp_inputs(rng, 3, True)
-    J, b, levels = _stack(rng, (6, 3, 3, 3))
-    _, _, _, qdd, _ = ws.solve_tick(
-        A, nle, np.array([1.0, 1.0, 0.0, 1.0]), J, b, levels, J_c, a_c, P,
-        K, True, f_mpc, normals, 0.5, 200.0, 1.0, 1.0, np.full(12, 1e3))
-    A_tilde = A + J_c.T @ K @ J_c
-    np.testing.assert_allclose(qdd, _kim_recursion(A_tilde, J, b, levels),
-                               rtol=1e-8, atol=1e-8)
+    A, _, _, J_c, _, P, K, _, _ = _qp_inputs(rng, 3, True)
+    coupling = ball_model.BallCoupling(J_b=None, J_b_pinv=None, P=P, N=None,
+                                       K=K, bias=None, A_b=None)
+    np.testing.assert_allclose(
+        wp.task_mass(A, J_c, K, True),
+        ball_model.equivalent_generalized_mass(A, J_c, coupling), atol=1e-12)
+    np.testing.assert_array_equal(wp.task_mass(A, J_c, K, False), A)
+
+
+def test_the_tick_closes_over_its_stage_modules_sources():
+    """numba's cache key of the fused tick includes its closure: the
+    SHA-256 of the stage modules' files, so that a change there compiles
+    it again instead of running cached copies of the old stages."""
+    tick = wbic_kernels.wbic_tick
+    closure = getattr(tick, "py_func", tick).__closure__
+    assert [cell.cell_contents for cell in closure] == [
+        wbic_kernels.sources_digest(wbic_kernels.STAGE_MODULES)]
+    assert {module.__name__.rsplit(".", 1)[1]
+            for module in wbic_kernels.STAGE_MODULES} == {
+        "wbic_kinematics_kernels", "wbic_task_kernels",
+        "wbic_priority_kernels", "wbic_qp_kernels"}
+
+
+def _tick(system, inputs):
+    context = system.CreateDefaultContext()
+    for name, value in inputs.items():
+        system.GetInputPort(name).FixValue(context, value)
+    context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
+    return [system.GetOutputPort(name).Eval(context).copy()
+            for name in ("actuation", "desired_state", "forces",
+                         "diagnostics")]
+
+
+def _ball_inputs(rng):
+    """A trot on the ball: FR and HL in stance on the default ball, the
+    trunk above it, forces along the normals carrying the weight."""
+    scenario = scenario_from_data({"ball": {}})
+    X_WB, q_joints = scene_module.nominal_stance(scenario)
+    x = np.zeros(37)
+    x[0] = 1.0
+    x[4:7] = X_WB.translation()
+    x[7:19] = q_joints
+    x[19:] = rng.normal(scale=0.05, size=18)
+    ball = np.zeros(13)
+    ball[0] = 1.0
+    ball[4:7] = [0.0, 0.0, scenario.ball.radius]
+    ball[7:10] = [0.05, -0.1, 0.0]
+    params = ball_model.BallParameters(
+        radius=scenario.ball.radius, mass=scenario.ball.mass,
+        inertia=scene_module.ball_rotational_inertia(scenario.ball))
+    p_WF = RobotState(x).p_WF
+    normals = (p_WF - ball[4:7]) / np.linalg.norm(p_WF - ball[4:7], axis=1,
+                                                   keepdims=True)
+    contact = np.array([1.0, 0.0, 0.0, 1.0])
+    forces = (normals * 45.0 * contact[:, None]).ravel()
+    swing = np.zeros(36)
+    swing[:12] = (p_WF + [0.0, 0.0, 0.03]).ravel()
+    reference = np.concatenate([x[4:7] + 0.01, [0.02, -0.01, 0.0],
+                                np.zeros(6)])
+    inputs = {"robot_state": x, "contact": contact, "forces": forces,
+              "body_reference": reference, "swing_reference": swing,
+              "ball_state": ball}
+    return inputs, params
+
+
+@pytest.mark.parametrize("status", [wbic_kernels.BOUND_VIOLATED,
+                                    wbic_kernels.DEGENERATE])
+def test_the_rare_paths_give_the_fast_paths_outputs(monkeypatch, status):
+    """The tick told that its stack is degenerate, or that a bound is
+    violated, when neither is so: the level-by-level pass and quadprog then
+    find what the fast path found."""
+    inputs, params = _ball_inputs(np.random.default_rng(37))
+    system = Wbic(WbicConfig(), mu=0.5, ball=params, equivalent_mass=True,
+                  planned_ball_contact=True)
+    expected = _tick(system, inputs)
+    assert expected[3][1] == 0.0  # no bound active
+    fast = wbic_kernels.wbic_tick
+
+    def told(*args):
+        command, forces, _, qdd = fast(*args)
+        if status == wbic_kernels.DEGENERATE:
+            command[:12], forces = 0.0, 0.0
+        return command, forces, status, qdd
+
+    monkeypatch.setattr(wbic_kernels, "wbic_tick", told)
+    actuation, desired, forces, diagnostics = _tick(system, inputs)
+    np.testing.assert_allclose(actuation, expected[0], rtol=1e-7, atol=1e-7)
+    np.testing.assert_array_equal(desired, expected[1])
+    np.testing.assert_allclose(forces, expected[2], rtol=1e-7, atol=1e-7)
+    assert diagnostics[1] == float(status == wbic_kernels.BOUND_VIOLATED)
 
 
 @pytest.mark.parametrize("port", ["forces", "body_reference"])

@@ -36,13 +36,13 @@ design", 4):
     equal the paper's S_f (A~ qdd + b + g) = S_f J^T f_perp, and the
     friction cone applies to the whole force.
 
-The numerics are compiled kernels (numba): wbic_kernels.py gives the feet
-(closed-form leg kinematics), the ball coupling, the task stack and the
-joint targets in one call; wbic_solve_kernels.py the prioritized pass, the
-relaxation QP at its equality-only optimum and the torques in another.
-Drake gives the mass matrix and the bias terms; quadprog solves the QP
-when a bound is active there.  This system gathers the inputs, calls them
-and writes the outputs.
+The numerics are compiled kernels (numba), one call per tick
+(wbic_tick_kernels.py): wbic_kernels.py gives the feet (closed-form leg
+kinematics), the ball coupling, the task stack and the joint targets;
+wbic_solve_kernels.py the prioritized pass, the relaxation QP at its
+equality-only optimum and the torques.  Drake gives the mass matrix and
+the bias terms; quadprog solves the QP when a bound is active there.  This
+system gathers the inputs, calls the kernels and writes the outputs.
 """
 
 import time
@@ -51,7 +51,13 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 import quadprog
 
-from drake_ballbot.control import wbic_kernels, wbic_solve_kernels
+from drake_ballbot.control import (
+    wbic_kernels,
+    wbic_kinematics_kernels,
+    wbic_priority_kernels,
+    wbic_qp_kernels,
+    wbic_task_kernels,
+)
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
     ROBOT_STATE_SIZE,
@@ -60,15 +66,15 @@ from drake_ballbot.control.robot_model import (
 from drake_ballbot.control.signals import WbicDiagnostics
 from drake_ballbot.control.ticks import counted
 
-PINV_RCOND = wbic_solve_kernels.PINV_RCOND
+PINV_RCOND = wbic_priority_kernels.PINV_RCOND
 EFFORT_LIMITS = np.tile([17.0, 17.0, 26.0], 4)
 NV = 18
 
 
 def rotation_error(R_des, R):
     """Rotation vector e (in W) with R_des = exp([e]x) R."""
-    return wbic_kernels.rotation_error(np.array(R_des, dtype=float),
-                                       np.array(R, dtype=float))
+    return wbic_kinematics_kernels.rotation_error(
+        np.array(R_des, dtype=float), np.array(R, dtype=float))
 
 
 def prioritized_accelerations(A, contact_J, contact_bias, tasks):
@@ -87,8 +93,11 @@ def prioritized_accelerations(A, contact_J, contact_bias, tasks):
                         *(xdd - Jdv for _, Jdv, xdd in tasks)])
     levels = np.array([len(contact_J), *(len(task[0]) for task in tasks)],
                       dtype=np.int64)
-    return wbic_solve_kernels.prioritized_pass(
-        np.array(A, dtype=float), J, b.astype(float), levels)
+    A = np.array(A, dtype=float)
+    qdd, solved = wbic_priority_kernels.prioritized_pass(A, J, b, levels)
+    if solved:
+        return qdd
+    return wbic_priority_kernels.hierarchical_accelerations(A, J, b, levels)
 
 
 def solve_force_qp(H, g, E, e, C, c):
@@ -204,29 +213,51 @@ class Wbic(LeafSystem):
 
     def _compute(self, x, contact, forces, reference, swing, ball):
         """(command (36): torques and joint targets, forces (12), whether
-        the QP had an active bound) of one tick."""
+        the QP had an active bound) of one tick: one kernel call, and the
+        rare cases stage by stage."""
         A, nle = self.model.dynamics(x)
-        (J, b, levels, J_c, a_c, P, K, coupled, f_mpc, normals,
-         targets) = wbic_kernels.tick_tasks(
-            x, contact, forces, reference, swing, ball, self._gains,
-            self._ball_parameters, self.equivalent_mass,
-            self.planned_ball_contact)
         cfg = self.config
         relaxation = (self.mu, cfg.f_max, cfg.floating_base_weight,
                       cfg.reaction_force_weight)
-        tau, wbic_forces, qp_active, qdd, z = wbic_solve_kernels.solve_tick(
-            A, nle, contact, J, b, levels, J_c, a_c, P, K, coupled, f_mpc,
-            normals, *relaxation, EFFORT_LIMITS)
-        if qp_active:
-            # A bound is violated at the equality-only optimum (or that was
-            # singular): the full QP.
-            H, g, E, e, C, c, f0, F = wbic_solve_kernels.force_qp(
-                A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals,
-                *relaxation)
-            try:
-                z = solve_force_qp(H, g, E, e, C, c)
-            except ValueError:
-                pass  # infeasible: keep the equality-only optimum (or 0)
-            tau, wbic_forces = wbic_solve_kernels.relaxed_command(
-                A, nle, contact, qdd, J_c, f0, F, z, EFFORT_LIMITS)
-        return np.concatenate([tau, targets]), wbic_forces, qp_active
+        command, wbic_forces, status, qdd = wbic_kernels.wbic_tick(
+            x, A, nle, contact, forces, reference, swing, ball, self._gains,
+            self._ball_parameters, self.ball is not None,
+            self.equivalent_mass, self.planned_ball_contact, *relaxation,
+            EFFORT_LIMITS)
+        if status == wbic_kernels.SOLVED:
+            return command, wbic_forces, False
+        # The tick's task stack again, for the rare cases.
+        p_WF, v_WF, J_feet, Jdv_feet, e_R, _ = (
+            wbic_kinematics_kernels.tick_kinematics(x, reference, swing,
+                                                    contact))
+        (J, b, levels, J_c, a_c, P, K, coupled, f_mpc,
+         normals) = wbic_task_kernels.tick_tasks(
+            x, contact, forces, reference, swing, ball, self._gains,
+            self._ball_parameters, self.ball is not None,
+            self.equivalent_mass, self.planned_ball_contact, p_WF, v_WF,
+            J_feet, Jdv_feet, e_R)
+        if status == wbic_kernels.DEGENERATE:
+            # A degenerate level: the pass level by level, then the QP at
+            # its equality-only optimum.
+            qdd = wbic_priority_kernels.hierarchical_accelerations(
+                wbic_priority_kernels.task_mass(A, J_c, K, coupled), J, b,
+                levels)
+            command[:12], wbic_forces, bound_violated, _ = (
+                wbic_qp_kernels.relaxation(
+                    A, nle, contact, qdd, J_c, a_c, P, K, coupled, f_mpc,
+                    normals, *relaxation, EFFORT_LIMITS))
+            if not bound_violated:
+                return command, wbic_forces, False
+        # A bound is violated at the equality-only optimum (or that was
+        # singular): the full QP.
+        H, g, E, e, C, c, f0, F = wbic_qp_kernels.force_qp(
+            A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals,
+            *relaxation)
+        try:
+            z = solve_force_qp(H, g, E, e, C, c)
+        except ValueError:
+            # Infeasible: keep the equality-only optimum's command.
+            return command, wbic_forces, True
+        command[:12], wbic_forces = wbic_qp_kernels.relaxed_command(
+            A, nle, contact, qdd, J_c, f0, F, z, EFFORT_LIMITS)
+        return command, wbic_forces, True
