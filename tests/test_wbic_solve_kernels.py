@@ -363,3 +363,27 @@ def test_non_finite_inputs_hold_the_joints_and_count_a_failure(port):
         np.concatenate([x[7:19], np.zeros(12)]))
     np.testing.assert_array_equal(
         system.GetOutputPort("forces").Eval(context), 0.0)
+
+
+def test_householder_qr_and_truncated_pinv_match_numpy():
+    rng = np.random.default_rng(38)
+    for shape in ((18, 12), (18, 24), (5, 5)):
+        M = rng.normal(size=shape)
+        Q, R = wp.householder_qr(M)
+        k = min(shape)
+        assert Q.shape == (shape[0], k) and R.shape == (k, shape[1])
+        np.testing.assert_allclose(Q @ R, M, atol=1e-12)
+        np.testing.assert_allclose(Q.T @ Q, np.eye(k), atol=1e-13)
+        np.testing.assert_array_equal(np.tril(R, -1), 0.0)
+        np.testing.assert_allclose(np.abs(np.diag(R)),
+                                   np.abs(np.diag(np.linalg.qr(M)[1])),
+                                   rtol=1e-10)
+    for shape in ((6, 4), (4, 6), (3, 3)):
+        B = rng.normal(size=shape)
+        np.testing.assert_allclose(wp.truncated_pinv(B, 0.0),
+                                   np.linalg.pinv(B), atol=1e-12)
+    # A rank-1 direction below the cut is dropped, as pinv's rcond does.
+    U = np.linalg.qr(rng.normal(size=(5, 5)))[0]
+    B = U[:, :3] * [2.0, 1.0, 1e-3] @ np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    np.testing.assert_allclose(wp.truncated_pinv(B, 0.0),
+                               np.linalg.pinv(B, rcond=1e-2), atol=1e-10)

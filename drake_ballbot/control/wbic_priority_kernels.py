@@ -11,12 +11,11 @@ is met exactly and the pass is the minimum-norm solution of the stacked
 tasks, qdd = A^-1 J^T G^-1 b: one factorization, not one per level
 (`prioritized_pass`).  A degenerate level (never seen in the scenarios:
 the smallest ratio there is ~0.1) takes the level-by-level path
-(`hierarchical_accelerations`), a call of its own: it needs a QR and SVDs,
-numba's LAPACK wrappers, which take long to compile and would make every
-kernel calling them take long too.
+(`hierarchical_accelerations`), a call of its own.
 
-The factorizations of the fast path are loops: numba's LAPACK wrappers cost
-~10-20 us a call at these sizes (18 to 24), several times the arithmetic.
+The factorizations are loops: numba's LAPACK wrappers cost ~10-20 us a call
+at these sizes (18 to 24), several times the arithmetic, and seconds of
+compilation each.
 """
 
 import math
@@ -165,17 +164,99 @@ def prioritized_pass(A, J, b, levels):
     return solve_triangular_vector(L, M_T_y, True), True
 
 
+@jit.kernel(jit.F8_2D)
+def householder_qr(M):
+    """Reduced QR of M (n x m): Q (n x k) with orthonormal columns, R
+    (k x m) upper trapezoidal, k = min(n, m); Householder reflections
+    H_j = I - 2 v_j v_j^T as LAPACK's geqrf makes them."""
+    n, m = M.shape
+    k = min(n, m)
+    R = np.ascontiguousarray(M).copy()
+    V = np.zeros((k, n))
+    for j in range(k):
+        norm_sq = 0.0
+        for i in range(j, n):
+            V[j, i] = R[i, j]
+            norm_sq += R[i, j] * R[i, j]
+        V[j, j] += math.copysign(math.sqrt(norm_sq), R[j, j])
+        length = math.sqrt(norm_sq - R[j, j] ** 2 + V[j, j] ** 2)
+        if length == 0.0:
+            continue  # a zero column: nothing to reflect
+        for i in range(j, n):
+            V[j, i] /= length
+        for c in range(j, m):
+            dot = 0.0
+            for i in range(j, n):
+                dot += V[j, i] * R[i, c]
+            for i in range(j, n):
+                R[i, c] -= 2.0 * dot * V[j, i]
+    Q = np.zeros((n, k))
+    for c in range(k):
+        # Q e_c = H_0 H_1 ... H_(k-1) e_c.
+        Q[c, c] = 1.0
+        for j in range(k - 1, -1, -1):
+            dot = 0.0
+            for i in range(j, n):
+                dot += V[j, i] * Q[i, c]
+            for i in range(j, n):
+                Q[i, c] -= 2.0 * dot * V[j, i]
+    R_k = np.zeros((k, m))
+    for i in range(k):
+        for c in range(i, m):
+            R_k[i, c] = R[i, c]
+    return Q, R_k
+
+
 @jit.kernel(jit.F8_2D, jit.F8)
 def truncated_pinv(block, floor):
     """Pseudo-inverse dropping singular values below PINV_RCOND's relative
-    cut (that of Kim's J A^-1 J^T, squared) or below `floor`."""
-    U, sigma, Vt = np.linalg.svd(block, full_matrices=False)
-    pinv = np.zeros((block.shape[1], block.shape[0]))
-    cut = max(sigma[0] * math.sqrt(PINV_RCOND), floor)
-    for i in range(sigma.size):
-        if sigma[i] > cut:
-            pinv += np.outer(Vt[i] / sigma[i], U[:, i])
-    return pinv
+    cut (that of Kim's J A^-1 J^T, squared) or below `floor`.  One-sided
+    Jacobi rotations (Hestenes) make the columns of W = B V orthogonal, B
+    the block or its transpose, whichever is tall; then sigma_i = |W_i| and
+    B^+ = sum over the kept i of V_i W_i^T / sigma_i^2."""
+    tall = block.shape[0] >= block.shape[1]
+    W = np.ascontiguousarray(block if tall else block.T).copy()
+    m, k = W.shape
+    V = np.zeros((k, k))
+    for i in range(k):
+        V[i, i] = 1.0
+    for _ in range(30):
+        rotated = False
+        for p in range(k - 1):
+            for q in range(p + 1, k):
+                alpha = beta = gamma = 0.0
+                for i in range(m):
+                    alpha += W[i, p] * W[i, p]
+                    beta += W[i, q] * W[i, q]
+                    gamma += W[i, p] * W[i, q]
+                if abs(gamma) <= 1e-15 * math.sqrt(alpha * beta):
+                    continue
+                rotated = True
+                zeta = (beta - alpha) / (2.0 * gamma)
+                t = math.copysign(1.0, zeta) / (abs(zeta)
+                                                + math.sqrt(1 + zeta * zeta))
+                c = 1.0 / math.sqrt(1.0 + t * t)
+                s = c * t
+                for i in range(m):
+                    w_p, w_q = W[i, p], W[i, q]
+                    W[i, p], W[i, q] = c * w_p - s * w_q, s * w_p + c * w_q
+                for i in range(k):
+                    v_p, v_q = V[i, p], V[i, q]
+                    V[i, p], V[i, q] = c * v_p - s * v_q, s * v_p + c * v_q
+        if not rotated:
+            break
+    sigma_sq = np.zeros(k)
+    for i in range(m):
+        for j in range(k):
+            sigma_sq[j] += W[i, j] * W[i, j]
+    cut = max(math.sqrt(sigma_sq.max()) * math.sqrt(PINV_RCOND), floor)
+    pinv = np.zeros((k, m))  # of the tall one
+    for j in range(k):
+        if math.sqrt(sigma_sq[j]) > cut:
+            for r in range(k):
+                for col in range(m):
+                    pinv[r, col] += V[r, j] * W[col, j] / sigma_sq[j]
+    return pinv if tall else np.ascontiguousarray(pinv.T)
 
 
 @jit.kernel(jit.F8_2D, jit.F8_2D, jit.F8_1D, jit.I8_1D)
@@ -189,7 +270,7 @@ def hierarchical_accelerations(A, J, b, levels):
     L, positive = cholesky(A)
     if not positive:
         return np.full(NV, np.nan)
-    Q, R = np.linalg.qr(solve_triangular(L, J.T, False))
+    Q, R = householder_qr(solve_triangular(L, J.T, False))
     rank = R.shape[0]
     diagonal = np.abs(np.diag(R))
     floor = ROUNDING_FLOOR * diagonal.max()
@@ -204,12 +285,22 @@ def hierarchical_accelerations(A, J, b, levels):
         top = min(end, rank)
         block = np.ascontiguousarray(R[start:top, start:end].T)
         residual = b[start:end].copy()
-        if start > 0:
-            above = np.ascontiguousarray(R[:start, start:end].T)
-            residual -= above @ w[:start]
+        for i in range(size):
+            for h in range(start):
+                residual[i] -= R[h, start + i] * w[h]
         if end <= rank and well_conditioned(diagonal[start:end], floor):
-            w[start:top] = solve_triangular_vector(block, residual, False)
+            w_k = solve_triangular_vector(block, residual, False)
         else:
-            w[start:top] = truncated_pinv(block, floor) @ residual
+            pinv = truncated_pinv(block, floor)
+            w_k = np.zeros(top - start)
+            for i in range(top - start):
+                for h in range(size):
+                    w_k[i] += pinv[i, h] * residual[h]
+        for i in range(top - start):
+            w[start + i] = w_k[i]
         start = end
-    return solve_triangular_vector(L, np.ascontiguousarray(Q) @ w, True)
+    Q_w = np.zeros(NV)
+    for i in range(NV):
+        for h in range(rank):
+            Q_w[i] += Q[i, h] * w[h]
+    return solve_triangular_vector(L, Q_w, True)
