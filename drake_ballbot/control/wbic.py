@@ -69,6 +69,11 @@ from drake_ballbot.control.ticks import counted
 PINV_RCOND = wbic_priority_kernels.PINV_RCOND
 EFFORT_LIMITS = np.tile([17.0, 17.0, 26.0], 4)
 NV = 18
+# WbicDiagnostics' fields by index: the namedview's attribute access costs
+# more than the rest of a tick's bookkeeping.
+_TICK_MS, _QP_ACTIVE, _TICKS, _FAILURES = (
+    WbicDiagnostics.get_fields().index(name)
+    for name in ("tick_ms", "qp_active", "ticks", "failures"))
 
 
 def rotation_error(R_des, R):
@@ -189,27 +194,22 @@ class Wbic(LeafSystem):
                 else self._no_ball)
         # Timed from here: the inputs above are other systems' work.
         start = time.perf_counter()
-        diag = WbicDiagnostics(context.get_discrete_state(self._diag)
-                               .value().copy())
-        try:
-            command, wbic_forces, qp_active = self._compute(
-                x, contact, forces, reference, swing, ball)
-            # One sum: any NaN or infinity in either makes it non-finite.
-            finite = np.isfinite(command.sum() + wbic_forces.sum())
-        except np.linalg.LinAlgError:  # a factorization of non-finite data
-            finite, qp_active = False, False
-        if not finite:
+        diag = context.get_discrete_state(self._diag).value().copy()
+        command, wbic_forces, qp_active = self._compute(
+            x, contact, forces, reference, swing, ball)
+        # One sum: any NaN or infinity in either makes it non-finite.
+        if not np.isfinite(command.sum() + wbic_forces.sum()):
             # Never send NaN to the plant: no feed-forward, hold the joints
             # where they are (the joint PD damps), and count the failure.
-            diag.failures += 1
+            diag[_FAILURES] += 1
             command = np.concatenate([np.zeros(12), x[7:19], np.zeros(12)])
             wbic_forces = np.zeros(12)
         discrete_state.set_value(self._command, command)
         discrete_state.set_value(self._wbic_forces, wbic_forces)
-        diag.ticks += 1
-        diag.qp_active = float(qp_active)
-        diag.tick_ms = 1e3 * (time.perf_counter() - start)
-        discrete_state.set_value(self._diag, diag[:])
+        diag[_TICKS] += 1
+        diag[_QP_ACTIVE] = qp_active
+        diag[_TICK_MS] = 1e3 * (time.perf_counter() - start)
+        discrete_state.set_value(self._diag, diag)
 
     def _compute(self, x, contact, forces, reference, swing, ball):
         """(command (36): torques and joint targets, forces (12), whether
