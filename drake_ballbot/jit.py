@@ -15,11 +15,22 @@ numba keeps the cache in `__pycache__` beside each module when that is
 writable and in the user's cache folder otherwise; `NUMBA_CACHE_DIR` moves
 it anywhere.
 
+numba checks a cached kernel against its own source file only, while the
+compiled code holds copies of the kernels it calls and the constants it
+read from other modules: after a change there, the cache would still run
+the old code.  So each kernel's cache is stamped with a digest of its module
+and of every package module it imports, through kernel modules
+recursively (`source_stamp`): a change to any of them compiles it again.
+
 Debugging: `NUMBA_DISABLE_JIT=1` runs every kernel as the plain Python
 function it is (breakpoints, coverage, tracebacks into the kernel), slower.
 """
 
+import ast
+import functools
+import hashlib
 import importlib
+import importlib.util
 import os
 import pkgutil
 import sys
@@ -64,9 +75,66 @@ def kernel(*argument_types):
     def wrap(function):
         dispatcher = numba.njit(cache=True)(function)
         if not JIT_DISABLED:
+            # Read by numba when it first looks at the cache index.
+            dispatcher._cache._cache_file._source_stamp = source_stamp(
+                function.__module__)
             _KERNELS.append((dispatcher, tuple(argument_types)))
         return dispatcher
     return wrap
+
+
+def _package_imports(module_name):
+    """The package modules (drake_ballbot.*, not this one) that the source
+    of `module_name` imports, at any depth of its code."""
+    tree = ast.parse(_source(module_name).decode())
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and (
+                node.level == 0):
+            names.add(node.module)
+            names.update(f"{node.module}.{alias.name}"
+                         for alias in node.names)
+    return sorted(name for name in names
+                  if name.startswith("drake_ballbot.") and name != __name__
+                  and _is_module(name))
+
+
+def _is_module(name):
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def _source(module_name):
+    with open(importlib.util.find_spec(module_name).origin, "rb") as f:
+        return f.read()
+
+
+def source_dependencies(module_name):
+    """`module_name` and the package modules its compiled code may hold
+    copies of: those it imports, and theirs when they are kernel modules."""
+    found, todo = [], [module_name]
+    while todo:
+        name = todo.pop()
+        if name in found:
+            continue
+        found.append(name)
+        if name == module_name or name.endswith(KERNEL_SUFFIX):
+            todo.extend(_package_imports(name))
+    return sorted(found)
+
+
+@functools.lru_cache(maxsize=None)
+def source_stamp(module_name):
+    """The cache stamp of a kernel module's kernels: a digest of the source
+    of source_dependencies(module_name)."""
+    digest = hashlib.sha256()
+    for name in source_dependencies(module_name):
+        digest.update(name.encode() + b"\0" + _source(name) + b"\0")
+    return digest.hexdigest()
 
 
 def kernel_modules():

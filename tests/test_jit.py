@@ -38,3 +38,36 @@ def test_every_kernel_module_is_found():
     names = jit.kernel_modules()
     assert all(name.startswith("drake_ballbot.") for name in names)
     assert all(name.endswith("_kernels") for name in names)
+
+
+def test_a_kernel_cache_is_stamped_with_the_kernels_it_calls():
+    """numba checks a cache against the kernel's own file only: the stamp
+    also covers the stage modules wbic_tick calls and the modules whose
+    constants they read, so a change there compiles it again."""
+    tick = "drake_ballbot.control.wbic_kernels"
+    assert set(jit.source_dependencies(tick)) >= {
+        tick, "drake_ballbot.control.wbic_kinematics_kernels",
+        "drake_ballbot.control.wbic_task_kernels",
+        "drake_ballbot.control.wbic_priority_kernels",
+        "drake_ballbot.control.wbic_qp_kernels"}
+    assert "drake_ballbot.robot" in jit.source_dependencies(
+        "drake_ballbot.control.footstep_kernels")
+
+
+def test_the_stamp_changes_with_a_dependency(monkeypatch):
+    module = "drake_ballbot.control.footstep_kernels"
+    before = jit.source_stamp(module)
+    original = jit._source
+
+    def edited(name):
+        text = original(name)
+        return text + b"# edited" if name.endswith("feet_kernels") else text
+
+    monkeypatch.setattr(jit, "_source", edited)
+    jit.source_stamp.cache_clear()
+    try:
+        assert jit.source_stamp(module) != before
+    finally:
+        monkeypatch.undo()
+        jit.source_stamp.cache_clear()
+    assert jit.source_stamp(module) == before

@@ -254,20 +254,6 @@ def test_the_task_mass_is_the_equivalent_generalized_mass():
     np.testing.assert_array_equal(wp.task_mass(A, J_c, K, False), A)
 
 
-def test_the_tick_closes_over_its_stage_modules_sources():
-    """numba's cache key of the fused tick includes its closure: the
-    SHA-256 of the stage modules' files, so that a change there compiles
-    it again instead of running cached copies of the old stages."""
-    tick = wbic_kernels.wbic_tick
-    closure = getattr(tick, "py_func", tick).__closure__
-    assert [cell.cell_contents for cell in closure] == [
-        wbic_kernels.sources_digest(wbic_kernels.STAGE_MODULES)]
-    assert {module.__name__.rsplit(".", 1)[1]
-            for module in wbic_kernels.STAGE_MODULES} == {
-        "wbic_kinematics_kernels", "wbic_task_kernels",
-        "wbic_priority_kernels", "wbic_qp_kernels"}
-
-
 def _tick(system, inputs):
     context = system.CreateDefaultContext()
     for name, value in inputs.items():

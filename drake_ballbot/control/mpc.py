@@ -47,7 +47,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot.control import mpc_horizon_kernels as horizon_kernels
-from drake_ballbot.control.mpc_kernels import GRAVITY, NU
+from drake_ballbot.control.mpc_kernels import GRAVITY, NU, NX  # noqa: F401
 from drake_ballbot.control.mpc_program import (  # noqa: F401 (the API)
     MpcProblem,
     SolveTiming,

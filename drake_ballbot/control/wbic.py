@@ -37,12 +37,14 @@ design", 4):
     friction cone applies to the whole force.
 
 The numerics are compiled kernels (numba), one call per tick
-(wbic_tick_kernels.py): wbic_kernels.py gives the feet (closed-form leg
-kinematics), the ball coupling, the task stack and the joint targets;
-wbic_solve_kernels.py the prioritized pass, the relaxation QP at its
-equality-only optimum and the torques.  Drake gives the mass matrix and
-the bias terms; quadprog solves the QP when a bound is active there.  This
-system gathers the inputs, calls the kernels and writes the outputs.
+(wbic_kernels.wbic_tick) over four stages: wbic_kinematics_kernels (the
+feet from closed-form leg kinematics, the orientation error, the joint
+targets), wbic_task_kernels (the ball coupling and the task stack),
+wbic_priority_kernels (the prioritized pass) and wbic_qp_kernels (the
+relaxation QP at its equality-only optimum and the torques).  Drake gives
+the mass matrix and the bias terms; quadprog solves the QP when a bound is
+active there.  This system gathers the inputs, calls the kernels and writes
+the outputs.
 """
 
 import time

@@ -9,16 +9,9 @@ One call rather than one per stage because a call's price is mostly its
 boundary: each array numba hands back to Python costs ~2 us, and the stages
 pass a dozen between them.
 
-numba's on-disk cache tracks only the file a kernel is defined in, while
-the compiled code holds copies of the kernels it calls: after a change to
-one of the stage modules, a cached `wbic_tick` would still run their old
-code.  It is therefore made in a closure over the SHA-256 of those files,
-since a closure's contents are part of numba's cache key: a change there
-compiles it again.
+A change to a stage module compiles `wbic_tick` again: jit.kernel stamps
+its cache with the stage modules' sources too.
 """
-
-import hashlib
-from pathlib import Path
 
 import numpy as np
 
@@ -30,64 +23,47 @@ from drake_ballbot.control import (
     wbic_task_kernels,
 )
 
-STAGE_MODULES = (wbic_kinematics_kernels, wbic_task_kernels,
-                 wbic_priority_kernels, wbic_qp_kernels)
 # wbic_tick's status.
 SOLVED, BOUND_VIOLATED, DEGENERATE = 0, 1, 2
 
 
-def sources_digest(modules):
-    """SHA-256 of the modules' source files."""
-    digest = hashlib.sha256()
-    for module in modules:
-        digest.update(Path(module.__file__).read_bytes())
-    return digest.hexdigest()
+@jit.kernel(jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
+            jit.F8_1D, jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.B1, jit.B1, jit.B1,
+            jit.F8, jit.F8, jit.F8, jit.F8, jit.F8_1D)
+def wbic_tick(x, A, nle, contact, forces, reference, swing, ball, gains,
+              ball_parameters, on_ball, equivalent_mass,
+              planned_ball_contact, mu, f_max, w_fb, w_rf, limits):
+    """One WBIC tick: x ... planned_ball_contact as tick_tasks takes
+    them, A and nle from the controller's plant, mu ... limits as
+    relaxation takes them.
 
-
-def _tick_kernel(stage_sources):
-    @jit.kernel(jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
-                jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_2D, jit.F8_1D,
-                jit.B1, jit.B1, jit.B1, jit.F8, jit.F8, jit.F8, jit.F8,
-                jit.F8_1D)
-    def wbic_tick(x, A, nle, contact, forces, reference, swing, ball, gains,
-                  ball_parameters, on_ball, equivalent_mass,
-                  planned_ball_contact, mu, f_max, w_fb, w_rf, limits):
-        """One WBIC tick: x ... planned_ball_contact as tick_tasks takes
-        them, A and nle from the controller's plant, mu ... limits as
-        relaxation takes them.
-
-        Returns the command (36: torques, joint position and velocity
-        targets), the forces (12), the status and qdd.  SOLVED: that is
-        the tick.  BOUND_VIOLATED: a bound is violated at the QP's
-        equality-only optimum (the torques and forces are that optimum's),
-        the caller solves the QP in full.  DEGENERATE: a level of the task
-        stack is degenerate; only the targets are set, the caller takes
-        the level-by-level pass and the rest."""
-        stage_sources  # in the closure: part of the cache key
-        p_WF, v_WF, J_feet, Jdv_feet, e_R, targets = (
-            wbic_kinematics_kernels.tick_kinematics(x, reference, swing,
-                                                    contact))
-        (J, b, levels, J_c, a_c, P, K, coupled, f_mpc,
-         normals) = wbic_task_kernels.tick_tasks(
-            x, contact, forces, reference, swing, ball, gains,
-            ball_parameters, on_ball, equivalent_mass, planned_ball_contact,
-            p_WF, v_WF, J_feet, Jdv_feet, e_R)
-        command = np.zeros(36)
-        for i in range(24):
-            command[12 + i] = targets[i]
-        qdd, solved = wbic_priority_kernels.prioritized_pass(
-            wbic_priority_kernels.task_mass(A, J_c, K, coupled), J, b,
-            levels)
-        if not solved:
-            return command, np.zeros(12), DEGENERATE, qdd
-        tau, wbic_forces, violated, _ = wbic_qp_kernels.relaxation(
-            A, nle, contact, qdd, J_c, a_c, P, K, coupled, f_mpc, normals,
-            mu, f_max, w_fb, w_rf, limits)
-        for i in range(12):
-            command[i] = tau[i]
-        return (command, wbic_forces, BOUND_VIOLATED if violated else SOLVED,
-                qdd)
-    return wbic_tick
-
-
-wbic_tick = _tick_kernel(sources_digest(STAGE_MODULES))
+    Returns the command (36: torques, joint position and velocity
+    targets), the forces (12), the status and qdd.  SOLVED: that is
+    the tick.  BOUND_VIOLATED: a bound is violated at the QP's
+    equality-only optimum (the torques and forces are that optimum's),
+    the caller solves the QP in full.  DEGENERATE: a level of the task
+    stack is degenerate; only the targets are set, the caller takes
+    the level-by-level pass and the rest."""
+    p_WF, v_WF, J_feet, Jdv_feet, e_R, targets = (
+        wbic_kinematics_kernels.tick_kinematics(x, reference, swing,
+                                                contact))
+    (J, b, levels, J_c, a_c, P, K, coupled, f_mpc,
+     normals) = wbic_task_kernels.tick_tasks(
+        x, contact, forces, reference, swing, ball, gains,
+        ball_parameters, on_ball, equivalent_mass, planned_ball_contact,
+        p_WF, v_WF, J_feet, Jdv_feet, e_R)
+    command = np.zeros(36)
+    for i in range(24):
+        command[12 + i] = targets[i]
+    qdd, solved = wbic_priority_kernels.prioritized_pass(
+        wbic_priority_kernels.task_mass(A, J_c, K, coupled), J, b,
+        levels)
+    if not solved:
+        return command, np.zeros(12), DEGENERATE, qdd
+    tau, wbic_forces, violated, _ = wbic_qp_kernels.relaxation(
+        A, nle, contact, qdd, J_c, a_c, P, K, coupled, f_mpc, normals,
+        mu, f_max, w_fb, w_rf, limits)
+    for i in range(12):
+        command[i] = tau[i]
+    return (command, wbic_forces, BOUND_VIOLATED if violated else SOLVED,
+            qdd)
