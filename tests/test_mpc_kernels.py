@@ -15,7 +15,6 @@ import scipy.sparse
 
 from drake_ballbot.control import mpc_horizon_kernels, mpc_kernels as kernels
 from drake_ballbot.control.robot_model import (
-    RobotModel,
     RobotState,
     quaternion_to_rotation,
     rotation_to_rpy,
@@ -226,21 +225,6 @@ def test_pyramid_columns_hold_each_stance_foot_pyramid():
                                    atol=1e-15)
         block[:, 3 * m:3 * m + 3] = 0.0
         np.testing.assert_array_equal(block, 0.0)
-
-
-def test_feet_in_world_are_the_plants_foot_points():
-    rng = np.random.default_rng(26)
-    model = RobotModel()
-    for _ in range(5):
-        q = np.concatenate([rng.normal(size=4), rng.normal(size=3),
-                            rng.uniform(-1.5, 1.5, size=12)])
-        x_robot = np.concatenate([q, rng.normal(size=18)])
-        R_WB = quaternion_to_rotation(q[:4])
-        q[:4] /= np.linalg.norm(q[:4])
-        model.update(q, np.zeros(18))
-        np.testing.assert_allclose(
-            mpc_horizon_kernels.feet_in_world(x_robot, R_WB),
-            model.foot_positions(), atol=1e-12)
 
 
 def test_horizon_data_is_the_per_step_construction():

@@ -12,6 +12,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_ballbot import robot
 from drake_ballbot.control import ball_model
+from drake_ballbot.control import feet_kernels as fk
 from drake_ballbot.control import wbic_kinematics_kernels as wk
 from drake_ballbot.control import wbic_task_kernels as wt
 from drake_ballbot.control.mpc import friction_pyramids
@@ -41,11 +42,6 @@ def _random_state(rng):
 
 def test_constants_match_their_sources():
     assert wt.BALL_PINV_RCOND == ball_model.PINV_RCOND
-    assert (wk.L1, wk.L2, wk.L3, wk.L4) == (
-        robot.ABAD_LINK_LENGTH, robot.HIP_LINK_LENGTH,
-        robot.KNEE_LINK_LENGTH, robot.KNEE_LINK_Y_OFFSET)
-    np.testing.assert_array_equal(wk.P_BA, robot.p_BA)
-    np.testing.assert_array_equal(wk.SIDE_SIGN, robot.SIDE_SIGN)
 
 
 def test_feet_kinematics_match_drake(model):
@@ -55,7 +51,7 @@ def test_feet_kinematics_match_drake(model):
     for _ in range(10):
         x = _random_state(rng)
         plant.SetPositionsAndVelocities(context, x)
-        p_WF, v_WF, J, Jdv = wk.feet_kinematics(x)
+        p_WF, v_WF, J, Jdv = fk.feet_kinematics(x)
         for leg, frame in enumerate(model.foot_frames):
             p = plant.CalcPointsPositions(context, frame, np.zeros(3),
                                           world)[:, 0]
@@ -79,7 +75,7 @@ def test_leg_kinematics_match_robot_module():
         leg = int(rng.integers(4))
         q = rng.uniform([-1.0, -2.0, 0.1], [1.0, 2.0, 2.7])
         qd = rng.normal(size=3)
-        p, J, Jdot_qd = wk.leg_kinematics(q, qd, robot.SIDE_SIGN[leg])
+        p, J, Jdot_qd = fk.leg_kinematics(q, qd, robot.SIDE_SIGN[leg])
         np.testing.assert_allclose(p, robot.leg_forward_kinematics(q, leg),
                                    atol=1e-14)
         np.testing.assert_allclose(J, robot.leg_jacobian(q, leg),
@@ -98,7 +94,7 @@ def test_rotations_match_drake():
         wxyz = rng.normal(size=4)
         unit = wxyz / np.linalg.norm(wxyz)
         np.testing.assert_allclose(
-            wk.quaternion_rotation(wxyz),
+            fk.quaternion_rotation(wxyz),
             RotationMatrix(Quaternion(unit)).matrix(), atol=1e-14)
         rpy = rng.uniform(-3.0, 3.0, size=3)
         rpy[1] = rng.uniform(-1.5, 1.5)
@@ -153,7 +149,7 @@ def test_joint_targets_put_the_feet_on_their_targets():
     rng = np.random.default_rng(16)
     x = _random_state(rng)
     x[7:19] = np.tile(robot.STAND_JOINT_ANGLES, 4)
-    p_WF, v_WF, _, _ = wk.feet_kinematics(x)
+    p_WF, v_WF, _, _ = fk.feet_kinematics(x)
     rpy = RollPitchYaw(Quaternion(x[0:4])).vector()
     reference = np.concatenate([x[4:7] + rng.normal(scale=0.01, size=3),
                                 rpy + rng.normal(scale=0.05, size=3),

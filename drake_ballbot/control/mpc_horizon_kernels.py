@@ -9,14 +9,9 @@ import math
 
 import numpy as np
 
-from drake_ballbot import jit, robot
+from drake_ballbot import jit
+from drake_ballbot.control.feet_kernels import feet_in_world, trunk_rotation
 from drake_ballbot.control.mpc_kernels import NX
-
-# The legs' geometry (robot.py), frozen into the compiled code.
-_P_BA = np.ascontiguousarray(robot.p_BA, dtype=float)   # ab/ad pivots in B
-_SIDE_SIGN = np.ascontiguousarray(robot.SIDE_SIGN, dtype=float)
-_L1, _L2, _L3, _L4 = (robot.ABAD_LINK_LENGTH, robot.HIP_LINK_LENGTH,
-                      robot.KNEE_LINK_LENGTH, robot.KNEE_LINK_Y_OFFSET)
 
 
 @jit.kernel(jit.F8_1D, jit.F8, jit.I8, jit.F8, jit.F8_1D)
@@ -104,19 +99,7 @@ def srb_state(x_robot):
     p_WB, joints], v = [w_WB, v_WB, joint rates], W): the trunk's rotation
     and the 12-vector [roll, pitch, yaw (ZYX), p_WB, w_WB, v_WB] of its
     origin."""
-    w, x, y, z = x_robot[0], x_robot[1], x_robot[2], x_robot[3]
-    norm = math.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z = w / norm, x / norm, y / norm, z / norm
-    R_WB = np.empty((3, 3))
-    R_WB[0, 0] = 1 - 2 * (y * y + z * z)
-    R_WB[0, 1] = 2 * (x * y - w * z)
-    R_WB[0, 2] = 2 * (x * z + w * y)
-    R_WB[1, 0] = 2 * (x * y + w * z)
-    R_WB[1, 1] = 1 - 2 * (x * x + z * z)
-    R_WB[1, 2] = 2 * (y * z - w * x)
-    R_WB[2, 0] = 2 * (x * z - w * y)
-    R_WB[2, 1] = 2 * (y * z + w * x)
-    R_WB[2, 2] = 1 - 2 * (x * x + y * y)
+    R_WB = trunk_rotation(x_robot)
     state = np.empty(NX)
     state[0] = math.atan2(R_WB[2, 1], R_WB[2, 2])
     state[1] = math.asin(min(max(-R_WB[2, 0], -1.0), 1.0))
@@ -124,32 +107,6 @@ def srb_state(x_robot):
     state[3:6] = x_robot[4:7]
     state[6:12] = x_robot[19:25]
     return R_WB, state
-
-
-@jit.kernel(jit.F8_1D, jit.F8_2D)
-def feet_in_world(x_robot, R_WB):
-    """p_WF (4, 3): the foot points of the robot's plant state, R_WB its
-    trunk's rotation, by MIT's closed-form leg kinematics (robot.py
-    _leg_kinematics): in the leg frame, with d = (l1 + l4) s and reach =
-    l2 cos q2 + l3 cos(q2 + q3),
-
-        p = [l3 sin(q2 + q3) + l2 sin q2, d cos q1 + reach sin q1,
-             d sin q1 - reach cos q1]."""
-    p_WF = np.empty((4, 3))
-    p_BF = np.empty(3)
-    for i in range(4):
-        q1, q2, q3 = x_robot[7 + 3 * i], x_robot[8 + 3 * i], x_robot[
-            9 + 3 * i]
-        d = (_L1 + _L4) * _SIDE_SIGN[i]
-        reach = _L2 * math.cos(q2) + _L3 * math.cos(q2 + q3)
-        p_BF[0] = _P_BA[i, 0] + _L3 * math.sin(q2 + q3) + _L2 * math.sin(q2)
-        p_BF[1] = _P_BA[i, 1] + d * math.cos(q1) + reach * math.sin(q1)
-        p_BF[2] = _P_BA[i, 2] + d * math.sin(q1) - reach * math.cos(q1)
-        for a in range(3):
-            p_WF[i, a] = x_robot[4 + a] + (R_WB[a, 0] * p_BF[0]
-                                           + R_WB[a, 1] * p_BF[1]
-                                           + R_WB[a, 2] * p_BF[2])
-    return p_WF
 
 
 @jit.kernel(jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_2D, jit.F8_2D, jit.F8,
@@ -166,7 +123,7 @@ def horizon_data(x_robot, p_BCm, reference, footholds, contact, dt, x_ball,
             position, angular velocity, centre of mass velocity;
         x_ref (N, 12): reference_states;
         r (N, 4, 3): the loaded feet (loaded_feet, from the feet now,
-            feet_in_world) from the reference centre of mass;
+            feet_kernels.feet_in_world) from the reference centre of mass;
         normals (N, 4, 3): world z, or from the ball centre through each
             loaded foot;
         r_b (N, 4, 3): the loaded feet from the ball's ground point at each
@@ -187,7 +144,7 @@ def horizon_data(x_robot, p_BCm, reference, footholds, contact, dt, x_ball,
         x0[9 + a] += w_WB[b] * p_BCm_W[c] - w_WB[c] * p_BCm_W[b]
     x_ref = reference_states(reference, x0[2], N, dt, p_BCm)
     p_WC, w_WC, v_WC = x_ball[4:7], x_ball[7:10], x_ball[10:13]
-    feet = loaded_feet(feet_in_world(x_robot, R_WB), footholds, contact, dt,
+    feet = loaded_feet(feet_in_world(x_robot)[0], footholds, contact, dt,
                        p_WC, w_WC, radius if moving_support else 0.0)
     r = np.empty((N, 4, 3))
     normals = np.zeros((N, 4, 3))

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from drake_ballbot import jit
+from drake_ballbot.control.wbic_task_kernels import matmul, matvec
 
 NV = 18
 # quadprog wants a positive definite H: a small regularization of z.
@@ -25,27 +26,6 @@ BOUND_TOLERANCE = 1e-9
 
 
 # -- Small dense linear algebra ----------------------------------------------
-
-@jit.kernel(jit.F8_2D, jit.F8_2D)
-def matmul(A, B):
-    """A B (the products here are small: loops beat numba's `@`)."""
-    C = np.zeros((A.shape[0], B.shape[1]))
-    for i in range(A.shape[0]):
-        for h in range(A.shape[1]):
-            for j in range(B.shape[1]):
-                C[i, j] += A[i, h] * B[h, j]
-    return C
-
-
-@jit.kernel(jit.F8_2D, jit.F8_1D)
-def matvec(A, x):
-    """A x."""
-    y = np.zeros(A.shape[0])
-    for i in range(A.shape[0]):
-        for k in range(A.shape[1]):
-            y[i] += A[i, k] * x[k]
-    return y
-
 
 @jit.kernel(jit.F8_2D, jit.I8, jit.I8, jit.F8_2D, jit.F8)
 def place(D, row, col, S, scale):
