@@ -19,6 +19,8 @@ import venv
 
 import pytest
 
+from drake_ballbot import jit
+
 from conftest import ROOT
 
 # What a source distribution of the project holds (the rest of the
@@ -88,13 +90,24 @@ def test_ballbot_lists_and_runs_from_an_empty_folder(installed):
         "*.yaml"))
     assert "invalid" not in listing   # every scenario loads, waypoints too
 
-    _run([bin_dir / "ballbot", "run", "ball_circle", "--duration", "1",
-          "--quiet", "--set", "output.plots=false"], cwd=empty)
+    first = _run([bin_dir / "ballbot", "run", "ball_circle", "--duration",
+                  "1", "--quiet", "--set", "output.plots=false"], cwd=empty)
     run = empty / "runs" / "ball_circle"   # the default output, here
     summary = json.loads((run / "summary.json").read_text())
     assert summary["sim_time_s"] == pytest.approx(1.0, abs=1e-6)
     assert summary["on_ball"] is True
     assert (run / "replay.html").stat().st_size > 100_000
+    if jit.JIT_DISABLED:
+        return
+    # The installed kernels compile once, saying so on one line, into a
+    # cache the next run loads.
+    compiling = [line for line in first.stderr.splitlines()
+                 if line.startswith("numba: compiling")]
+    assert len(compiling) == 1 and " done in " in compiling[0], first.stderr
+    again = _run([bin_dir / "ballbot", "run", "ball_circle", "--duration",
+                  "0.1", "--quiet", "--set", "output.plots=false", "--set",
+                  "output.replay=false"], cwd=empty)
+    assert "numba" not in again.stderr, again.stderr
 
 
 def test_a_user_scenario_and_output_resolve_in_the_current_folder(
