@@ -74,6 +74,28 @@ def per_tick_seconds(systems, period):
     return by_tick(TICK_PARTS), by_tick(("mpc",))
 
 
+def print_mpc_split(mpc):
+    """Per solve: the MPC's own Python and kernels, Drake's parsing and
+    result handling, OSQP's set-up (redone by Drake at every Solve) and
+    OSQP's iterations."""
+    timing = getattr(mpc, "solve_timing", None)
+    if timing is None:
+        return
+    t = timing()
+    if not t["solves"]:
+        return
+    parts = [("data (horizon, QP numbers, plan)", t["data"]),
+             ("Drake's parse and result", t["drake_parse"]),
+             ("OSQP set-up", t["osqp_setup"]),
+             ("OSQP iterations", t["osqp_solve"])]
+    per_solve = 1e3 * t["total"] / t["solves"]
+    print(f"  MPC solve, mean {per_solve:.3f} ms over {t['solves']} solves "
+          f"({t['iterations'] / t['solves']:.0f} OSQP iterations each):")
+    for name, seconds in parts:
+        print(f"    {name:<44} {1e3 * seconds / t['solves']:6.3f} ms  "
+              f"{100 * seconds / t['total']:5.1f} %")
+
+
 def print_tick_figures(systems, period):
     """The per-tick distribution lines; returns nothing."""
     tick_totals, mpc_totals = per_tick_seconds(systems, period)
@@ -217,6 +239,7 @@ def main(argv=None):
     print(f"  plant step's share of the wall time      "
           f"{100 * plant_per_second * simulated / wall:.1f} %")
     print_tick_figures(systems, scenario.controller.wbic.period)
+    print_mpc_split(systems.get("mpc"))
     print(f"  stand-controller run ({stand_note}) "
           f"{stand_wall / stand_context.get_time():.3f} s per simulated "
           f"second")
