@@ -10,7 +10,11 @@ from drake_ballbot import jit
 
 @jit.kernel(jit.F8_2D, jit.F8_1D, jit.F8)
 def _scaled_product(A, x, s):
-    return s * (A @ x)
+    y = np.zeros(A.shape[0])
+    for i in range(A.shape[0]):
+        for k in range(A.shape[1]):
+            y[i] += s * A[i, k] * x[k]
+    return y
 
 
 def test_a_kernel_is_compiled_once_for_its_declared_types():
