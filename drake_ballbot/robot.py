@@ -7,13 +7,15 @@ leg's ab/ad pivot.  Legs are ordered FR, FL, HR, HL; joints per leg are
 sphere (radius FOOT_RADIUS).
 """
 
-from pathlib import Path
-
 import numpy as np
 from pydrake.multibody.parsing import Parser
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
-URDF_PATH = MODELS_DIR / "mini_cheetah.urdf"
+from drake_ballbot import resources
+
+# The model ships as package data (drake_ballbot.models: the checkout's
+# models/ folder in an editable install, a copy inside an installed wheel).
+MODELS_DIR = resources.models_dir()
+URDF_PATH = resources.model_file("mini_cheetah.urdf")
 
 LEGS = ("FR", "FL", "HR", "HL")
 JOINTS = ("abad", "hip", "knee")

@@ -37,14 +37,7 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import SpatialInertia
 
-from drake_ballbot import resources, robot
-
-# robot.py looks for the model in models/ beside the package, which is the
-# checkout's folder; an installed wheel carries it inside the package
-# (drake_ballbot.models).  Until robot.py reads resources.model_file()
-# itself, point it there when its own path does not exist.
-if not robot.URDF_PATH.is_file():
-    robot.URDF_PATH = resources.model_file("mini_cheetah.urdf")
+from drake_ballbot import robot
 
 GROUND_SIZE = 60.0  # visual box edge (m); Meshcat does not draw half-spaces.
 BALL_COLOR = np.array([0.95, 0.55, 0.15, 1.0])         # orange
