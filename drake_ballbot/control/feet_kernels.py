@@ -151,27 +151,6 @@ def feet_kinematics(x_robot):
 @jit.kernel(jit.F8_1D)
 def feet_in_world(x_robot):
     """(p_WF, v_WF): the four foot points and their velocities (4 x 3
-    each, W), as feet_kinematics without the Jacobians."""
-    q, v = x_robot[:NQ], x_robot[NQ:NQ + NV]
-    R_WB = quaternion_rotation(q[0:4])
-    w_WB = v[0:3]
-    p_WF = np.empty((4, 3))
-    v_WF = np.empty((4, 3))
-    r = np.empty(3)  # R_WB p_BF
-    u = np.empty(3)  # R_WB J_leg qd_leg
-    for leg in range(4):
-        joints = 6 + 3 * leg
-        p_leg, J_leg, _ = leg_kinematics(
-            q[7 + 3 * leg:10 + 3 * leg], v[joints:joints + 3],
-            SIDE_SIGN[leg])
-        for i in range(3):
-            r[i] = u[i] = 0.0
-            for k in range(3):
-                r[i] += R_WB[i, k] * (P_BA[leg, k] + p_leg[k])
-                for j in range(3):
-                    u[i] += R_WB[i, k] * J_leg[k, j] * v[joints + j]
-        w_x_r = cross(w_WB, r)
-        for i in range(3):
-            p_WF[leg, i] = q[4 + i] + r[i]
-            v_WF[leg, i] = v[3 + i] + w_x_r[i] + u[i]
+    each, W), those of feet_kinematics."""
+    p_WF, v_WF, _, _ = feet_kinematics(x_robot)
     return p_WF, v_WF

@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from drake_ballbot import jit
+from drake_ballbot.control.wbic_task_kernels import thin_svd
 
 NV = 18
 # Kim's per-level test: a level's J A^-1 J^T in the null space above has
@@ -210,52 +211,20 @@ def householder_qr(M):
 @jit.kernel(jit.F8_2D, jit.F8)
 def truncated_pinv(block, floor):
     """Pseudo-inverse dropping singular values below PINV_RCOND's relative
-    cut (that of Kim's J A^-1 J^T, squared) or below `floor`.  One-sided
-    Jacobi rotations (Hestenes) make the columns of W = B V orthogonal, B
-    the block or its transpose, whichever is tall; then sigma_i = |W_i| and
-    B^+ = sum over the kept i of V_i W_i^T / sigma_i^2."""
+    cut (that of Kim's J A^-1 J^T, squared) or below `floor`, from the thin
+    SVD (wbic_task_kernels.thin_svd) of the block or its transpose,
+    whichever is tall: B^+ = sum over the kept i of V_i U_i^T / sigma_i."""
     tall = block.shape[0] >= block.shape[1]
-    W = np.ascontiguousarray(block if tall else block.T).copy()
-    m, k = W.shape
-    V = np.zeros((k, k))
-    for i in range(k):
-        V[i, i] = 1.0
-    for _ in range(30):
-        rotated = False
-        for p in range(k - 1):
-            for q in range(p + 1, k):
-                alpha = beta = gamma = 0.0
-                for i in range(m):
-                    alpha += W[i, p] * W[i, p]
-                    beta += W[i, q] * W[i, q]
-                    gamma += W[i, p] * W[i, q]
-                if abs(gamma) <= 1e-15 * math.sqrt(alpha * beta):
-                    continue
-                rotated = True
-                zeta = (beta - alpha) / (2.0 * gamma)
-                t = math.copysign(1.0, zeta) / (abs(zeta)
-                                                + math.sqrt(1 + zeta * zeta))
-                c = 1.0 / math.sqrt(1.0 + t * t)
-                s = c * t
-                for i in range(m):
-                    w_p, w_q = W[i, p], W[i, q]
-                    W[i, p], W[i, q] = c * w_p - s * w_q, s * w_p + c * w_q
-                for i in range(k):
-                    v_p, v_q = V[i, p], V[i, q]
-                    V[i, p], V[i, q] = c * v_p - s * v_q, s * v_p + c * v_q
-        if not rotated:
-            break
-    sigma_sq = np.zeros(k)
-    for i in range(m):
-        for j in range(k):
-            sigma_sq[j] += W[i, j] * W[i, j]
-    cut = max(math.sqrt(sigma_sq.max()) * math.sqrt(PINV_RCOND), floor)
+    U, sigma, V = thin_svd(np.ascontiguousarray(block if tall else block.T))
+    m, k = U.shape
     pinv = np.zeros((k, m))  # of the tall one
-    for j in range(k):
-        if math.sqrt(sigma_sq[j]) > cut:
-            for r in range(k):
-                for col in range(m):
-                    pinv[r, col] += V[r, j] * W[col, j] / sigma_sq[j]
+    if k > 0:
+        cut = max(sigma[0] * math.sqrt(PINV_RCOND), floor)
+        for j in range(k):
+            if sigma[j] > cut:
+                for r in range(k):
+                    for col in range(m):
+                        pinv[r, col] += V[r, j] * U[col, j] / sigma[j]
     return pinv if tall else np.ascontiguousarray(pinv.T)
 
 
