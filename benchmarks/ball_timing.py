@@ -12,8 +12,10 @@ the same closed-loop run but logging:
     tick times without their inputs, as in the summary);
   * the fall monitor's checks, with the contact results they read (timed
     the same way);
-  * logging, as the difference with a second run that logs once per
-    simulated second instead of every `output.log_period`;
+  * logging, as the difference with the mean of two runs, one before and
+    one after, that log once per simulated second instead of every
+    `output.log_period` (their spread shows the machine's drift, which
+    this difference cannot tell from logging);
   * the plant and the framework (event dispatch, port evaluation): the
     rest of the wall time.
 The plant's own step is also measured in the closed loop (`plant_step`):
@@ -175,9 +177,14 @@ def main(argv=None):
     base = ["output.replay=false"] + args.overrides
 
     scenario = load_scenario(path, base)
+    quiet = load_scenario(path, base + ["output.log_period=1.0"])
+    # The runs logging once a second bracket the measured one: their
+    # difference says how much the machine drifted meanwhile.
+    quiet_walls = [timed_run(quiet, args.duration)[0]]
     ticks.RECORD_CALLS = True
     wall, sim, context = timed_run(scenario, args.duration)
     ticks.RECORD_CALLS = False
+    quiet_walls.append(timed_run(quiet, args.duration)[0])
     systems = sim.controller.systems
     log = {name: logger.FindLog(context).data().T
            for name, logger in sim.loggers.items()}
@@ -188,8 +195,6 @@ def main(argv=None):
     status = sim.monitor.get_output_port().Eval(
         sim.monitor.GetMyContextFromRoot(context))
 
-    quiet = load_scenario(path, base + ["output.log_period=1.0"])
-    quiet_wall, _, _ = timed_run(quiet, args.duration)
     stand = load_scenario(path, base + ["controller.kind=stand",
                                         "output.log_period=1.0"])
     stand_wall, _, stand_context = timed_run(stand, args.duration)
@@ -216,13 +221,15 @@ def main(argv=None):
     if qp:
         # Inside the footholds' time already: shown, not added again.
         shares.append(("  of which foot placement QP", qp))
-    logging_seconds = max(wall - quiet_wall, 0.0)
+    logging_seconds = max(wall - float(np.mean(quiet_walls)), 0.0)
     monitor = getattr(sim.monitor, "compute_seconds", 0.0)
     others = [("fall monitor (with the contact results it reads)", monitor),
-              ("logging (against a run logging every 1 s)", logging_seconds)]
+              ("logging (against runs logging every 1 s)", logging_seconds)]
     plant = wall - controller - sum(seconds for _, seconds in others)
     shares += others + [("plant and framework (the rest)", plant)]
-    print("  share of wall time:")
+    print(f"  share of wall time (the runs logging every 1 s took "
+          f"{quiet_walls[0]:.2f} s before and {quiet_walls[1]:.2f} s after"
+          f" this one):")
     for name, seconds in shares:
         share = 100 * seconds / wall
         print(f"    {name:<50} {seconds:7.2f} s  {share:5.1f} %")
