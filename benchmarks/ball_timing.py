@@ -18,11 +18,11 @@ the same closed-loop run but logging:
     this difference cannot tell from logging);
   * the plant and the framework (event dispatch, port evaluation): the
     rest of the wall time.
-The plant's own step is also measured in the closed loop (`plant_step`):
-over windows of the same scenario that hold one plant step and no other
-event.  The stand controller's run of the same scene is printed for
-comparison only: there the robot falls off the ball, and a fallen robot's
-contacts cost the plant less than a trotting one's.
+The plant's own step is measured in the same closed-loop run
+(`sampled_run`): over windows around the odd milliseconds, which hold one
+plant step and no other event.  The stand controller's run of the same
+scene is printed for comparison only: there the robot falls off the ball,
+and a fallen robot's contacts cost the plant less than a trotting one's.
 
 Per control tick (from the same run, the systems' update timers with
 control/ticks.RECORD_CALLS): the 500 Hz systems' compute summed per tick,
@@ -138,20 +138,23 @@ def timed_run(scenario, duration):
     return wall, sim, simulator.get_mutable_context()
 
 
-def plant_step(scenario, start=1.0, count=300):
-    """Median and mean wall time (s) of one plant step in the closed loop:
-    AdvanceTo over windows around the odd milliseconds (the control ticks
-    are at even ones), keeping those without a logger or monitor event."""
-    _, simulator = simulator_for(scenario)
-    simulator.Initialize()
-    simulator.AdvanceTo(start)
+def sampled_run(scenario, duration, start=1.0):
+    """timed_run's (wall, Simulation, context), and the wall times (s) of
+    the plant's steps at the odd milliseconds after `start` in that same
+    run: it advances in windows around them (the control ticks are at even
+    milliseconds), keeping those without a logger or monitor event, so
+    that the plant's step cost and the closed loop's wall time come from
+    the same moments of a machine whose speed drifts."""
+    sim, simulator = simulator_for(scenario)
     tick = scenario.controller.wbic.period
     step = scenario.plant.time_step
     quiet_periods = (scenario.output.log_period, scenario.fall.check_period)
     costs = []
+    begin_run = time.perf_counter()
+    simulator.Initialize()
+    simulator.AdvanceTo(start)
     t = start
-    while len(costs) < count and simulator.get_context().get_time() < (
-            scenario.duration - tick):
+    while t + tick <= duration + 1e-9:
         plant_time = t + step
         simulator.AdvanceTo(plant_time - step / 2)
         begin = time.perf_counter()
@@ -162,7 +165,9 @@ def plant_step(scenario, start=1.0, count=300):
                for p in quiet_periods):
             costs.append(cost)
         t += tick
-    return float(np.median(costs)), float(np.mean(costs))
+    simulator.AdvanceTo(duration)
+    wall = time.perf_counter() - begin_run
+    return wall, sim, simulator.get_mutable_context(), np.asarray(costs)
 
 
 def main(argv=None):
@@ -182,7 +187,7 @@ def main(argv=None):
     # difference says how much the machine drifted meanwhile.
     quiet_walls = [timed_run(quiet, args.duration)[0]]
     ticks.RECORD_CALLS = True
-    wall, sim, context = timed_run(scenario, args.duration)
+    wall, sim, context, step_costs = sampled_run(scenario, args.duration)
     ticks.RECORD_CALLS = False
     quiet_walls.append(timed_run(quiet, args.duration)[0])
     systems = sim.controller.systems
@@ -201,8 +206,8 @@ def main(argv=None):
     stand_note = ("robot off the ball" if scenario.ball is not None
                   else "standing")
 
-    step_p50, step_mean = plant_step(quiet)
-    steps_per_second = 1.0 / quiet.plant.time_step
+    step_p50, step_mean = np.median(step_costs), np.mean(step_costs)
+    steps_per_second = 1.0 / scenario.plant.time_step
 
     simulated = context.get_time()
     print(f"scenario {scenario.name}, {simulated:.1f} s simulated"
