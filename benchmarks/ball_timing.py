@@ -20,9 +20,10 @@ the same closed-loop run but logging:
     rest of the wall time.
 The plant's own step is measured in the same closed-loop run
 (`sampled_run`): over windows around the odd milliseconds, which hold one
-plant step and no other event.  The stand controller's run of the same
-scene is printed for comparison only: there the robot falls off the ball,
-and a fallen robot's contacts cost the plant less than a trotting one's.
+plant step and no other event, less what an empty window costs.  The stand
+controller's run of the same scene is printed for comparison only: there
+the robot falls off the ball, and a fallen robot's contacts cost the plant
+less than a trotting one's.
 
 Per control tick (from the same run, the systems' update timers with
 control/ticks.RECORD_CALLS): the 500 Hz systems' compute summed per tick,
@@ -139,35 +140,46 @@ def timed_run(scenario, duration):
 
 
 def sampled_run(scenario, duration, start=1.0):
-    """timed_run's (wall, Simulation, context), and the wall times (s) of
-    the plant's steps at the odd milliseconds after `start` in that same
-    run: it advances in windows around them (the control ticks are at even
-    milliseconds), keeping those without a logger or monitor event, so
-    that the plant's step cost and the closed loop's wall time come from
-    the same moments of a machine whose speed drifts."""
+    """(wall, Simulation, context, plant step costs) of one run whose
+    plant steps at the odd milliseconds after `start` are timed in the
+    run itself, so that the plant's step cost and the closed loop's wall
+    time come from the same moments of a machine whose speed drifts.
+
+    From `start` the run advances in windows: around each odd millisecond
+    (the control ticks are at even ones; windows with a logger or monitor
+    event are not kept), then an empty window, then to just before the next
+    tick's first staged update.  The empty windows measure what a window
+    costs by itself (the call into the simulator): it is taken off each
+    plant step, and the wall time is given less the windows' own cost."""
     sim, simulator = simulator_for(scenario)
     tick = scenario.controller.wbic.period
     step = scenario.plant.time_step
     quiet_periods = (scenario.output.log_period, scenario.fall.check_period)
-    costs = []
+    steps, empty = [], []
     begin_run = time.perf_counter()
     simulator.Initialize()
     simulator.AdvanceTo(start)
-    t = start
+    t, windows = start, 0
     while t + tick <= duration + 1e-9:
         plant_time = t + step
         simulator.AdvanceTo(plant_time - step / 2)
         begin = time.perf_counter()
         simulator.AdvanceTo(plant_time + step / 2)
-        cost = time.perf_counter() - begin
+        middle = time.perf_counter()
+        simulator.AdvanceTo(plant_time + 0.6 * step)
+        end = time.perf_counter()
         simulator.AdvanceTo(t + tick - step / 20)
+        windows += 4
+        empty.append(end - middle)
         if all(abs(plant_time / p - round(plant_time / p)) > 1e-6
                for p in quiet_periods):
-            costs.append(cost)
+            steps.append(middle - begin)
         t += tick
     simulator.AdvanceTo(duration)
     wall = time.perf_counter() - begin_run
-    return wall, sim, simulator.get_mutable_context(), np.asarray(costs)
+    window_cost = float(np.mean(empty)) if empty else 0.0
+    return (wall - windows * window_cost, sim, simulator.get_mutable_context(),
+            np.asarray(steps) - window_cost)
 
 
 def main(argv=None):
@@ -185,11 +197,11 @@ def main(argv=None):
     quiet = load_scenario(path, base + ["output.log_period=1.0"])
     # The runs logging once a second bracket the measured one: their
     # difference says how much the machine drifted meanwhile.
-    quiet_walls = [timed_run(quiet, args.duration)[0]]
+    quiet_walls = [sampled_run(quiet, args.duration)[0]]
     ticks.RECORD_CALLS = True
     wall, sim, context, step_costs = sampled_run(scenario, args.duration)
     ticks.RECORD_CALLS = False
-    quiet_walls.append(timed_run(quiet, args.duration)[0])
+    quiet_walls.append(sampled_run(quiet, args.duration)[0])
     systems = sim.controller.systems
     log = {name: logger.FindLog(context).data().T
            for name, logger in sim.loggers.items()}
@@ -213,7 +225,7 @@ def main(argv=None):
     print(f"scenario {scenario.name}, {simulated:.1f} s simulated"
           f"{' (FELL at %.2f s)' % status[1] if status[0] > 0 else ''}")
     print(f"  real-time factor        {simulated / wall:.2f}  "
-          f"(wall {wall:.2f} s)")
+          f"(wall {wall:.2f} s, less the plant step sampling's own cost)")
     print(f"  MPC solve  p50 / p95    {np.percentile(mpc, 50):.2f} / "
           f"{np.percentile(mpc, 95):.2f} ms  ({mpc.size} sampled)")
     print(f"  WBIC tick  p50 / p95    {np.percentile(wbic, 50):.2f} / "
