@@ -25,7 +25,8 @@ FLAT_KEYS = ("mean_forward_speed_mps", "velocity_rmse_mps",
              "yaw_rate_rmse_radps", "height_rmse_m")
 BALL_KEYS = ("on_ball", "ball_position_rmse_m", "ball_speed_max_mps",
              "ball_speed_rmse_mps", "robot_yaw_rmse_rad", "pitch_mean_rad",
-             "contact_force_mse_n2", "ball_torque_rmse_nm",
+             "contact_force_mse_n2", "contact_force_component_mse_n2",
+             "ball_torque_rmse_nm",
              "ball_torque_tracking_rmse_nm", "ball_torque_delivered_fraction",
              "ball_torque_delivery_rmse_nm",
              "foothold_torque_error_heuristic_nm",
@@ -215,6 +216,11 @@ def _ball_figures(result, log, t, trunk, settled):
         err = np.sum((f_sim - f_cmd)**2, axis=2)[stance]
         out["contact_force_mse_n2"] = float(np.mean(err)) if err.size else (
             None)
+        # The paper's reading: the mean squared error of each force
+        # component, over all four legs and every sample of the window
+        # (a swing leg's command and force are both about zero).
+        out["contact_force_component_mse_n2"] = (
+            float(np.mean((f_sim - f_cmd)**2)) if f_sim.size else None)
     if "ball_torque_reference" in log and "mpc_forces" in log:
         tau_ref = log["ball_torque_reference"]
         tau = ball_torque(log, scenario.ball.radius, "mpc_forces")

@@ -173,6 +173,10 @@ def test_ball_figures():
     assert s["pitch_mean_rad"] == pytest.approx(0.05, abs=1e-9)
     # Only stance feet, first 3 s: |(3, 4, 0)|^2.
     assert s["contact_force_mse_n2"] == pytest.approx(25.0, abs=1e-9)
+    # Per component, all four legs, every sample of the first 3 s: the two
+    # stance legs' errors (3, 4, 0) and the two swing legs' (103, 104, 100).
+    assert s["contact_force_component_mse_n2"] == pytest.approx(
+        (2 * (3**2 + 4**2) + 2 * (103**2 + 104**2 + 100**2)) / 12, abs=1e-9)
     # Raw: RMS of 1 + 2 sin over the settled samples, sqrt(1 + 2^2 / 2) up
     # to the sampling; smoothed: 1.
     wave = 1.0 + 2.0 * np.sin(2 * np.pi * T[T >= 1.0] / 0.25)
