@@ -58,7 +58,8 @@ def _config(kind="hold", **kwargs):
 
 def _system(config, ablate=()):
     return BallReference(config, ball=BALL, body_height=BODY_HEIGHT,
-                         period=PERIOD, start_xy=START_XY, ablate=ablate)
+                         period=PERIOD, start_xy=START_XY,
+                         parts=dict.fromkeys(ablate, False))
 
 
 def _com(model, x):
@@ -403,9 +404,13 @@ def test_ablations_drop_the_lean_and_the_relative_damping(model):
     np.testing.assert_allclose(_velocity(no_lean, _context(no_lean, x, ball,
                                                            t)),
                                point.v, atol=1e-9)
-    # The torque reference keeps its feed-forward.
-    assert np.linalg.norm(_eval(no_lean, _context(no_lean, x, ball, t),
-                                "ball_torque_reference")) > 0.5
+    # One mechanism: the torque and force references are the whole
+    # reference's, so they still agree with each other.
+    whole = _system(config)
+    for name in ("ball_torque_reference", "force_reference"):
+        np.testing.assert_array_equal(
+            _eval(no_lean, _context(no_lean, x, ball, t), name),
+            _eval(whole, _context(whole, x, ball, t), name))
     own = _system(_config(), ablate=("relative_damping",))
     v = np.array([0.15, -0.25])
     x, ball = _states(model, START_XY, v_robot=v)
@@ -488,3 +493,43 @@ def test_support_height_is_the_mean_of_the_dropped_hips(radius):
         assert beyond > 0
     if radius == 1.0:
         assert beyond == 0
+
+
+@pytest.mark.parametrize("off", [(), ("acceleration_feedforward",),
+                                 ("weight_torque",),
+                                 ("acceleration_feedforward",
+                                  "weight_torque")])
+def test_torque_and_force_references_agree_part_by_part(model, off):
+    """With and without the acceleration feed-forward and the weight
+    torque: f_ref = M a_ff - (rho / H) a_pd and tau_b_ref = z x [rho (a_ff
+    + a_pd) + w M g (d - lean(a_ff))], a_ff = a or 0, w = 1 or 0; without
+    both, the paper's two PD terms (tau_b_ref = z x rho a_pd)."""
+    config = _config("line", heading=HEADING)
+    system = _system(config, ablate=off)
+    t = 1.6
+    point = make_path(config, START_XY, 0.0)(t)
+    a = system.path_acceleration(t)
+    assert np.linalg.norm(a) > 0.1
+    # A robot 3 cm off its lean, the ball 4 cm behind its reference.
+    e_p = np.array([0.04, -0.01])
+    d = system.lean_per_acceleration * a + [0.03, -0.02]
+    x, ball = _states(model, point.p - e_p, com_offset=d, v_robot=point.v,
+                      v_ball=point.v)
+    context = _context(system, x, ball, t)
+    a_ff = np.zeros(2) if "acceleration_feedforward" in off else a
+    w = 0.0 if "weight_torque" in off else 1.0
+    ease = min(1.0, (t - config.start_time) / config.ramp_time)
+    a_pd = ease * GAINS["kp_torque"] * e_p
+    M, H = robot.TOTAL_MASS, system.com_height
+    f = _eval(system, context, "force_reference")
+    np.testing.assert_allclose(f[:2], M * a_ff - RHO / H * a_pd, atol=1e-9)
+    c = _com(model, x)[:2] - ball[4:6]
+    moment = RHO * (a_ff + a_pd) + w * M * 9.81 * (
+        c - system.lean_per_acceleration * a_ff)
+    tau = _eval(system, context, "ball_torque_reference")
+    np.testing.assert_allclose(tau, [-moment[1], moment[0], 0.0], atol=1e-9)
+    if w:
+        # Agreement for the robot where it is: tau = z x (M g d - H f).
+        np.testing.assert_allclose(
+            tau[:2], [-(M * 9.81 * c[1] - H * f[1]),
+                      M * 9.81 * c[0] - H * f[0]], atol=1e-9)

@@ -63,17 +63,21 @@ def _expected(system, model, t, step, xy, x, ball):
     p_Cm = model.plant.CalcCenterOfMassPositionInWorld(model.context)[:2]
     rho = BALL.mass * BALL.radius + BALL.inertia / BALL.radius
     H = 2 * BALL.radius + BODY_HEIGHT + system._p_BCm[2]
-    lean = (rho + H * M) / (M * G) * a if system.lean_feedforward else 0 * a
+    on = system.parts
+    lean_of = (rho + H * M) / (M * G)
+    lean = lean_of * a if on["lean_feedforward"] else 0 * a
     lean_error = p_Cm - p_b - lean
-    relative = x[22:24] - v_b if system.relative_damping else x[22:24]
+    relative = x[22:24] - v_b if on["relative_damping"] else x[22:24]
     v = (v_path + _bounded(ease * (g.kp_path * e_p + g.kd_path * e_v),
                            kernels.MAX_CORRECTION)
          - g.kp_velocity * lean_error - system.kd_velocity * relative)
     a_pd = _bounded(ease * (g.kp_torque * e_p + g.kd_torque * e_v),
                     g.max_pd_acceleration)
-    torque = np.cross([0, 0, 1], [*(rho * (a + a_pd) + M * G * lean_error),
-                                  0])
-    force = np.array([*(M * a - rho / H * a_pd), 0.0])
+    a_ff = a if on["acceleration_feedforward"] else 0 * a
+    weight = M * G if on["weight_torque"] else 0.0
+    torque = np.cross([0, 0, 1], [*(rho * (a_ff + a_pd) + weight * (
+        p_Cm - p_b - lean_of * a_ff)), 0])
+    force = np.array([*(M * a_ff - rho / H * a_pd), 0.0])
     xy = np.clip(xy + step * v, x[4:6] - kernels.POSITION_LEASH,
                  x[4:6] + kernels.POSITION_LEASH)
     hips = xy + robot.p_BF_nominal_xy @ rpy_to_rotation([0, 0, yaw])[
@@ -103,15 +107,19 @@ def _random_states(rng):
     return x, ball
 
 
-@pytest.mark.parametrize("ablate", [(), ("lean_feedforward",),
-                                    ("relative_damping",)])
+@pytest.mark.parametrize("ablate", [
+    (), ("lean_feedforward",), ("relative_damping",), ("rocking_schedule",),
+    ("acceleration_feedforward",), ("weight_torque",),
+    ("acceleration_feedforward", "weight_torque", "lean_feedforward",
+     "relative_damping", "rocking_schedule")])
 def test_reference_tick_is_the_formulas(model, ablate):
     config = dc.replace(ReferenceConfig(), kind="circle", start_time=1.0,
                         ramp_time=2.0, radius=0.7, speed=0.3)
     config = dc.replace(config, gains=dc.replace(config.gains, kp_path=0.5,
                                                  kd_path=0.2))
     system = BallReference(config, ball=BALL, body_height=BODY_HEIGHT,
-                           period=0.002, start_xy=START, ablate=ablate)
+                           period=0.002, start_xy=START,
+                           parts=dict.fromkeys(ablate, False))
     rng = np.random.default_rng(41)
     for _ in range(40):
         x, ball = _random_states(rng)

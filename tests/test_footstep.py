@@ -206,7 +206,8 @@ def test_ball_footholds_of_standing_robot_under_hips(moving_support):
     gait = Gait.named("trot", 0.26)
     ball = BallParameters(radius=1.0, mass=2.0, inertia=0.8)
     planner = FootholdPlanner(gait, SwingConfig(), ball=ball,
-                              moving_support=moving_support)
+                              surface_raibert=moving_support,
+                              landing_velocity=moving_support)
     context = planner.CreateDefaultContext()
     q = np.zeros(19)
     q[0] = 1.0
@@ -251,7 +252,7 @@ def test_planner_moves_a_foothold_for_a_torque_the_heuristic_cannot_give():
     planner = FootholdPlanner(gait, SwingConfig(), period=0.002, ball=ball,
                               mpc_config=mpc,
                               foot_placement=FootPlacementConfig(),
-                              moving_support=True)
+                              surface_raibert=True, landing_velocity=True)
     context = planner.CreateDefaultContext()
     q = np.zeros(19)
     q[0] = 1.0
@@ -346,7 +347,8 @@ def _planner_on_ball(gait, *, moving=False, **planner_kwargs):
     from drake_ballbot.control.ball_model import BallParameters
     ball = BallParameters(radius=RADIUS, mass=2.0, inertia=0.8)
     planner = FootholdPlanner(gait, SwingConfig(), ball=ball,
-                              moving_support=True, **planner_kwargs)
+                              surface_raibert=True, landing_velocity=True,
+                              **planner_kwargs)
     context = planner.CreateDefaultContext()
     q = np.zeros(19)
     q[0] = 1.0

@@ -143,7 +143,7 @@ def test_heuristic_and_tick_are_the_formula(model, on_ball, moving):
         dp = rng.normal(scale=0.02, size=12)
         footholds, velocities = kernels.footholds_tick(
             t, *gait.kernel_arguments(), x, reference, ball, dp, on_ball,
-            moving, RADIUS, 0.03, 0.2)
+            moving, moving, RADIUS, 0.03, 0.2)
         moved = expected + dp.reshape(4, 3)
         centres = ball[4:7] + touchdown[:, None] * ball[10:13]
         if on_ball:

@@ -138,7 +138,7 @@ BAD_OVERRIDES = [
     (["controller.gait=gallop"], ["controller.gait", "gallop", "trot",
                                   "bound", "pronk", "pace", "stand"]),
     (["controller.kind=pid"], ["controller.kind", "pid", "proposed",
-                               "baseline", "stand"]),
+                               "paper", "baseline", "stand"]),
     (["reference.kind=waypoints"], ["reference.waypoints_file", "CSV"]),
     (["reference.kind=waypoints", "reference.waypoints_file=nope.csv"],
      ["reference.waypoints_file", "nope.csv", "no such file"]),
@@ -149,8 +149,13 @@ BAD_OVERRIDES = [
     (["ball.initial_position=[1]"], ["ball.initial_position", "2 numbers"]),
     (["controller.ablate=[foot_placement,wings]"],
      ["controller.ablate[1]", "wings", "equivalent_mass", "force_reference",
-      "torque_tracking", "foot_placement", "moving_support",
-      "lean_feedforward", "relative_damping"]),
+      "torque_tracking", "foot_placement", "rolling_contact", "force_split",
+      "ball_task", "wbic_mode_switch", "rolling_lever_arms",
+      "surface_raibert", "landing_velocity", "lean_feedforward",
+      "relative_damping", "rocking_schedule", "acceleration_feedforward",
+      "weight_torque", "moving_support"]),
+    (["controller.add=[magic]"], ["controller.add[0]", "magic",
+                                  "rolling_contact"]),
     (["controller.ablate=torque_tracking"], ["controller.ablate",
                                              "a list"]),
     (["controller.wbic.ball_contact=glue"],
@@ -162,21 +167,39 @@ BAD_OVERRIDES = [
 
 def test_every_ablation_is_accepted_and_switches_its_part_off():
     from drake_ballbot.control.controller import controller_parts
-    from drake_ballbot.scenario import ABLATIONS
+    from drake_ballbot.scenario import ABLATIONS, PART_GROUPS
     everything = load_scenario(BALL_FILE)
     assert all(controller_parts(everything).values())
     for part in ABLATIONS:
         scenario = load_scenario(BALL_FILE, [f"controller.ablate=[{part}]"])
         assert scenario.controller.ablate == [part]
         parts = controller_parts(scenario)
-        assert not parts[part]
-        assert all(on for name, on in parts.items() if name != part)
+        off = PART_GROUPS.get(part, (part,))
+        assert not any(parts[name] for name in off)
+        assert all(on for name, on in parts.items() if name not in off)
+
+
+def test_each_kind_has_its_parts_and_add_switches_one_on():
+    from drake_ballbot.control.controller import controller_parts
+    from drake_ballbot.scenario import PAPER_PARTS, REFERENCE_PARTS
+    paper = controller_parts(load_scenario(BALL_FILE,
+                                           ["controller.kind=paper"]))
+    assert {name for name, on in paper.items() if on} == {
+        "equivalent_mass", "force_reference", "foot_placement"}
+    assert set(PAPER_PARTS) == {"equivalent_mass", "force_reference",
+                                "foot_placement"}
     baseline = controller_parts(load_scenario(
         BALL_FILE, ["controller.kind=baseline"]))
+    assert {name for name, on in baseline.items() if on} == set(
+        REFERENCE_PARTS)
     assert baseline["lean_feedforward"] and baseline["relative_damping"]
-    assert not any(baseline[name] for name in (
-        "equivalent_mass", "force_reference", "torque_tracking",
-        "foot_placement", "moving_support"))
+    plus = controller_parts(load_scenario(BALL_FILE, [
+        "controller.kind=paper", "controller.add=[moving_support]"]))
+    assert {name for name, on in plus.items() if on} == {
+        "equivalent_mass", "force_reference", "foot_placement",
+        "rolling_lever_arms", "surface_raibert", "landing_velocity"}
+    flat = controller_parts(load_scenario(FLAT_FILE))
+    assert not any(flat.values())
 
 
 @pytest.mark.parametrize("overrides, fragments", BAD_OVERRIDES,

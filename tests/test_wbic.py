@@ -21,6 +21,7 @@ from drake_ballbot.control.robot_model import (
 )
 from drake_ballbot.control.signals import BodyReference, WbicDiagnostics
 from drake_ballbot.control.wbic import EFFORT_LIMITS, Wbic, rotation_error
+from drake_ballbot.control.wbic_task_kernels import BALL_PARTS
 from drake_ballbot.scenario import WbicConfig, scenario_from_data
 
 MU = 0.4
@@ -338,7 +339,8 @@ def test_ball_variant_consistent_with_rolling_ball(model, contact):
         params = BallParameters(
             radius=radius, mass=scenario.ball.mass,
             inertia=scene_module.ball_rotational_inertia(scenario.ball))
-        system = Wbic(config, mu=MU, ball=params, equivalent_mass=True)
+        system = Wbic(config, mu=MU, ball=params,
+                      parts=dict.fromkeys(BALL_PARTS, True))
         state = RobotState(x)
         p_WC, w_WC, v_WC = ball_x[4:7], ball_x[7:10], ball_x[10:13]
         ref = _reference(state, rng)

@@ -230,10 +230,13 @@ def test_friction_rows_are_the_mpc_pyramids_with_an_upper_bound():
 
 
 def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
-                       gains, params, equivalent_mass, planned):
+                       gains, params, parts):
     """The task stack from Drake's foot Jacobians and the formulas of
     wbic.py's docstring, level by level: (J, b) of each level, the contact
-    level as P J_c and -P a_c on the ball (P from the numpy model)."""
+    level as P J_c and -P a_c with rolling_contact (P from the numpy
+    model).  parts: (equivalent_mass, rolling_contact, force_split,
+    ball_task)."""
+    rolling, with_ball_task = parts[1], parts[3]
     plant, context = model.plant, model.context
     plant.SetPositionsAndVelocities(context, x)
     J_feet = np.array([model.foot_jacobian(i) for i in range(4)])
@@ -246,13 +249,15 @@ def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
     a_c = Jdv[stance].ravel()
     levels = []
     coupling = None
-    if equivalent_mass and stance.size:
+    if ball is not None and any(parts) and stance.size:
         radius, mass, inertia = params
         coupling = ball_model.BallCoupling.compute(
             ball_model.BallParameters(radius, mass, inertia), ball[4:7],
             ball[10:13], ball[7:10], p_WF[stance], v_WF[stance])
+        pinned = (J_c, -a_c)
         a_c = a_c - coupling.bias
-        levels.append((coupling.P @ J_c, -coupling.P @ a_c))
+        levels.append((coupling.P @ J_c, -coupling.P @ a_c) if rolling
+                      else pinned)
     else:
         levels.append((J_c, -a_c))
     R = RotationMatrix(Quaternion(x[0:4] / np.linalg.norm(x[0:4])))
@@ -272,7 +277,7 @@ def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
             (gains[4] * (s[0] - p_WF[swing_legs])
              + gains[5] * (s[1] - v_WF[swing_legs]) + s[2]
              - Jdv[swing_legs]).ravel()))
-    if coupling is not None and planned:
+    if coupling is not None and with_ball_task:
         f_mpc = forces.reshape(4, 3)[stance].ravel()
         levels.append((coupling.J_b_pinv @ J_c,
                        coupling.ball_acceleration(f_mpc)
@@ -280,13 +285,22 @@ def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
     return levels, J_c, a_c, coupling, p_WF
 
 
-@pytest.mark.parametrize("contact, with_ball, equivalent_mass, planned", [
-    ([1, 1, 1, 1], False, False, False), ([1, 0, 0, 1], False, False, False),
-    ([0, 0, 0, 0], False, False, False), ([1, 0, 0, 1], True, True, True),
-    ([1, 1, 1, 1], True, True, False), ([0, 1, 0, 0], True, True, True),
-    ([0, 0, 0, 0], True, True, True), ([1, 0, 0, 1], True, False, False)])
+ALL_PARTS, NO_PARTS = (True,) * 4, (False,) * 4
+
+
+@pytest.mark.parametrize("contact, with_ball, parts", [
+    ([1, 1, 1, 1], False, NO_PARTS), ([1, 0, 0, 1], False, NO_PARTS),
+    ([0, 0, 0, 0], False, NO_PARTS), ([1, 0, 0, 1], True, ALL_PARTS),
+    ([1, 1, 1, 1], True, (True, True, True, False)),
+    ([0, 1, 0, 0], True, ALL_PARTS), ([0, 0, 0, 0], True, ALL_PARTS),
+    ([1, 0, 0, 1], True, NO_PARTS),
+    # The paper's WBIC: A~ and no other change.
+    ([1, 0, 0, 1], True, (True, False, False, False)),
+    ([1, 1, 1, 1], True, (False, True, False, False)),
+    ([0, 1, 1, 0], True, (False, False, True, False)),
+    ([1, 1, 0, 1], True, (False, False, False, True))])
 def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
-                                                equivalent_mass, planned):
+                                                parts):
     rng = np.random.default_rng(20 + sum(contact) + 5 * with_ball)
     contact = np.asarray(contact, float)
     x = _random_state(rng)
@@ -306,22 +320,22 @@ def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
         ball[7:13] = rng.normal(size=6)
     p_WF, v_WF, J_feet, Jdv_feet, e_R, targets = wk.tick_kinematics(
         x, reference, swing, contact)
-    (J, b, levels, J_c, a_c, P, K, coupled, f_mpc,
+    (J, b, levels, J_c, a_c, P, K, with_mass, with_split, f_mpc,
      normals) = wt.tick_tasks(
         x, contact, forces, reference, swing,
         np.zeros(13) if ball is None else ball, gains, params,
-        ball is not None, equivalent_mass, planned, p_WF, v_WF, J_feet,
-        Jdv_feet, e_R)
+        ball is not None, np.array(parts), p_WF, v_WF, J_feet, Jdv_feet,
+        e_R)
     expected, J_c_ref, a_c_ref, coupling, p_WF = _tasks_written_out(
         model, x, contact, forces, reference, swing, ball, gains, params,
-        equivalent_mass, planned)
+        parts)
     np.testing.assert_allclose(J_c, J_c_ref, atol=1e-12)
     np.testing.assert_allclose(a_c, a_c_ref, rtol=1e-10, atol=1e-10)
     assert len(levels) == len(expected)
     starts = np.concatenate([[0], np.cumsum(levels)])
     for k, (J_k, b_k) in enumerate(expected):
         rows = slice(starts[k], starts[k + 1])
-        if k == 0 and coupling is not None:
+        if k == 0 and coupling is not None and parts[1]:
             # An orthonormal basis N^T of P's range: the same projector.
             assert levels[0] == coupling.N.shape[1]
             np.testing.assert_allclose(J[rows].T @ J[rows], J_k.T @ J_k,
@@ -333,7 +347,8 @@ def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
             np.testing.assert_allclose(b[rows], b_k, rtol=1e-9, atol=1e-9)
     stance = np.flatnonzero(contact)
     np.testing.assert_array_equal(f_mpc, forces.reshape(4, 3)[stance].ravel())
-    assert coupled == (coupling is not None)
+    assert with_mass == (coupling is not None and parts[0])
+    assert with_split == (coupling is not None and parts[2])
     if coupling is not None:
         np.testing.assert_allclose(P, coupling.P, atol=1e-12)
         np.testing.assert_allclose(K, coupling.K, rtol=1e-9, atol=1e-9)

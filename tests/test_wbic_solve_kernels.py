@@ -12,10 +12,13 @@ from drake_ballbot.control import ball_model, wbic_kernels
 from drake_ballbot.control import wbic_priority_kernels as wp
 from drake_ballbot.control import wbic_qp_kernels as wq
 from drake_ballbot.control.wbic import Wbic
+from drake_ballbot.control.wbic_task_kernels import BALL_PARTS
 from drake_ballbot import scene as scene_module
 from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import WbicDiagnostics
 from drake_ballbot.scenario import WbicConfig, scenario_from_data
+
+ALL_WBIC_PARTS = dict.fromkeys(BALL_PARTS, True)
 
 NV = 18
 
@@ -303,7 +306,7 @@ def test_the_rare_paths_give_the_fast_paths_outputs(monkeypatch, status):
     violated, when neither is so: the level-by-level pass and quadprog then
     find what the fast path found."""
     inputs, params = _ball_inputs(np.random.default_rng(37))
-    system = Wbic(WbicConfig(), mu=0.5, ball=params, equivalent_mass=True,
+    system = Wbic(WbicConfig(), mu=0.5, ball=params, parts=ALL_WBIC_PARTS,
                   planned_ball_contact=True)
     expected = _tick(system, inputs)
     assert expected[3][1] == 0.0  # no bound active

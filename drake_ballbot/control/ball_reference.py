@@ -62,8 +62,22 @@ path.  Every output is computed once per control tick and held
 500 Hz numpy's ~1 us per call on these 2- and 3-vectors was most of the
 cost).
 
-Ablations (`ablate`): "lean_feedforward" drops the lean from v_r_ref,
-"relative_damping" damps the robot's own velocity (the paper's form).
+Parts (`parts`, scenario/controller.py PARTS), each one mechanism:
+  * lean_feedforward: the lean in v_r_ref (off: v_r_ref = v_b_cmd
+    - kp_v d - kd_v (...); f_ref and tau_b_ref unchanged);
+  * relative_damping: kd_v on v_r - v_b (off: on v_r, the paper's form);
+  * rocking_schedule: kd_v from relative_damping_gain's "rocking" (off:
+    kd_velocity as it is);
+  * acceleration_feedforward: the path's acceleration a in f_ref (M a) and
+    in tau_b_ref (rho a, with the lean that a needs): off, a_ff = 0 in
+    both, so that f_ref = -(rho / H) a_pd;
+  * weight_torque: the term M g (d - lean) of tau_b_ref.
+Without the last two, f_ref = -(rho / H) a_pd and tau_b_ref = z x rho a_pd:
+the paper's two PD terms (with the sign that rolls the ball towards its
+reference, and k_f = (rho / H) k_tau), which agree with each other for a
+robot at its reference lean.  With weight_torque, tau_b_ref =
+z x (M g d - H f_ref) whatever the robot's offset d: the pair agrees
+for the robot where it is.
 """
 
 import numpy as np
@@ -132,21 +146,27 @@ class BallReference(LeafSystem):
     """
 
     def __init__(self, config, *, ball, body_height, period, start_xy=(0, 0),
-                 start_yaw=0.0, waypoints=None, duration=600.0, ablate=()):
+                 start_yaw=0.0, waypoints=None, duration=600.0,
+                 parts=None):
         super().__init__()
         self.config = config
         self.gains = config.gains
         self.ball = ball
         self.body_height = body_height
-        self.lean_feedforward = "lean_feedforward" not in ablate
-        self.relative_damping = "relative_damping" not in ablate
+        parts = {} if parts is None else parts
+        # Each part on unless `parts` says it is off.
+        self.parts = {name: bool(parts.get(name, True)) for name in (
+            "lean_feedforward", "relative_damping", "rocking_schedule",
+            "acceleration_feedforward", "weight_torque")}
         self.path = make_path(config, start_xy, start_yaw, waypoints,
                               duration=duration)
         self._period = period
         self._p_BCm = com_offset_in_trunk()
         self.rho = rolling_inertia(ball)
+        schedule = (config.kd_velocity_schedule
+                    if self.parts["rocking_schedule"] else "constant")
         self.kd_velocity = relative_damping_gain(
-            config.gains.kd_velocity, self.rho, config.kd_velocity_schedule)
+            config.gains.kd_velocity, self.rho, schedule)
         # H: the centre of mass above the ground point.
         self.com_height = 2 * ball.radius + body_height + self._p_BCm[2]
         self.lean_per_acceleration = (
@@ -179,10 +199,13 @@ class BallReference(LeafSystem):
             kd_path=g.kd_path, kp_torque=g.kp_torque, kd_torque=g.kd_torque,
             max_pd_acceleration=g.max_pd_acceleration,
             kp_velocity=g.kp_velocity, kd_velocity=self.kd_velocity,
-            relative_damping=float(self.relative_damping), rho=self.rho,
+            relative_damping=float(self.parts["relative_damping"]),
+            lean_feedforward=float(self.parts["lean_feedforward"]),
+            acceleration_feedforward=float(
+                self.parts["acceleration_feedforward"]),
+            weight_torque=float(self.parts["weight_torque"]), rho=self.rho,
             com_height=self.com_height,
-            lean_per_acceleration=(self.lean_per_acceleration
-                                   if self.lean_feedforward else 0.0),
+            lean_per_acceleration=self.lean_per_acceleration,
             robot_mass=ROBOT_MASS, gravity=GRAVITY,
             body_height=self.body_height, ball_radius=self.ball.radius,
             p_BCm_x=self._p_BCm[0], p_BCm_y=self._p_BCm[1],

@@ -19,13 +19,17 @@ MAX_ACCELERATION = 0.5  # m/s^2, bound on the feed-forward acceleration
 FINITE_DIFFERENCE_STEP = 0.01  # s, for the path's acceleration
 
 # The reference's numbers (BallReference builds them once), by name.
+# The four part switches are 1.0 (on) or 0.0 (ball_reference.py's
+# docstring, "Parts").
 SETTINGS = ("start_time", "ramp_time", "kp_path", "kd_path", "kp_torque",
             "kd_torque", "max_pd_acceleration", "kp_velocity", "kd_velocity",
-            "relative_damping", "rho", "com_height", "lean_per_acceleration",
-            "robot_mass", "gravity", "body_height", "ball_radius", "p_BCm_x",
-            "p_BCm_y", "p_BCm_z")
+            "relative_damping", "lean_feedforward",
+            "acceleration_feedforward", "weight_torque", "rho", "com_height",
+            "lean_per_acceleration", "robot_mass", "gravity", "body_height",
+            "ball_radius", "p_BCm_x", "p_BCm_y", "p_BCm_z")
 (START_TIME, RAMP_TIME, KP_PATH, KD_PATH, KP_TORQUE, KD_TORQUE, MAX_PD,
- KP_VELOCITY, KD_VELOCITY, RELATIVE_DAMPING, RHO, COM_HEIGHT,
+ KP_VELOCITY, KD_VELOCITY, RELATIVE_DAMPING, LEAN_FEEDFORWARD,
+ ACCELERATION_FEEDFORWARD, WEIGHT_TORQUE, RHO, COM_HEIGHT,
  LEAN_PER_ACCELERATION, ROBOT_MASS, GRAVITY, BODY_HEIGHT, BALL_RADIUS,
  P_BCM_X, P_BCM_Y, P_BCM_Z) = range(len(SETTINGS))
 
@@ -111,10 +115,12 @@ def reference_tick(t, step, xy, x_robot, x_ball, kind, path_parameters,
                          + R_WB[0, 2] * S[P_BCM_Z])
     cm_y = x_robot[5] + (R_WB[1, 0] * S[P_BCM_X] + R_WB[1, 1] * S[P_BCM_Y]
                          + R_WB[1, 2] * S[P_BCM_Z])
+    # The lean for the path's acceleration, for the velocity command and
+    # (with the acceleration feed-forward) for the torque.
     lean_x = S[LEAN_PER_ACCELERATION] * ax
     lean_y = S[LEAN_PER_ACCELERATION] * ay
-    lean_error_x = (cm_x - px_b) - lean_x
-    lean_error_y = (cm_y - py_b) - lean_y
+    lean_error_x = (cm_x - px_b) - S[LEAN_FEEDFORWARD] * lean_x
+    lean_error_y = (cm_y - py_b) - S[LEAN_FEEDFORWARD] * lean_y
     # v_r_ref = v_b_ref + sat(path feedback) - kp_v (d - lean) - kd_v v_rel.
     cx, cy = bounded(ease * (S[KP_PATH] * e_px + S[KD_PATH] * e_vx),
                      ease * (S[KP_PATH] * e_py + S[KD_PATH] * e_vy),
@@ -131,14 +137,19 @@ def reference_tick(t, step, xy, x_robot, x_ball, kind, path_parameters,
     a_pd_y = ease * (S[KP_TORQUE] * e_py + S[KD_TORQUE] * e_vy)
     if S[MAX_PD] > 0:
         a_pd_x, a_pd_y = bounded(a_pd_x, a_pd_y, S[MAX_PD])
-    # tau_b_ref = z x [rho (a + a_pd) + M g (d - lean)];
-    # f_ref = M a - (rho / H) a_pd.
-    weight = S[ROBOT_MASS] * S[GRAVITY]
-    wx = S[RHO] * (ax + a_pd_x) + weight * lean_error_x
-    wy = S[RHO] * (ay + a_pd_y) + weight * lean_error_y
+    # tau_b_ref = z x [rho (a_ff + a_pd) + M g (d - lean_ff)] (the weight
+    # term with weight_torque); f_ref = M a_ff - (rho / H) a_pd; a_ff the
+    # path's acceleration with the acceleration feed-forward, else zero.
+    a_ff_x = S[ACCELERATION_FEEDFORWARD] * ax
+    a_ff_y = S[ACCELERATION_FEEDFORWARD] * ay
+    weight = S[WEIGHT_TORQUE] * S[ROBOT_MASS] * S[GRAVITY]
+    wx = S[RHO] * (a_ff_x + a_pd_x) + weight * (
+        (cm_x - px_b) - S[LEAN_PER_ACCELERATION] * a_ff_x)
+    wy = S[RHO] * (a_ff_y + a_pd_y) + weight * (
+        (cm_y - py_b) - S[LEAN_PER_ACCELERATION] * a_ff_y)
     out[19], out[20] = -wy, wx
-    out[16] = S[ROBOT_MASS] * ax - S[RHO] / S[COM_HEIGHT] * a_pd_x
-    out[17] = S[ROBOT_MASS] * ay - S[RHO] / S[COM_HEIGHT] * a_pd_y
+    out[16] = S[ROBOT_MASS] * a_ff_x - S[RHO] / S[COM_HEIGHT] * a_pd_x
+    out[17] = S[ROBOT_MASS] * a_ff_y - S[RHO] / S[COM_HEIGHT] * a_pd_y
     # The desired trunk xy, on its leash.
     x = min(max(xy[0] + step * vx, x_robot[4] - POSITION_LEASH),
             x_robot[4] + POSITION_LEASH)

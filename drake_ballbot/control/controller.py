@@ -29,7 +29,14 @@ from drake_ballbot.control.velocity_reference import VelocityReference
 from drake_ballbot.control.wbic import Wbic
 from drake_ballbot.estimation.noise import stream_seed
 from drake_ballbot.jit import compile_kernels
-from drake_ballbot.scenario import ABLATIONS, waypoints_path
+from drake_ballbot.scenario import (
+    PAPER_PARTS,
+    PART_GROUPS,
+    PART_NAMES,
+    REFERENCE_PARTS,
+    expand_parts,
+    waypoints_path,
+)
 
 # Controller outputs that `simulation` logs when the controller has them.
 LOGGED_OUTPUTS = ("body_reference", "contact", "mpc_forces", "wbic_forces",
@@ -95,7 +102,7 @@ def make_controller(scenario, *, nominal_joints, ball=None, replace=None):
     return _locomotion_controller(builder, scenario, ball, replace or {})
 
 
-def _make_reference(scenario, ball):
+def _make_reference(scenario, ball, parts):
     c = scenario.controller
     if ball is None:
         return VelocityReference(scenario.reference,
@@ -108,47 +115,49 @@ def _make_reference(scenario, ball):
                          period=c.wbic.period,
                          start_xy=scenario.ball.initial_position,
                          start_yaw=scenario.initial.yaw, waypoints=waypoints,
-                         duration=scenario.duration,
-                         ablate=c.ablate)
-
-
-# The parts only the proposed controller has; the reference's parts
-# (lean_feedforward, relative_damping) belong to the ball PD module that the
-# paper gives both controllers.
-PROPOSED_ONLY = ("equivalent_mass", "force_reference", "torque_tracking",
-                 "foot_placement", "moving_support")
+                         duration=scenario.duration, parts=parts)
 
 
 def controller_parts(scenario):
-    """{part: on} for the parts of ABLATIONS: on the ball every part less
-    `controller.ablate`, the baseline without PROPOSED_ONLY; on flat ground
-    none.  `moving_support` follows `controller.moving_support` when that
-    is set."""
+    """{part: on} for every name of PART_NAMES.  On the ball: the kind's
+    parts (proposed: all; paper: PAPER_PARTS; baseline: REFERENCE_PARTS, the
+    ball-tracking reference the paper gives both controllers), with
+    `controller.moving_support` (when set) forcing its three parts, plus
+    `controller.add`, less `controller.ablate`.  On flat ground: none."""
     c = scenario.controller
     if scenario.ball is None:
-        return dict.fromkeys(ABLATIONS, False)
-    parts = {name: name not in c.ablate and (
-        c.kind == "proposed" or name not in PROPOSED_ONLY)
-        for name in ABLATIONS}
+        return dict.fromkeys(PART_NAMES, False)
+    kind_parts = {"proposed": PART_NAMES, "paper": PAPER_PARTS}.get(
+        c.kind, REFERENCE_PARTS)
+    parts = {name: name in kind_parts for name in PART_NAMES}
     if c.moving_support is not None:
-        parts["moving_support"] = c.moving_support
+        for name in PART_GROUPS["moving_support"]:
+            parts[name] = c.moving_support
+    for name in expand_parts(c.add):
+        parts[name] = True
+    for name in expand_parts(c.ablate):
+        parts[name] = False
     return parts
 
 
-def planned_ball_contact(wbic_config, ball):
-    """Whether the WBIC applies the MPC's tangential forces on this ball
-    (`controller.wbic.ball_contact`)."""
-    if ball is None or wbic_config.ball_contact == "reaction":
+def planned_ball_contact(wbic_config, ball, parts):
+    """Whether the WBIC's ball task runs on this ball: the `ball_task` part,
+    then `controller.wbic.ball_contact` (auto: with the `wbic_mode_switch`
+    part, only on balls of effective mass m_b + I_b / R^2 of at least
+    planned_min_effective_mass; without it, on every ball)."""
+    if (ball is None or not parts["ball_task"]
+            or wbic_config.ball_contact == "reaction"):
         return False
+    if wbic_config.ball_contact == "planned" or not parts[
+            "wbic_mode_switch"]:
+        return True
     effective_mass = ball.mass + ball.inertia / ball.radius**2
-    return (wbic_config.ball_contact == "planned" or effective_mass
-            >= wbic_config.planned_min_effective_mass)
+    return effective_mass >= wbic_config.planned_min_effective_mass
 
 
 def _locomotion_controller(builder, scenario, ball, replace):
     c = scenario.controller
     on = controller_parts(scenario)
-    moving = on["moving_support"]
     mu = friction_coefficient(scenario)
     mpc_cfg = dc.replace(c.mpc, mu=mu)
     gait = Gait.named(c.gait, cycle=c.gait_cycle, start=c.gait_start)
@@ -156,12 +165,13 @@ def _locomotion_controller(builder, scenario, ball, replace):
     defaults = {
         "gait": lambda: GaitScheduler(gait, mpc_cfg.horizon, mpc_cfg.period,
                                       period=c.wbic.period),
-        "reference": lambda: _make_reference(scenario, ball),
+        "reference": lambda: _make_reference(scenario, ball, on),
         "mpc": lambda: ConvexMpc(
             mpc_cfg, ball_radius=ball.radius if has_ball else None,
             ball_rolling_inertia=rolling_inertia(ball) if has_ball else None,
             use_force_reference=on["force_reference"],
-            track_ball_torque=on["torque_tracking"], moving_support=moving,
+            track_ball_torque=on["torque_tracking"],
+            moving_support=on["rolling_lever_arms"],
             failure_rate=scenario.faults.mpc_failure_rate,
             failure_seed=stream_seed(scenario.seed, "mpc_failures")),
         "footholds": lambda: FootholdPlanner(
@@ -169,13 +179,14 @@ def _locomotion_controller(builder, scenario, ball, replace):
             mpc_config=mpc_cfg,
             foot_placement=(c.foot_placement if on["foot_placement"]
                             else None),
-            moving_support=moving),
-        "swing": lambda: SwingController(gait, c.swing, c.wbic.period,
-                                         match_support=moving),
-        "wbic": lambda: Wbic(c.wbic, mu=mu, ball=ball,
-                             equivalent_mass=on["equivalent_mass"],
+            surface_raibert=on["surface_raibert"],
+            landing_velocity=on["landing_velocity"]),
+        "swing": lambda: SwingController(
+            gait, c.swing, c.wbic.period,
+            match_support=on["landing_velocity"]),
+        "wbic": lambda: Wbic(c.wbic, mu=mu, ball=ball, parts=on,
                              planned_ball_contact=planned_ball_contact(
-                                 c.wbic, ball)),
+                                 c.wbic, ball, on)),
     }
     unknown = set(replace) - set(defaults)
     if unknown:

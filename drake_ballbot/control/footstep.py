@@ -114,9 +114,14 @@ class FootholdPlanner(LeafSystem):
     """
 
     def __init__(self, gait, swing_config, *, period=0.002, ball=None,
-                 mpc_config=None, foot_placement=None, moving_support=False):
+                 mpc_config=None, foot_placement=None, surface_raibert=False,
+                 landing_velocity=False):
         super().__init__()
-        self.moving_support = moving_support and ball is not None
+        # The two parts of the moving support that live here (the Raibert
+        # foothold relative to the surface; the surface's velocity at the
+        # foothold for the swing to land with).
+        self.surface_raibert = surface_raibert and ball is not None
+        self.landing_velocity = landing_velocity and ball is not None
         self._on_ball = ball is not None
         self.gait = gait
         self.swing = swing_config
@@ -186,7 +191,7 @@ class FootholdPlanner(LeafSystem):
         footholds = kernels.heuristic_footholds(
             x_robot, reference, x_ball, contact, phase, time_to_touchdown,
             self._stance_time, self._swing_time, self._on_ball,
-            self.moving_support, self._radius, self.swing.velocity_gain,
+            self.surface_raibert, self._radius, self.swing.velocity_gain,
             self.swing.max_offset)
         return footholds, contact, time_to_touchdown
 
@@ -198,8 +203,8 @@ class FootholdPlanner(LeafSystem):
         footholds, velocities = kernels.footholds_tick(
             t, *self._gait_arrays, *self._inputs(context),
             context.get_discrete_state(self._dp).value(), self._on_ball,
-            self.moving_support, self._radius, self.swing.velocity_gain,
-            self.swing.max_offset)
+            self.surface_raibert, self.landing_velocity, self._radius,
+            self.swing.velocity_gain, self.swing.max_offset)
         discrete_state.set_value(self._footholds, footholds)
         discrete_state.set_value(self._velocities, velocities)
 

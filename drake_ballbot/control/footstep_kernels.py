@@ -150,30 +150,30 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
 
 @jit.kernel(jit.F8, jit.F8, jit.F8, jit.F8_1D, jit.F8_1D, jit.F8_1D,
             jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.B1,
-            jit.B1, jit.F8, jit.F8, jit.F8)
+            jit.B1, jit.B1, jit.F8, jit.F8, jit.F8)
 def footholds_tick(t, gait_start, gait_cycle, offsets, durations,
                    swing_fractions, swing_time, x_robot, reference, x_ball,
-                   displacements, on_ball, moving_support, radius,
-                   velocity_gain, max_offset):
+                   displacements, on_ball, surface_raibert, landing_velocity,
+                   radius, velocity_gain, max_offset):
     """(footholds, foothold velocities) (12 each, W) at the tick t: the
     gait's schedule (gait_kernels.schedule, from the gait's arrays), the
-    heuristic footholds plus the QP's displacements (12), landed on the
-    support, and the support's velocity there at touch-down (zero without
-    the moving support)."""
+    heuristic footholds (relative to the surface with surface_raibert) plus
+    the QP's displacements (12), landed on the support, and the support's
+    velocity there at touch-down (zero without landing_velocity)."""
     contact, phase, time_to_touchdown = schedule(
         t, gait_start, gait_cycle, offsets, durations, swing_fractions,
         swing_time)
     stance_time = durations * gait_cycle
     footholds = heuristic_footholds(
         x_robot, reference, x_ball, contact, phase, time_to_touchdown,
-        stance_time, swing_time, on_ball, moving_support, radius,
+        stance_time, swing_time, on_ball, surface_raibert, radius,
         velocity_gain, max_offset)
     for i in range(4):
         for k in range(3):
             footholds[i, k] += displacements[3 * i + k]
     landed = land(footholds, x_ball, time_to_touchdown, on_ball, radius)
     velocities = np.zeros((4, 3))
-    if on_ball and moving_support:
+    if on_ball and landing_velocity:
         velocities = surface_velocity(
             landed, ball_at_touchdown(x_ball, time_to_touchdown),
             x_ball[7:10], radius)

@@ -12,23 +12,23 @@ Every tick:
   3. tau = joint rows of A qdd + nle - J_c^T f, clipped to the effort limits,
      sent with joint position/velocity targets from closed-form leg IK.
 
-Flat ground and the baseline controller: stance feet are pinned in world
-(J_c qdd + Jdot_c v = 0) and f = f_mpc + d_f.
-
-The proposed controller on the ball (`equivalent_mass=True`) replaces A by
-the equivalent generalized mass A~ in the null-space projections, and treats
-the stance feet as points of the rolling ball (our choice, README "Control
-design", 4):
-  * contact task: only the foot accelerations the ball cannot produce are
-    forbidden, P (J_c qdd + Jdot_c v - Jdot_b w_b) = 0, P the projector
+Flat ground, the baseline and the paper's controller: stance feet are
+pinned in world (J_c qdd + Jdot_c v = 0) and f = f_mpc + d_f.  The paper's
+controller (its only change to Kim's WBIC) and the proposed one replace A
+by the equivalent generalized mass A~ in the null-space projections
+(`equivalent_mass`).  The proposed controller also treats the stance feet
+as points of the rolling ball (our choice, docs/design.md "Control
+design", 4), in three more parts, each switched on its own (`parts`):
+  * rolling_contact: only the foot accelerations the ball cannot produce
+    are forbidden, P (J_c qdd + Jdot_c v - Jdot_b w_b) = 0, P the projector
     onto null(J_b^T); the three directions in range(J_b) follow the ball.
-  * with the planned ball contact (`planned_ball_contact`), a last task
+  * ball_task (on this ball's mode, `planned_ball_contact`): a last task
     asks the ball to turn as the MPC's forces would turn it,
     J_b^+ (J_c qdd + Jdot_c v - Jdot_b w_b) = alpha_mpc with
     A_b alpha_mpc = -J_b^T f_mpc, as far as the tasks above leave room, so
     that the planned tangential forces are applied; otherwise the ball's
     reaction follows from the body tasks alone.
-  * forces: f = P (f_mpc + d_f) + f_par, with P the projector onto
+  * force_split: f = P (f_mpc + d_f) + f_par, with P the projector onto
     null(J_b^T) (forces the ground takes through the ball) and f_par = -K
     (J_c qdd + Jdot_c v - Jdot_b w_b) what the ball pushes back with when the
     feet accelerate it (K from A_b); with the contact task met, f_par is the
@@ -134,15 +134,22 @@ class Wbic(LeafSystem):
         diagnostics (4): WbicDiagnostics.
     """
 
-    def __init__(self, config, *, mu, ball=None, equivalent_mass=False,
+    def __init__(self, config, *, mu, ball=None, parts=None,
                  planned_ball_contact=False):
         super().__init__()
         self.config = config
         self.mu = mu
         self.ball = ball
-        self.equivalent_mass = equivalent_mass and ball is not None
-        self.planned_ball_contact = (planned_ball_contact
-                                     and self.equivalent_mass)
+        # The ball variant's mechanisms (wbic_task_kernels.BALL_PARTS):
+        # `parts` says which are on (none by default, the flat stack); the
+        # ball task also needs planned_ball_contact (this ball's mode).
+        parts = {} if parts is None else dict(parts)
+        parts["ball_task"] = (parts.get("ball_task", False)
+                              and planned_ball_contact)
+        self.parts = {name: bool(parts.get(name, False)) and ball is not None
+                      for name in wbic_task_kernels.BALL_PARTS}
+        self._ball_parts = np.array(
+            [self.parts[name] for name in wbic_task_kernels.BALL_PARTS])
         self.model = RobotModel()
         self.evaluations, self.compute_seconds = 0, 0.0
         self._robot = self.DeclareVectorInputPort("robot_state",
@@ -223,37 +230,35 @@ class Wbic(LeafSystem):
                       cfg.reaction_force_weight)
         command, wbic_forces, status, qdd = wbic_kernels.wbic_tick(
             x, A, nle, contact, forces, reference, swing, ball, self._gains,
-            self._ball_parameters, self.ball is not None,
-            self.equivalent_mass, self.planned_ball_contact, *relaxation,
-            EFFORT_LIMITS)
+            self._ball_parameters, self.ball is not None, self._ball_parts,
+            *relaxation, EFFORT_LIMITS)
         if status == wbic_kernels.SOLVED:
             return command, wbic_forces, False
         # The tick's task stack again, for the rare cases.
         p_WF, v_WF, J_feet, Jdv_feet, e_R, _ = (
             wbic_kinematics_kernels.tick_kinematics(x, reference, swing,
                                                     contact))
-        (J, b, levels, J_c, a_c, P, K, coupled, f_mpc,
+        (J, b, levels, J_c, a_c, P, K, with_mass, with_split, f_mpc,
          normals) = wbic_task_kernels.tick_tasks(
             x, contact, forces, reference, swing, ball, self._gains,
-            self._ball_parameters, self.ball is not None,
-            self.equivalent_mass, self.planned_ball_contact, p_WF, v_WF,
-            J_feet, Jdv_feet, e_R)
+            self._ball_parameters, self.ball is not None, self._ball_parts,
+            p_WF, v_WF, J_feet, Jdv_feet, e_R)
         if status == wbic_kernels.DEGENERATE:
             # A degenerate level: the pass level by level, then the QP at
             # its equality-only optimum.
             qdd = wbic_priority_kernels.hierarchical_accelerations(
-                wbic_priority_kernels.task_mass(A, J_c, K, coupled), J, b,
+                wbic_priority_kernels.task_mass(A, J_c, K, with_mass), J, b,
                 levels)
             command[:12], wbic_forces, bound_violated, _ = (
                 wbic_qp_kernels.relaxation(
-                    A, nle, contact, qdd, J_c, a_c, P, K, coupled, f_mpc,
+                    A, nle, contact, qdd, J_c, a_c, P, K, with_split, f_mpc,
                     normals, *relaxation, EFFORT_LIMITS))
             if not bound_violated:
                 return command, wbic_forces, False
         # A bound is violated at the equality-only optimum (or that was
         # singular): the full QP.
         H, g, E, e, C, c, f0, F = wbic_qp_kernels.force_qp(
-            A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals,
+            A, nle, qdd, J_c, a_c, P, K, with_split, f_mpc, normals,
             *relaxation)
         try:
             z = solve_force_qp(H, g, E, e, C, c)

@@ -28,12 +28,12 @@ SOLVED, BOUND_VIOLATED, DEGENERATE = 0, 1, 2
 
 
 @jit.kernel(jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
-            jit.F8_1D, jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.B1, jit.B1, jit.B1,
+            jit.F8_1D, jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.B1, jit.B1_1D,
             jit.F8, jit.F8, jit.F8, jit.F8, jit.F8_1D)
 def wbic_tick(x, A, nle, contact, forces, reference, swing, ball, gains,
-              ball_parameters, on_ball, equivalent_mass,
-              planned_ball_contact, mu, f_max, w_fb, w_rf, limits):
-    """One WBIC tick: x ... planned_ball_contact as tick_tasks takes
+              ball_parameters, on_ball, ball_parts, mu, f_max, w_fb, w_rf,
+              limits):
+    """One WBIC tick: x ... ball_parts as tick_tasks takes
     them, A and nle from the controller's plant, mu ... limits as
     relaxation takes them.
 
@@ -47,21 +47,21 @@ def wbic_tick(x, A, nle, contact, forces, reference, swing, ball, gains,
     p_WF, v_WF, J_feet, Jdv_feet, e_R, targets = (
         wbic_kinematics_kernels.tick_kinematics(x, reference, swing,
                                                 contact))
-    (J, b, levels, J_c, a_c, P, K, coupled, f_mpc,
+    (J, b, levels, J_c, a_c, P, K, with_mass, with_split, f_mpc,
      normals) = wbic_task_kernels.tick_tasks(
         x, contact, forces, reference, swing, ball, gains,
-        ball_parameters, on_ball, equivalent_mass, planned_ball_contact,
-        p_WF, v_WF, J_feet, Jdv_feet, e_R)
+        ball_parameters, on_ball, ball_parts, p_WF, v_WF, J_feet, Jdv_feet,
+        e_R)
     command = np.zeros(36)
     for i in range(24):
         command[12 + i] = targets[i]
     qdd, solved = wbic_priority_kernels.prioritized_pass(
-        wbic_priority_kernels.task_mass(A, J_c, K, coupled), J, b,
+        wbic_priority_kernels.task_mass(A, J_c, K, with_mass), J, b,
         levels)
     if not solved:
         return command, np.zeros(12), DEGENERATE, qdd
     tau, wbic_forces, violated, _ = wbic_qp_kernels.relaxation(
-        A, nle, contact, qdd, J_c, a_c, P, K, coupled, f_mpc, normals,
+        A, nle, contact, qdd, J_c, a_c, P, K, with_split, f_mpc, normals,
         mu, f_max, w_fb, w_rf, limits)
     for i in range(12):
         command[i] = tau[i]

@@ -211,12 +211,18 @@ def ball_coupling(p_WF, v_WF, p_WC, v_WC, w_WC, radius, mass, inertia):
 
 # -- The tick's task stack ---------------------------------------------------
 
+# The ball variant's mechanisms, in the order of tick_tasks' ball_parts.
+BALL_PARTS = ("equivalent_mass", "rolling_contact", "force_split",
+              "ball_task")
+EQUIVALENT_MASS, ROLLING_CONTACT, FORCE_SPLIT, BALL_TASK = range(4)
+
+
 @jit.kernel(jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
-            jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.B1, jit.B1, jit.B1,
+            jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.B1, jit.B1_1D,
             jit.F8_2D, jit.F8_2D, jit.F8_3D, jit.F8_2D, jit.F8_1D)
 def tick_tasks(x, contact, forces, reference, swing, ball, gains,
-               ball_parameters, on_ball, equivalent_mass,
-               planned_ball_contact, p_WF, v_WF, J_feet, Jdv_feet, e_R):
+               ball_parameters, on_ball, ball_parts, p_WF, v_WF, J_feet,
+               Jdv_feet, e_R):
     """Everything of a WBIC tick that the solve needs.
 
     Args:
@@ -229,9 +235,11 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
         ball_parameters: radius, mass, inertia (unused without a ball).
         on_ball: the contact normals point away from the ball's centre
             (world z otherwise).
-        equivalent_mass: the ball variant (A~, the rolling contact task);
-        planned_ball_contact: with its last task (the ball turns as the MPC
-            forces would turn it).
+        ball_parts (BALL_PARTS): the ball variant's mechanisms, each on
+            its own: A~ as the projections' metric (equivalent_mass), the
+            contact task of the rolling ball (rolling_contact), the force
+            split (force_split), the last task turning the ball as the MPC
+            forces would (ball_task).
         p_WF ... e_R: the feet and the orientation error (tick_kinematics).
     Returns:
         J (m x 18), b (m), levels (sizes, highest priority first): the
@@ -239,7 +247,8 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
             contact, body orientation, body position, swing feet, ball.
         J_c (3n x 18), a_c (3n): the stance feet's Jacobian and their bias
             Jdot_c v, less Jdot_b w_b on the ball.
-        P, K (3n x 3n), coupled: the ball coupling (zeros when not).
+        P, K (3n x 3n): the ball coupling (zeros when not computed);
+        with_mass, with_split: A~ and the force split are used.
         f_mpc (3n): the stance feet's MPC forces; normals (n x 3).
     """
     n = 0
@@ -276,23 +285,29 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
         else:
             normals[k, 0], normals[k, 1], normals[k, 2] = 0.0, 0.0, 1.0
 
-    # The contact task: feet pinned, or (the ball variant) only the
+    # The contact task: feet pinned, or (rolling_contact) only the
     # accelerations the rolling ball cannot produce forbidden.
-    coupled = equivalent_mass and n > 0
-    with_ball_task = coupled and planned_ball_contact
+    on = n > 0 and on_ball
+    with_mass = on and ball_parts[EQUIVALENT_MASS]
+    with_rolling = on and ball_parts[ROLLING_CONTACT]
+    with_split = on and ball_parts[FORCE_SPLIT]
+    with_ball_task = on and ball_parts[BALL_TASK]
     P = np.zeros((3 * n, 3 * n))
     K = np.zeros((3 * n, 3 * n))
     contact_J, contact_b = J_c, -a_c
     J_b, J_b_pinv, A_b = np.zeros((3 * n, 3)), np.zeros((3, 3 * n)), np.ones(3)
-    if coupled:
+    if with_mass or with_rolling or with_split or with_ball_task:
         J_b, J_b_pinv, N, P, K, bias, A_b = ball_coupling(
             p_c, v_c, ball[4:7], ball[10:13], ball[7:10],
             ball_parameters[0], ball_parameters[1], ball_parameters[2])
+        # The feet's accelerations relative to the turning ball (the pinned
+        # task keeps contact_b, taken before this).
         for i in range(3 * n):
             a_c[i] -= bias[i]
-        # N^T (...) = 0 is P (...) = 0 with independent rows.
-        contact_J = matmul(N.T, J_c)
-        contact_b = -matvec(N.T, a_c)
+        if with_rolling:
+            # N^T (...) = 0 is P (...) = 0 with independent rows.
+            contact_J = matmul(N.T, J_c)
+            contact_b = -matvec(N.T, a_c)
 
     m0 = contact_J.shape[0]
     m = m0 + 6 + 3 * n_swing + (3 if with_ball_task else 0)
@@ -336,4 +351,5 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
         for i in range(3):
             b[row + i] = -alpha_mpc[i] / A_b[i] - J_b_pinv_a_c[i]
         levels[-1] = 3
-    return J, b, levels, J_c, a_c, P, K, coupled, f_mpc, normals
+    return (J, b, levels, J_c, a_c, P, K, with_mass, with_split, f_mpc,
+            normals)

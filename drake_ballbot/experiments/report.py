@@ -15,7 +15,7 @@ not run again.
 The report, one idea a module (the public names are importable from here):
 
     report_set     the experiment set as data (EXPERIMENTS, Experiment,
-                   ablation_experiments) and the paper's numbers
+                   mc_experiments) and the paper's numbers
     report_tables  the tables, from the runs
     report_page    index.html and results.md
     report         (this module) running it, the figures, the command
@@ -36,13 +36,12 @@ from drake_ballbot.experiments.report_page import (
     update_readme,
 )
 from drake_ballbot.experiments.report_set import (
-    ABLATION_PARTS,
     CONTROLLERS,
     EXPERIMENTS,
     REQUIRED,
     Experiment,
-    ablation_experiments,
-    schema_has_ablate,
+    mc_experiments,
+    schema_has_parts,
 )
 from drake_ballbot.experiments.report_tables import (
     Runs,
@@ -81,7 +80,7 @@ class Report:
 
 def run_report(output="runs/report", *, quick=False, workers=None,
                scheduler=None, progress=True, duration=None,
-               experiments=EXPERIMENTS, ablation_parts=ABLATION_PARTS):
+               experiments=EXPERIMENTS, monte_carlo=None):
     """Runs the experiment set and writes DIR/index.html; returns a Report.
 
     Args:
@@ -89,18 +88,20 @@ def run_report(output="runs/report", *, quick=False, workers=None,
         duration: run every experiment this long instead (a smoke test of
             the report itself; the numbers mean nothing then).
         experiments: the set to run (it must hold the REQUIRED names).
-        ablation_parts: the parts the ablation switches off, one at a time,
-            when the schema has controller.ablate.
+        monte_carlo: the paired Monte Carlo's experiments (default: every
+            row of report_set.mc_variants, when the schema has the split
+            parts; the full report only).
     """
     start = time.perf_counter()
     output = Path(output)
     notes = []
     experiments = list(experiments)
-    if schema_has_ablate():
-        experiments += ablation_experiments(ablation_parts)
-    else:
-        notes.append("Ablation table skipped: this version's scenario "
-                     "schema has no controller.ablate.")
+    if monte_carlo is None and schema_has_parts():
+        monte_carlo = mc_experiments()
+    if monte_carlo is None:
+        notes.append("Monte Carlo skipped: this version's scenario schema "
+                     "has no controller.add.")
+    experiments += list(monte_carlo or [])
     missing = set(REQUIRED) - {e.name for e in experiments}
     if missing:
         raise ValueError(f"the report needs the experiments "
@@ -150,16 +151,24 @@ def _prepare(experiments, output, quick, duration, notes):
                 resolve_scenario_path(e.scenario), e.base(), e.cases(quick),
                 duration=run_duration, output=output / "runs" / e.name,
                 keep_logs=e.keep_logs or e.browsable, ladder=e.ladder,
-                definition={"mode": "grid", "experiment": e.name,
-                            "ladder": e.ladder,
-                            "grid": e.quick_grid if quick and e.quick_grid
-                            else e.grid})
+                definition=_definition(e, quick))
         except ScenarioError as error:
-            if not e.name.startswith("ablate_"):
+            if not e.name.startswith("mc_"):
                 raise
             notes.append(f"{e.name} skipped: {error}")
     return sweeps
 
+
+
+def _definition(e, quick):
+    """sweep.json's record of how an experiment's cases were made."""
+    if e.sample is not None:
+        ranges, runs, seed = e.sample
+        return {"mode": "sample", "experiment": e.name,
+                "ranges": {k: list(v) for k, v in ranges.items()},
+                "runs": runs, "seed": seed}
+    return {"mode": "grid", "experiment": e.name, "ladder": e.ladder,
+            "grid": e.quick_grid if quick and e.quick_grid else e.grid}
 
 
 # --------------------------------------------------------------------------
@@ -264,8 +273,7 @@ def command(args):
     return 0
 
 
-__all__ = ["ABLATION_PARTS", "EXPERIMENTS", "README_BEGIN", "README_END",
-           "RESULTS_PAGE", "Experiment", "Report", "Table",
-           "ablation_experiments", "check_readme", "lightest_and_smallest",
-           "results_markdown", "run_report", "schema_has_ablate",
-           "update_readme"]
+__all__ = ["EXPERIMENTS", "README_BEGIN", "README_END", "RESULTS_PAGE",
+           "Experiment", "Report", "Table", "check_readme",
+           "lightest_and_smallest", "mc_experiments", "results_markdown",
+           "run_report", "schema_has_parts", "update_readme"]

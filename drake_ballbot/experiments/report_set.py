@@ -9,18 +9,29 @@ them.
 
 import dataclasses as dc
 
-from drake_ballbot.experiments.sweep_cases import grid_cases
+from drake_ballbot.experiments.sweep_cases import grid_cases, sample_cases
+from drake_ballbot.scenario.controller import PAPER_PARTS, PART_NAMES
 
-CONTROLLERS = ("proposed", "baseline")
+CONTROLLERS = ("proposed", "paper", "baseline")
 MAP_MASSES = (0.3, 0.5, 1.0, 2.0, 4.0)          # kg
 MAP_RADII = (0.4, 0.5, 0.6, 0.8, 1.0)           # m
 QUICK_MASSES = (0.5, 2.0)
 QUICK_RADII = (0.5, 1.0)
-ABLATION_PARTS = ("equivalent_mass", "force_reference", "torque_tracking",
-                  "foot_placement", "moving_support", "lean_feedforward",
-                  "relative_damping")
-ABLATION_RADII = (0.5, 0.8, 1.0)
 FORCE_WINDOW = 10.0   # s, the paper's contact-force MSE window
+
+# The paired Monte Carlo (issue 19): every variant on the same draws of the
+# circle, and the light-ball hold.
+MC_RANGES = {"ball.mass": (1.0, 4.0), "ball.radius": (0.7, 1.2),
+             "ball.friction": (0.6, 1.0),
+             "initial.robot_offset.0": (-0.05, 0.05),
+             "initial.robot_offset.1": (-0.05, 0.05)}
+MC_RUNS, MC_SEED, MC_DURATION = 20, 1, 20.0
+LIGHT_MASSES, LIGHT_RADIUS, LIGHT_DURATION = (0.3, 0.5), 0.5, 15.0
+# Our additions to the paper's method (the ladder's rungs).
+ADDITIONS = tuple(p for p in PART_NAMES if p not in PAPER_PARTS)
+# The fewest additions found with which the paper's method holds the
+# paper's ball 10 s (docs/results.md, "The paper's controller").
+PAPER_HOLDS_WITH = ("force_split", "relative_damping")
 
 # The paper's results (design.md section 6), to set beside this project's.
 PAPER = {
@@ -65,8 +76,11 @@ class Experiment:
     browsable: bool = False
     ladder: str | None = None
     in_quick: bool = True
+    sample: tuple | None = None     # (ranges, runs, seed): --sample cases
 
     def cases(self, quick):
+        if self.sample is not None:
+            return sample_cases(*self.sample)
         grid = self.quick_grid if quick and self.quick_grid else self.grid
         return grid_cases(grid or {})
 
@@ -74,6 +88,11 @@ class Experiment:
         shown = "true" if self.browsable else "false"
         return [*self.overrides, f"output.replay={shown}",
                 f"output.plots={shown}"]
+
+
+# The two methods (ours and the paper's as published) on the paths and
+# gaits that only the proposed controller ran before.
+METHODS = ("proposed", "paper")
 
 
 def _controllers(name, scenario, duration, quick_duration, **kwargs):
@@ -91,13 +110,18 @@ EXPERIMENTS = (
     Experiment("circle_baseline_moving_support", "ball_circle", 40.0, 10.0,
                overrides=("controller.kind=baseline",
                           "controller.moving_support=true"), keep_logs=True),
-    # Fig. 6 (with the circle).
-    Experiment("line", "ball_line", 20.0, 6.0, keep_logs=True),
-    Experiment("sinusoid", "ball_sinusoid", 30.0, 6.0, keep_logs=True),
-    Experiment("turn", "ball_turn", 20.0, 6.0, keep_logs=True),
+    # Fig. 6 (with the circle); the paper's method on each too.
+    Experiment("line", "ball_line", 20.0, 6.0, keep_logs=True,
+               grid={"controller.kind": METHODS}),
+    Experiment("sinusoid", "ball_sinusoid", 30.0, 6.0, keep_logs=True,
+               grid={"controller.kind": METHODS}),
+    Experiment("turn", "ball_turn", 20.0, 6.0, keep_logs=True,
+               grid={"controller.kind": METHODS}),
     # Gaits on the ball (trot: the circle).
-    Experiment("bound", "ball_bound", 20.0, 4.0),
-    Experiment("pronk", "ball_pronk", 20.0, 4.0),
+    Experiment("bound", "ball_bound", 20.0, 4.0,
+               grid={"controller.kind": METHODS}),
+    Experiment("pronk", "ball_pronk", 20.0, 4.0,
+               grid={"controller.kind": METHODS}),
     # The stabilization map: the lightest and smallest ball held 15 s.
     Experiment("map", "ball_hold", 15.0, 4.0, grid={
         "controller.kind": CONTROLLERS, "ball.mass": MAP_MASSES,
@@ -112,31 +136,70 @@ REQUIRED = ("ramp", "circle", "line", "sinusoid", "turn", "bound", "pronk",
             "map")
 
 
-def ablation_experiments(parts=ABLATION_PARTS):
-    """Per part switched off alone (`controller.ablate=[part]`): the circle,
-    the ramp and the lightest ball held at three radii, as the circle, ramp
-    and map experiments run the whole proposed controller and the
-    baseline (the table's `none` and `baseline` rows).  The holds climb the
-    masses per radius and stop at the first held: the lightest held is
-    the same as over the whole grid, and no heavier ball is run."""
+@dc.dataclass(frozen=True)
+class Variant:
+    """One row of the paired Monte Carlo: a controller, by its overrides.
+
+    Args:
+        label: the row's name (proposed, "proposed - part", "paper + part").
+        overrides: `KEY=VALUE` strings.
+        group: controllers, ablation (the proposed controller less one
+            part) or ladder (the paper's method plus our additions).
+        part: the part removed or added (None for the controllers).
+    """
+    label: str
+    overrides: tuple
+    group: str
+    part: str | None = None
+
+    @property
+    def slug(self):
+        """The experiments' name stem: mc_<slug>, mc_<slug>_light."""
+        return self.label.replace(" + ", "_plus_").replace(
+            " - ", "_minus_").replace(" ", "_")
+
+
+def mc_variants():
+    """The Monte Carlo's rows: the three controllers, the proposed one
+    less each part, the paper's method plus each addition, and plus the
+    fewest additions with which it holds (PAPER_HOLDS_WITH)."""
+    out = [Variant(kind, (f"controller.kind={kind}",), "controllers")
+           for kind in CONTROLLERS]
+    out += [Variant(f"proposed - {part}", (
+        "controller.kind=proposed", f"controller.ablate=[{part}]"),
+        "ablation", part) for part in PART_NAMES]
+    out += [Variant(f"paper + {part}", (
+        "controller.kind=paper", f"controller.add=[{part}]"), "ladder",
+        part) for part in ADDITIONS]
+    both = ",".join(PAPER_HOLDS_WITH)
+    out.append(Variant("paper + " + " + ".join(PAPER_HOLDS_WITH), (
+        "controller.kind=paper", f"controller.add=[{both}]"), "ladder",
+        "+".join(PAPER_HOLDS_WITH)))
+    return out
+
+
+def mc_experiments(variants=None):
+    """Per variant: the circle on MC_RUNS draws of MC_RANGES (one seed, so
+    that every variant meets the same balls and offsets) and the light
+    balls held (LIGHT_MASSES at LIGHT_RADIUS).  Full report only."""
     out = []
-    for part in parts:
-        off = (f"controller.ablate=[{part}]",)
+    for v in variants or mc_variants():
         out += [
-            Experiment(f"ablate_{part}_circle", "ball_circle", 40.0, 10.0,
-                       overrides=off),
-            Experiment(f"ablate_{part}_ramp", "ball_ramp", 30.0, 8.0,
-                       overrides=off, in_quick=False),
-            Experiment(f"ablate_{part}_hold", "ball_hold", 15.0, 4.0,
-                       overrides=off, ladder="ball.mass", grid={
-                           "ball.mass": MAP_MASSES,
-                           "ball.radius": ABLATION_RADII},
+            Experiment(f"mc_{v.slug}", "ball_circle", MC_DURATION,
+                       MC_DURATION, overrides=v.overrides,
+                       sample=(MC_RANGES, MC_RUNS, MC_SEED),
+                       in_quick=False),
+            Experiment(f"mc_{v.slug}_light", "ball_hold", LIGHT_DURATION,
+                       LIGHT_DURATION, overrides=v.overrides,
+                       grid={"ball.mass": LIGHT_MASSES,
+                             "ball.radius": (LIGHT_RADIUS,)},
                        in_quick=False),
         ]
     return out
 
 
-def schema_has_ablate():
-    """Whether this version's scenario schema has `controller.ablate`."""
+def schema_has_parts():
+    """Whether this version's scenario schema has `controller.add` (the
+    split parts that the Monte Carlo's rows switch)."""
     from drake_ballbot.scenario.controller import ControllerConfig
-    return "ablate" in {f.name for f in dc.fields(ControllerConfig)}
+    return "add" in {f.name for f in dc.fields(ControllerConfig)}

@@ -5,8 +5,6 @@ Each table is a `Table` that the page and results.md both render."""
 import dataclasses as dc
 
 from drake_ballbot.experiments.report_set import (
-    ABLATION_PARTS,
-    ABLATION_RADII,
     CONTROLLERS,
     FORCE_WINDOW,
     PAPER,
@@ -122,14 +120,6 @@ def lightest_and_smallest(rows):
     return f"{mass:g} kg / {radius:g} m"
 
 
-def _lightest_at(rows, radius):
-    """The lightest mass held at `radius`; "none" if every one run there
-    fell, "—" if none ran there (the quick map has fewer radii)."""
-    at = [r for r in rows if r.get("ball.radius") == radius]
-    held = [r["ball.mass"] for r in at if stayed_up(r)]
-    return f"{min(held):g} kg" if held else ("none" if at else "—")
-
-
 def _force_comparison(runs):
     """Rows of the contact-force table, and (proposed / baseline ratio, the
     seconds it covers).  Each circle run's MSE over its own window (the
@@ -191,9 +181,6 @@ def report_tables(runs):
         "A run that falls covers only the seconds before its fall; the "
         "ratio compares both controllers over the same seconds."))
     tables.append(_map_table(runs))
-    ablation = _ablation_table(runs)
-    if ablation is not None:
-        tables.append(ablation)
     tables.append(_runs_table(runs))
     return tables
 
@@ -277,50 +264,6 @@ def _map_table(runs):
                  f"{runs.duration('map'):g} s hold (stabilization_map.png)",
                  ["controller", "lightest ball held (any radius) / "
                   "smallest (any mass)", "cells held", "reproduce"], rows)
-
-
-def _ablation_table(runs):
-    """One row per part switched off alone, plus none and the baseline;
-    None when the ablation did not run."""
-    parts = [p for p in ABLATION_PARTS if runs.has(f"ablate_{p}_circle")]
-    if not parts:
-        return None
-    c, r, h = (runs.duration(n) for n in ("circle", "ramp", "map"))
-    header = ["switched off", f"circle {c:g} s", "position RMSE (m)",
-              f"contact-force MSE, first {min(FORCE_WINDOW, c):g} s (N²)",
-              "torque-tracking RMSE (N m)",
-              f"ramp {r:g} s: top speed held 1 s (m/s)",
-              f"lightest ball held {h:g} s at R = "
-              + " / ".join(f"{x:g}" for x in ABLATION_RADII) + " m"]
-    sources = [("none (proposed)", runs.row("circle", kind="proposed"),
-                runs.row("ramp", kind="proposed"),
-                [x for x in runs.rows("map")
-                 if x["controller.kind"] == "proposed"])]
-    for part in parts:
-        hold = f"ablate_{part}_hold"
-        sources.append((part, runs.row(f"ablate_{part}_circle"),
-                        runs.row(f"ablate_{part}_ramp"),
-                        runs.rows(hold) if runs.has(hold) else None))
-    sources.append(("baseline", runs.row("circle", kind="baseline"),
-                    runs.row("ramp", kind="baseline"),
-                    [x for x in runs.rows("map")
-                     if x["controller.kind"] == "baseline"]))
-    def get(row, key):
-        return None if row is None else row.get(key)
-
-    rows = []
-    for label, circle, ramp, hold in sources:
-        rows.append([
-            label, _up(circle), _fmt(get(circle, "ball_position_rmse_m")),
-            _fmt(get(circle, "contact_force_mse_n2"), 4),
-            _fmt(get(circle, "ball_torque_tracking_rmse_nm")),
-            _fmt(get(ramp, "ball_speed_max_mps")),
-            "—" if hold is None else
-            " / ".join(_lightest_at(hold, x) for x in ABLATION_RADII)])
-    return Table("ablation", "Ablation: one part of the proposed controller "
-                 "switched off at a time", header, rows,
-                 "controller.ablate=[part]; `none` and `baseline` are the "
-                 "circle, ramp and map runs above.")
 
 
 def _runs_table(runs):

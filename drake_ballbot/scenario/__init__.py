@@ -28,12 +28,18 @@ from drake_ballbot.scenario.controller import (
     BASELINE_DEFAULTS,
     CONTROLLER_KINDS,
     GAITS,
+    PAPER_PARTS,
+    PART_GROUPS,
+    PART_NAMES,
+    PARTS,
+    REFERENCE_PARTS,
     ControllerConfig,
     FootPlacementConfig,
     MpcConfig,
     StandConfig,
     SwingConfig,
     WbicConfig,
+    expand_parts,
     with_baseline_defaults,
 )
 from drake_ballbot.scenario.loading import (
@@ -80,6 +86,7 @@ from drake_ballbot.scenario.yaml_text import parse_yaml
 
 __all__ = [
     "ABLATIONS", "BALL_CONTACT_MODES", "BALL_REFERENCES", "BASELINE_DEFAULTS",
+    "PAPER_PARTS", "PART_GROUPS", "PART_NAMES", "PARTS", "REFERENCE_PARTS",
     "CONTACT_APPROXIMATIONS", "CONTROLLER_KINDS", "ESTIMATION_KINDS",
     "FEET_CONTACT_MODES", "FLAT_REFERENCES", "GAITS",
     "KD_VELOCITY_SCHEDULES", "PUSH_BODIES",
@@ -89,7 +96,8 @@ __all__ = [
     "JointSensorsConfig", "MetricsConfig", "MpcConfig", "OutputConfig",
     "PlantConfig", "Push", "ReferenceConfig", "Scenario", "ScenarioError",
     "SensorsConfig", "StandConfig", "SwingConfig", "WbicConfig",
-    "diagrams_dir", "dump_scenario", "load_scenario", "parse_yaml",
+    "diagrams_dir", "dump_scenario", "expand_parts", "load_scenario",
+    "parse_yaml",
     "resolve_scenario_path", "scenario_files", "scenario_from_data",
     "validate", "waypoints_path", "with_baseline_defaults",
 ]

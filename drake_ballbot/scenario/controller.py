@@ -12,13 +12,108 @@ import dataclasses as dc
 from typing import Optional
 
 GAITS = ("stand", "trot", "bound", "pronk", "pace")
-CONTROLLER_KINDS = ("proposed", "baseline", "stand")
+CONTROLLER_KINDS = ("proposed", "paper", "baseline", "stand")
 BALL_CONTACT_MODES = ("auto", "planned", "reaction")
-# Parts of the proposed controller that `controller.ablate` can switch off
-# (docs/design.md, "Ablations").
-ABLATIONS = ("equivalent_mass", "force_reference", "torque_tracking",
-             "foot_placement", "moving_support", "lean_feedforward",
-             "relative_damping")
+
+
+@dc.dataclass(frozen=True)
+class Part:
+    """One mechanism of the ball controllers, switched by name.
+
+    Args:
+        name: its name in `controller.ablate` and `controller.add`.
+        in_paper: whether the paper's method has it.
+        layer: the system it lives in (reference, mpc, footholds, swing,
+            wbic).
+        where: module and function that implement it.
+        removes: what switching it off takes away.
+    """
+    name: str
+    in_paper: bool
+    layer: str
+    where: str
+    removes: str
+
+
+# Every mechanism, one per switch (docs/design.md "Mechanisms").  The
+# proposed controller has them all; `controller.kind: paper` only those
+# with in_paper; the baseline the reference's (the paper gives both
+# controllers the same ball-tracking PD).
+PARTS = (
+    Part("equivalent_mass", True, "wbic",
+         "wbic_priority_kernels.task_mass",
+         "A~ in the WBIC's projections (the robot's own A instead)"),
+    Part("force_reference", True, "mpc", "mpc_kernels (u_ref)",
+         "the ||f - f_ref|| term of the R-MPC"),
+    Part("foot_placement", True, "footholds", "footstep.foot_placement_qp",
+         "the foot placement QP (the Raibert footholds alone)"),
+    Part("rolling_contact", False, "wbic", "wbic_task_kernels.tick_tasks",
+         "stance feet as points of the rolling ball (pinned in world "
+         "instead, as on flat ground)"),
+    Part("force_split", False, "wbic", "wbic_qp_kernels.force_qp",
+         "forces split into the part the ground takes through the ball and "
+         "the ball's reaction (f = f_mpc + d_f instead)"),
+    Part("ball_task", False, "wbic", "wbic_task_kernels.tick_tasks",
+         "the last task, the ball turning as the MPC's forces would turn it"),
+    Part("wbic_mode_switch", False, "wbic",
+         "controller.planned_ball_contact",
+         "the ball task only on balls of effective mass >= "
+         "planned_min_effective_mass (off: on every ball)"),
+    Part("torque_tracking", False, "mpc", "mpc_program (ball_torque)",
+         "the ball-torque term of the R-MPC"),
+    Part("rolling_lever_arms", False, "mpc",
+         "mpc_horizon_kernels.horizon_data",
+         "loaded feet carried by the rolling ball over the MPC horizon "
+         "(fixed in world instead)"),
+    Part("surface_raibert", False, "footholds",
+         "footstep_kernels.heuristic_footholds",
+         "the Raibert foothold relative to the rolling surface (to the "
+         "world instead)"),
+    Part("landing_velocity", False, "swing",
+         "footstep_kernels.footholds_tick, swing_kernels",
+         "swing feet leaving and landing with the surface's velocity "
+         "(at rest in world instead)"),
+    Part("lean_feedforward", False, "reference",
+         "ball_reference_kernels.reference_tick",
+         "the lean for the path's acceleration in the robot's velocity "
+         "command (f_ref and tau_b_ref unchanged)"),
+    Part("relative_damping", False, "reference",
+         "ball_reference_kernels.reference_tick",
+         "damping of the robot-ball relative velocity (of the robot's own "
+         "velocity instead, as the paper prints)"),
+    Part("rocking_schedule", False, "reference",
+         "ball_reference.relative_damping_gain",
+         "the damping gain in proportion to the ball's rocking frequency "
+         "(kd_velocity as it is instead)"),
+    Part("acceleration_feedforward", False, "reference",
+         "ball_reference_kernels.reference_tick",
+         "the path's acceleration in f_ref (M a) and tau_b_ref (rho a): the "
+         "paper's PD terms alone"),
+    Part("weight_torque", False, "reference",
+         "ball_reference_kernels.reference_tick",
+         "the robot's weight torque beyond the reference lean, "
+         "M g (d - lean), in tau_b_ref"),
+)
+PART_NAMES = tuple(part.name for part in PARTS)
+PAPER_PARTS = tuple(part.name for part in PARTS if part.in_paper)
+REFERENCE_PARTS = tuple(part.name for part in PARTS
+                        if part.layer == "reference")
+# Names that stand for several parts (what `ablate` took before the parts
+# were split).
+PART_GROUPS = {"moving_support": ("rolling_lever_arms", "surface_raibert",
+                                  "landing_velocity")}
+# What `controller.ablate` and `controller.add` accept.
+ABLATIONS = PART_NAMES + tuple(PART_GROUPS)
+
+
+def expand_parts(names):
+    """The part names of `names`, groups replaced by their parts."""
+    out = []
+    for name in names:
+        for part in PART_GROUPS.get(name, (name,)):
+            if part not in out:
+                out.append(part)
+    return out
 
 
 @dc.dataclass
@@ -155,7 +250,10 @@ class ControllerConfig:
     """Which controller runs, and its parameters.
 
     Args:
-        kind: proposed, baseline or stand.
+        kind: proposed (every part of PARTS), paper (the paper's method
+            as published: the parts with in_paper, docs/design.md "The
+            paper's controller"), baseline (the flat-ground stack with the
+            ball-tracking reference) or stand.
         gait: stand, trot, bound, pronk or pace.
         gait_cycle: gait period (s).
         gait_start: time the gait starts; before it all four feet stand, so
@@ -165,11 +263,11 @@ class ControllerConfig:
             foothold relative to the surface, swing feet leaving and landing
             with it).  null (default): on for the proposed controller, off
             for the baseline (the flat-ground stack, as the paper's baseline);
-            true/false force it either way.
-        ablate: parts of the proposed controller switched off, from
-            equivalent_mass, force_reference, torque_tracking,
-            foot_placement, moving_support, lean_feedforward,
-            relative_damping (docs/design.md "Ablations").
+            true/false force its three parts (PART_GROUPS) either way.
+        ablate: parts switched off (PARTS by name; moving_support stands
+            for its three parts), docs/design.md "Mechanisms".
+        add: parts switched on that the kind lacks (the paper's method
+            plus one of ours, for example).
         mpc, swing, wbic, foot_placement, stand: the parts' parameters.
     """
     kind: str = "proposed"
@@ -178,6 +276,7 @@ class ControllerConfig:
     gait_start: float = 0.1
     moving_support: Optional[bool] = None
     ablate: list[str] = dc.field(default_factory=list)
+    add: list[str] = dc.field(default_factory=list)
     mpc: MpcConfig = dc.field(default_factory=MpcConfig)
     swing: SwingConfig = dc.field(default_factory=SwingConfig)
     wbic: WbicConfig = dc.field(default_factory=WbicConfig)

@@ -235,8 +235,9 @@ def _validate_controller(c, origin):
     _one_of(c.gait, GAITS, origin, "controller.gait")
     _positive(c.gait_cycle, origin, "controller.gait_cycle")
     _non_negative(c.gait_start, origin, "controller.gait_start")
-    for i, part in enumerate(c.ablate):
-        _one_of(part, ABLATIONS, origin, f"controller.ablate[{i}]")
+    for key in ("ablate", "add"):
+        for i, part in enumerate(getattr(c, key)):
+            _one_of(part, ABLATIONS, origin, f"controller.{key}[{i}]")
     m = c.mpc
     _positive(m.period, origin, "controller.mpc.period")
     _require(1 <= m.horizon <= 30, origin, "controller.mpc.horizon",
