@@ -11,8 +11,11 @@ the PD's acceleration are bounded; during the ease-in the torque
 reference is the rolling ball's m_b R a + I_b a / R computed by hand, and a
 robot leaning by the reference's lean while accelerating with the ball
 puts exactly that torque on the ball; the ablations drop the lean and the
-relative damping; and the lean coefficient is the formula of the module
-docstring computed by hand."""
+relative damping; the lean coefficient is the formula of the module
+docstring computed by hand; and reference.lean trunk pitches the trunk by
+atan(lean / h) for a path accelerating forward (by hand, 0.284 rad), rolls
+it for one accelerating to the left, and is level at constant speed, where
+com is level throughout."""
 
 import numpy as np
 import pytest
@@ -30,6 +33,7 @@ from drake_ballbot.control.robot_model import (
     RobotModel,
     com_offset_in_trunk,
     rotation_z,
+    rpy_to_rotation,
 )
 from drake_ballbot.control.signals import BallPath, BodyReference
 from drake_ballbot.scenario import BallPdGains, ReferenceConfig
@@ -462,6 +466,56 @@ def test_lean_per_acceleration_formula(model):
     assert -feet[:, 2].mean() == pytest.approx(BODY_HEIGHT, abs=0.005)
     expected = (RADIUS * m_eff + (2 * RADIUS + h) * M) / (M * g)
     assert system.lean_per_acceleration == pytest.approx(expected, rel=1e-9)
+
+
+def _attitude(system, context):
+    ref = BodyReference(_eval(system, context, "body_reference"))
+    return ref.roll, ref.pitch, ref.yaw
+
+
+@pytest.mark.parametrize("heading", [0.0, np.pi / 2])
+def test_trunk_lean_tilts_the_trunk_by_the_lean(model, heading):
+    """A line's ease-in accelerates the path at speed / ramp_time = 0.3
+    m/s^2 along its heading, the robot facing +x (start yaw 0).  By hand:
+    lean = 0.3 (rho + H M) / (M g), H = 2 R + h, h = 0.28 + p_BCm_z =
+    0.2706 m, M = 8.912 kg: lean = 0.0790 m; forward (heading 0) the trunk
+    pitches by atan(lean / h) = 0.284 rad (nose down, z_B ahead), to the
+    left (heading pi/2) it rolls by -atan(lean / h).  com stays level."""
+    t = 1.4
+    a = 0.3 * np.array([np.cos(heading), np.sin(heading)])
+    h = BODY_HEIGHT + com_offset_in_trunk()[2]
+    tilt = {}
+    for lean in ("com", "trunk"):
+        config = _config("line", heading=heading, lean=lean)
+        system = _system(config)
+        np.testing.assert_allclose(system.path_acceleration(t), a,
+                                   atol=1e-9)
+        point = make_path(config, START_XY, 0.0)(t)
+        x, ball = _states(model, point.p,
+                          com_offset=system.lean_per_acceleration * a,
+                          v_robot=point.v, v_ball=point.v)
+        tilt[lean] = _attitude(system, _context(system, x, ball, t))
+        # At constant speed (after the ease-in) no lean, no tilt.
+        (x, ball), _ = _on_the_path(model, config, 4.0)
+        assert _attitude(system, _context(system, x, ball, 4.0))[:2] == (
+            pytest.approx((0.0, 0.0), abs=1e-9))
+    lean = system.lean_per_acceleration * 0.3
+    assert lean == pytest.approx(0.0790, abs=1e-4)
+    assert np.arctan(lean / h) == pytest.approx(0.284, abs=1e-3)
+    roll, pitch, yaw = tilt["trunk"]
+    assert yaw == pytest.approx(0.0, abs=1e-12)
+    if heading == 0.0:
+        assert (roll, pitch) == pytest.approx((0.0, np.arctan(lean / h)),
+                                              abs=1e-9)
+    else:
+        assert (roll, pitch) == pytest.approx((-np.arctan(lean / h), 0.0),
+                                              abs=1e-9)
+    # The trunk's z axis points from the feet to the centre of mass's
+    # target, (lean, h).
+    z_B = rpy_to_rotation([roll, pitch, yaw])[:, 2]
+    np.testing.assert_allclose(z_B * h / z_B[2], [*(lean / 0.3 * a), h],
+                               atol=1e-9)
+    assert tilt["com"][:2] == (0.0, 0.0)
 
 
 @pytest.mark.parametrize("radius", [1.0, 0.3, 0.15])

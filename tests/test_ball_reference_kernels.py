@@ -4,7 +4,10 @@ numpy, on random robot and ball states, desired positions and times along
 a circle (its closed form): the path's acceleration by central
 differences, the lean, tau_b_ref, f_ref, the commanded robot velocity, the
 leash, and the height from the hips dropped onto the sphere; the robot's
-centre of mass from Drake's plant.  With and without the ablations."""
+centre of mass from Drake's plant.  With and without the ablations, and
+with reference.lean trunk: the trunk's z axis along (lean, h), h the
+centre of mass's height above the feet, and the height from the hips
+body_height lean / h behind the trunk."""
 
 import dataclasses as dc
 
@@ -76,13 +79,25 @@ def _expected(system, model, t, step, xy, x, ball):
     force = np.array([*(M * a - rho / H * a_pd), 0.0])
     xy = np.clip(xy + step * v, x[4:6] - kernels.POSITION_LEASH,
                  x[4:6] + kernels.POSITION_LEASH)
-    hips = xy + robot.p_BF_nominal_xy @ rpy_to_rotation([0, 0, yaw])[
+    roll = pitch = 0.0
+    under = xy
+    if config.lean == "trunk":
+        # The trunk's z axis along (lean, h), in the path's yaw frame b:
+        # b = (sin p cos r, -sin r, cos p cos r).
+        h = BODY_HEIGHT + system._p_BCm[2]
+        z_B = np.array([*lean, h]) / np.linalg.norm([*lean, h])
+        b = rpy_to_rotation([0, 0, yaw]).T @ z_B
+        roll, pitch = -np.arcsin(b[1]), np.arctan2(b[0], b[2])
+        np.testing.assert_allclose(rpy_to_rotation([roll, pitch, yaw])[:, 2],
+                                   z_B, atol=1e-12)
+        under = xy - BODY_HEIGHT * lean / h
+    hips = under + robot.p_BF_nominal_xy @ rpy_to_rotation([0, 0, yaw])[
         :2, :2].T
     z = drop_onto_sphere(np.column_stack([hips, np.zeros(4)]), ball[4:7],
                          BALL.radius + robot.FOOT_RADIUS)[:, 2].mean()
     reference = np.zeros(12)
-    reference[[0, 1, 2, 5, 6, 7, 11]] = [*xy, z + BODY_HEIGHT, yaw, *v,
-                                         yaw_rate]
+    reference[[0, 1, 2, 3, 4, 5, 6, 7, 11]] = [
+        *xy, z + BODY_HEIGHT, roll, pitch, yaw, *v, yaw_rate]
     return np.concatenate([reference, p, v_path, force, torque, xy])
 
 
@@ -103,11 +118,13 @@ def _random_states(rng):
     return x, ball
 
 
-@pytest.mark.parametrize("ablate", [(), ("lean_feedforward",),
-                                    ("relative_damping",)])
-def test_reference_tick_is_the_formulas(model, ablate):
+@pytest.mark.parametrize("ablate, lean", [
+    ((), "com"), (("lean_feedforward",), "com"), (("relative_damping",),
+                                                   "com"),
+    ((), "trunk"), (("lean_feedforward",), "trunk")])
+def test_reference_tick_is_the_formulas(model, ablate, lean):
     config = dc.replace(ReferenceConfig(), kind="circle", start_time=1.0,
-                        ramp_time=2.0, radius=0.7, speed=0.3)
+                        ramp_time=2.0, radius=0.7, speed=0.3, lean=lean)
     config = dc.replace(config, gains=dc.replace(config.gains, kp_path=0.5,
                                                  kd_path=0.2))
     system = BallReference(config, ball=BALL, body_height=BODY_HEIGHT,

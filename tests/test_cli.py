@@ -51,6 +51,8 @@ BAD_INPUT = [
     (["run", STAND, "--duration", "abc"], ["--duration"]),
     (["frobnicate"], ["frobnicate"]),
     ([], ["command"]),
+    (["run", BALL, "--set", "reference.lean=sideways"],
+     ["reference.lean", "sideways", "com", "trunk"]),
 ]
 IDS = [" ".join(a[1:] if len(a) > 1 else a).replace(str(DIAGRAMS) + "/", "")
        for a, _ in BAD_INPUT]
@@ -65,6 +67,20 @@ def test_bad_input_in_process(args, fragments, capsys):
     for fragment in fragments:
         assert fragment in lines[0], (fragment, lines[0])
     assert "Traceback" not in captured.err
+
+
+def test_bad_lean_in_a_scenario_file_exits_2(tmp_path, capsys):
+    """`reference.lean: sideways` written in the file (not --set)."""
+    path = tmp_path / "lean.yaml"
+    path.write_text("ball:\n  radius: 1.0\nreference:\n  kind: circle\n"
+                    "  lean: sideways\n")
+    assert cli.main(["run", str(path), "--quiet", "--output",
+                     str(tmp_path / "out")]) == 2
+    lines = _lines(capsys.readouterr().err)
+    assert len(lines) == 1, lines
+    for fragment in ("lean.yaml", "reference.lean", "sideways", "com",
+                     "trunk"):
+        assert fragment in lines[0], (fragment, lines[0])
 
 
 @pytest.mark.parametrize("args, fragments", [

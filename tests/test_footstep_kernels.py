@@ -4,9 +4,11 @@ them (|p - c| = R), straight above or below the point when inside its
 extent, on the equator towards it otherwise; the rolling ball's surface
 velocity is w x (p - p_G); the heuristic footholds are the moving-support
 Raibert formula of footstep.py's docstring written out with numpy and the
-plant's feet (Drake); the tick adds the QP's displacements, lands and
-gives the support's velocity; the touch-down torque is sum r_b x (-f); and
-the foot placement QP's matrices are the per-foot blocks."""
+plant's feet (Drake), for tilted references too (the hips' pattern about
+the point under the trunk along the reference's z axis); the tick adds
+the QP's displacements, lands and gives the support's velocity; the
+touch-down torque is sum r_b x (-f); and the foot placement QP's matrices
+are the per-foot blocks."""
 
 import math
 
@@ -76,6 +78,9 @@ def _states(rng):
     x[19:] = rng.normal(scale=0.3, size=18)
     reference = np.zeros(12)
     reference[[6, 7, 11]] = rng.normal(scale=0.3, size=3)
+    # A tilted reference (reference.lean trunk) about any yaw.
+    reference[3:6] = [*rng.normal(scale=0.2, size=2),
+                      rng.uniform(-np.pi, np.pi)]
     return x, reference, ball, R
 
 
@@ -105,10 +110,13 @@ def _raibert(model, gait, t, x, reference, ball, R, on_ball, moving,
     support = (model.foot_positions()[:, 2].mean() if on_ball
                else robot.FOOT_RADIUS)
     h = max(x[6] - support, 0.05)
+    # Under the trunk along the reference's z axis, at the feet's height.
+    z_B = rpy_to_rotation(reference[3:6])[:, 2]
+    below = x[4:7] - np.array([*(h * z_B[:2] / z_B[2]), 0.0])
     footholds = np.zeros((4, 3))
     for i in range(4):
         turn = yaw + reference[11] * (t_td[i] + T_st[i] / 2)
-        hip = (x[4:7] + t_td[i] * v_ref
+        hip = (below + t_td[i] * v_ref
                + np.append(rpy_to_rotation([0, 0, turn])[:2, :2]
                            @ robot.p_BF_nominal_xy[i], 0.0))
         v_s = np.zeros(3)

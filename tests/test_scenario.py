@@ -129,6 +129,8 @@ BAD_OVERRIDES = [
     (["ball.shell=3"], ["ball.shell", "true or false"]),
     (["reference.kd_velocity_schedule=linear"],
      ["reference.kd_velocity_schedule", "linear", "rocking", "constant"]),
+    (["reference.lean=sideways"],
+     ["reference.lean", "sideways", "com", "trunk"]),
     (["ball.radius=0"], ["ball.radius", "> 0"]),
     (["ball.radius=-0.5"], ["ball.radius", "> 0"]),
     (["ball.mass=0"], ["ball.mass", "> 0"]),

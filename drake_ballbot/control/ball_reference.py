@@ -56,8 +56,40 @@ Departures from the paper, measured on the ball (README "Control design"):
 path that starts away from the ball (the paper's circle) is joined gently;
 `sat` bounds the path feedback at MAX_CORRECTION.  The robot's desired xy is
 v_r_ref integrated (held within POSITION_LEASH of the trunk), its height the
-support under the hips plus `body_height`, roll and pitch zero, yaw from the
-path.  Every output is computed once per control tick and held
+support under the hips plus `body_height`, yaw from the path, and roll and
+pitch from `reference.lean` (config.lean):
+
+  * com (the default): zero.  The level trunk slides over its feet until
+    its centre of mass is `lean` ahead of G; the feet, put under the hips,
+    go along with it.
+  * trunk: the trunk's vertical axis tilts onto the line from the feet to
+    where the centre of mass must be,
+
+        z_B = (lean_x, lean_y, h) / |(lean_x, lean_y, h)|,   h = body_height
+                                                                + p_BCm_z
+
+    (h: the centre of mass's height above the feet), that is, with lean
+    split into its forward and left parts l_f, l_l in the path's yaw,
+
+        pitch = atan(l_f / h),   roll = -atan(l_l / sqrt(l_f^2 + h^2)),
+
+    and the foothold planner puts the feet under the hips along z_B
+    (footstep_kernels.heuristic_footholds), body_height lean / h behind the
+    trunk (the support height is taken there too).  The robot then leans
+    over feet that stay round the ball's top, its legs in their stand pose
+    relative to the trunk and its height above the support unchanged.  The
+    lean itself, the centre of mass's target, is the same in both: only
+    the CoM's offset from G puts the weight's torque on the ball (a steady
+    tilt adds no angular-momentum rate), so the tilt is how the robot gets
+    its CoM there instead of sliding the trunk over its feet, not a lean
+    added to it; the xy loop (v_r_ref) still closes on the measured centre
+    of mass.  The
+    tilt's rate is not fed forward (wx, wy zero: exact for a steady lean
+    turning with the yaw, as on a circle).  MPC and WBIC take the trunk's
+    orientation reference from body_reference (mpc_horizon_kernels,
+    wbic_kinematics_kernels).
+
+Every output is computed once per control tick and held
 (control/ticks.py), by one compiled call (ball_reference_kernels.py: at
 500 Hz numpy's ~1 us per call on these 2- and 3-vectors was most of the
 cost).
@@ -186,7 +218,9 @@ class BallReference(LeafSystem):
             robot_mass=ROBOT_MASS, gravity=GRAVITY,
             body_height=self.body_height, ball_radius=self.ball.radius,
             p_BCm_x=self._p_BCm[0], p_BCm_y=self._p_BCm[1],
-            p_BCm_z=self._p_BCm[2])
+            p_BCm_z=self._p_BCm[2],
+            trunk_lean=float(self.config.lean == "trunk"),
+            tilt_height=self.body_height + self._p_BCm[2])
         return np.array([settings[name] for name in kernels.SETTINGS],
                         dtype=float)
 

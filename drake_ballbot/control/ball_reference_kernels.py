@@ -1,8 +1,9 @@
 """Kernels: the ball reference's tick (control/ball_reference.py) in one
 compiled call: the path's point and acceleration (paths_kernels.py), the
 paper's PD terms with the lean (f_ref, tau_b_ref), the commanded robot
-velocity, the desired trunk position on its leash and the support height
-under the hips.  The formulas are those of ball_reference.py's docstring.
+velocity, the desired trunk position on its leash, the support height
+under the hips and (reference.lean trunk) the trunk's tilt.  The formulas
+are those of ball_reference.py's docstring.
 """
 
 import math
@@ -23,11 +24,11 @@ SETTINGS = ("start_time", "ramp_time", "kp_path", "kd_path", "kp_torque",
             "kd_torque", "max_pd_acceleration", "kp_velocity", "kd_velocity",
             "relative_damping", "rho", "com_height", "lean_per_acceleration",
             "robot_mass", "gravity", "body_height", "ball_radius", "p_BCm_x",
-            "p_BCm_y", "p_BCm_z")
+            "p_BCm_y", "p_BCm_z", "trunk_lean", "tilt_height")
 (START_TIME, RAMP_TIME, KP_PATH, KD_PATH, KP_TORQUE, KD_TORQUE, MAX_PD,
  KP_VELOCITY, KD_VELOCITY, RELATIVE_DAMPING, RHO, COM_HEIGHT,
  LEAN_PER_ACCELERATION, ROBOT_MASS, GRAVITY, BODY_HEIGHT, BALL_RADIUS,
- P_BCM_X, P_BCM_Y, P_BCM_Z) = range(len(SETTINGS))
+ P_BCM_X, P_BCM_Y, P_BCM_Z, TRUNK_LEAN, TILT_HEIGHT) = range(len(SETTINGS))
 
 # The tick's outputs, one vector: BodyReference (12), BallPath (4),
 # force_reference (3), ball_torque_reference (3), the desired trunk xy (2).
@@ -38,9 +39,8 @@ OUTPUT_SIZE = 24
 
 _NOMINAL_HIPS = np.ascontiguousarray(robot.p_BF_nominal_xy, dtype=float)
 _FOOT_RADIUS = robot.FOOT_RADIUS
-# planar_body_reference's fields (signals.BodyReference): x y z . . yaw
-# vx vy . . . wz.
-_X, _Y, _Z, _YAW, _VX, _VY, _WZ = 0, 1, 2, 5, 6, 7, 11
+# BodyReference's fields (signals.py): x y z roll pitch yaw vx vy . . . wz.
+_X, _Y, _Z, _ROLL, _PITCH, _YAW, _VX, _VY, _WZ = 0, 1, 2, 3, 4, 5, 6, 7, 11
 
 
 @jit.kernel(jit.F8_1D, jit.F8, jit.F8_1D, jit.F8)
@@ -145,8 +145,18 @@ def reference_tick(t, step, xy, x_robot, x_ball, kind, path_parameters,
     y = min(max(xy[1] + step * vy, x_robot[5] - POSITION_LEASH),
             x_robot[5] + POSITION_LEASH)
     out[22], out[23] = x, y
-    trunk_xy = out[22:24]
-    z = support_height(trunk_xy, point[4], x_ball[4:7],
+    # reference.lean trunk: the trunk's z axis along (lean, h), from the
+    # feet to the centre of mass; the feet under the hips along it,
+    # body_height lean / h behind the trunk.  com: level, feet under it.
+    support_xy = out[22:24].copy()
+    if S[TRUNK_LEAN] > 0:
+        c, s, h = math.cos(point[4]), math.sin(point[4]), S[TILT_HEIGHT]
+        forward, left = c * lean_x + s * lean_y, c * lean_y - s * lean_x
+        out[_PITCH] = math.atan2(forward, h)
+        out[_ROLL] = -math.atan2(left, math.hypot(forward, h))
+        support_xy[0] -= S[BODY_HEIGHT] * lean_x / h
+        support_xy[1] -= S[BODY_HEIGHT] * lean_y / h
+    z = support_height(support_xy, point[4], x_ball[4:7],
                        S[BALL_RADIUS]) + S[BODY_HEIGHT]
     out[_X], out[_Y], out[_Z], out[_YAW] = x, y, z, point[4]
     out[_VX], out[_VY], out[_WZ] = vx, vy, point[5]

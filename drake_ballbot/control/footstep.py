@@ -8,7 +8,11 @@ T_st, so that it is under its hip at mid-stance when
            + 1/2 sqrt(h/g) v x w_ref,
 
 with p_hip(t_td) the hip predicted at touch-down under the reference
-velocity and yaw rate.  On flat ground v_s = 0 (Di Carlo 2018); on the ball
+velocity and yaw rate, below the trunk along the reference's vertical
+axis z_B: the trunk's origin less h (z_B,xy / z_B,z), h its height above
+the feet, with the hips' pattern turned by the yaw about that point
+(straight down for a level reference; reference.lean trunk tilts it,
+ball_reference.py).  On flat ground v_s = 0 (Di Carlo 2018); on the ball
 with `moving_support` v_s = w_b x (p_td - p_G), the surface velocity at the
 foothold (without it v_s = 0, the flat-ground heuristic); on the ball the
 foothold is projected onto the ball predicted at touch-down.

@@ -119,6 +119,15 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
     for i in range(4):
         t_td[i] = ((1.0 - phase[i]) * stance_time[i] + swing_time[i]
                    if contact[i] > 0 else time_to_touchdown[i])
+    # Under the trunk along the reference's vertical axis z_B (straight
+    # down for a level reference; reference.lean trunk tilts it,
+    # ball_reference.py): height z_B,xy / z_B,z behind the trunk.
+    cr, sr = math.cos(reference[3]), math.sin(reference[3])
+    cp, sp = math.cos(reference[4]), math.sin(reference[4])
+    cy, sy = math.cos(reference[5]), math.sin(reference[5])
+    tilt = height / (cp * cr)
+    under_x = p_WB[0] - tilt * (cy * sp * cr + sy * sr)
+    under_y = p_WB[1] - tilt * (sy * sp * cr - cy * sr)
     # Hips at touch-down, turned by the reference yaw rate so that each
     # foot is under its hip at mid-stance.
     p_hip = np.empty((4, 3))
@@ -126,8 +135,8 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
         turn = yaw + wz_ref * (t_td[i] + stance_time[i] / 2)
         c, s = math.cos(turn), math.sin(turn)
         hx, hy = _NOMINAL_HIPS[i, 0], _NOMINAL_HIPS[i, 1]
-        p_hip[i, 0] = p_WB[0] + t_td[i] * vx_ref + (c * hx - s * hy)
-        p_hip[i, 1] = p_WB[1] + t_td[i] * vy_ref + (s * hx + c * hy)
+        p_hip[i, 0] = under_x + t_td[i] * vx_ref + (c * hx - s * hy)
+        p_hip[i, 1] = under_y + t_td[i] * vy_ref + (s * hx + c * hy)
         p_hip[i, 2] = p_WB[2]
     v_support = np.zeros((4, 3))
     if on_ball and moving_support:

@@ -20,6 +20,7 @@ FEET_CONTACT_MODES = ("point", "hydroelastic")
 PUSH_BODIES = ("trunk", "ball")
 ESTIMATION_KINDS = ("true_state", "estimator")
 KD_VELOCITY_SCHEDULES = ("rocking", "constant")
+LEAN_MODES = ("com", "trunk")
 
 
 class ScenarioError(ValueError):
@@ -168,6 +169,13 @@ class ReferenceConfig:
             damped harder and a heavy one less (docs/design.md, "The rocking
             mode"); constant uses kd_velocity on every ball.  Both
             are the same on the paper's ball.
+        lean: how the robot makes the lean the ball's acceleration needs
+            (its centre of mass `lean` ahead of the ball's ground point,
+            control/ball_reference.py): com slides the level trunk over its
+            feet; trunk tilts the trunk's vertical axis onto the line from
+            the feet to that centre of mass (pitch, roll with
+            tan = lean / h, h the centre of mass's height above the feet)
+            and puts the feet under the hips along that axis.
     """
     kind: str = ""
     vx: float = 0.0
@@ -186,6 +194,7 @@ class ReferenceConfig:
     waypoints_file: str = ""
     gains: BallPdGains = dc.field(default_factory=BallPdGains)
     kd_velocity_schedule: str = "rocking"
+    lean: str = "com"
 
 
 @dc.dataclass

@@ -25,6 +25,7 @@ from drake_ballbot.scenario.schema import (
     FEET_CONTACT_MODES,
     FLAT_REFERENCES,
     KD_VELOCITY_SCHEDULES,
+    LEAN_MODES,
     PUSH_BODIES,
     ScenarioError,
     field_type,
@@ -314,6 +315,7 @@ def _validate_reference(s, origin):
     _non_negative(r.top_speed, origin, "reference.top_speed")
     _one_of(r.kd_velocity_schedule, KD_VELOCITY_SCHEDULES, origin,
             "reference.kd_velocity_schedule")
+    _one_of(r.lean, LEAN_MODES, origin, "reference.lean")
     g = r.gains
     for f in dc.fields(g):
         _non_negative(getattr(g, f.name), origin, f"reference.gains.{f.name}")
