@@ -14,13 +14,11 @@ import pytest
 from drake_ballbot import cli
 from drake_ballbot.experiments import report as report_module
 from drake_ballbot.experiments.report import (
-    ABLATION_PARTS,
     EXPERIMENTS,
     README_BEGIN,
     README_END,
-    ablation_experiments,
+    mc_experiments,
     run_report,
-    schema_has_ablate,
     update_readme,
 )
 from drake_ballbot.experiments.sweep import prepare_sweep
@@ -42,11 +40,11 @@ class _Images(HTMLParser):
 
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
-    """The whole quick set; of the ablation (when the schema has it) one
-    part, at a seventh of the cost (--quick runs its circle only)."""
+    """The whole quick set (the paired Monte Carlo is the full report's;
+    its tables are tested on synthetic runs in test_report_monte_carlo)."""
     out = tmp_path_factory.mktemp("report")
     return run_report(out, quick=True, duration=0.2, workers=2,
-                      progress=False, ablation_parts=ABLATION_PARTS[:1])
+                      progress=False)
 
 
 def test_index_references_only_images_that_exist(smoke):
@@ -63,37 +61,22 @@ def test_index_references_only_images_that_exist(smoke):
 
 def test_every_experiment_ran_and_the_tables_say_so(smoke):
     expected = {e.name: len(e.cases(quick=True)) for e in EXPERIMENTS}
-    assert {n: len(r.rows) for n, r in smoke.results.items()
-            if not n.startswith("ablate_")} == expected
-    assert all(n.startswith(f"ablate_{ABLATION_PARTS[0]}_") for n in
-               smoke.results if n.startswith("ablate_"))
+    assert {n: len(r.rows) for n, r in smoke.results.items()} == expected
     assert all(r.errors == 0 for r in smoke.results.values())
     tables = {t.key: t for t in smoke.tables}
     assert len(tables["paper"].rows) == 7
     assert len(tables["runs"].rows) == sum(len(r.rows) for r in
                                            smoke.results.values())
-    assert [row[0] for row in tables["map"].rows] == ["proposed", "baseline"]
+    assert [row[0] for row in tables["map"].rows] == ["proposed", "paper",
+                                                      "baseline"]
     page = smoke.index.read_text()
     assert "1810.2" in page and "0.5 kg / 0.5 m" in page  # the paper's
     assert "git commit" in page and "drake 1.58.0" in page
     assert "replay.html" in page
-    if schema_has_ablate():
-        rows = tables["ablation"].rows
-        assert [r[0] for r in rows] == ["none (proposed)", ABLATION_PARTS[0],
-                                        "baseline"]
-        assert all(len(r) == len(tables["ablation"].header) for r in rows)
-        # --quick runs the part's circle; its ramp and holds are the full
-        # report's, shown as not run rather than as "none held".
-        assert set(n for n in smoke.results if n.startswith("ablate_")) == {
-            f"ablate_{ABLATION_PARTS[0]}_circle"}
-        assert rows[1][-2:] == ["—", "—"]
-        # The quick map has R = 0.5 and 1 m, not 0.8.
-        assert rows[0][-1].split(" / ")[1] == "—"
-        assert any("--quick leaves out" in n and "_ramp" in n
-                   for n in smoke.notes)
-    else:
-        assert "ablation" not in tables
-        assert any("controller.ablate" in n for n in smoke.notes)
+    # The Monte Carlo is left out of --quick, and said so in one phrase.
+    assert "monte_carlo" not in tables
+    assert any("paired Monte Carlo (66 experiments)" in n
+               for n in smoke.notes)
 
 
 def test_results_markdown_and_readme_block(smoke, tmp_path):
@@ -124,13 +107,17 @@ def test_rerun_would_resume_every_case(smoke):
             r["case"] for r in smoke.results[name].rows]
 
 
-@pytest.mark.skipif(not schema_has_ablate(),
-                    reason="the schema has no controller.ablate yet")
-def test_every_ablation_experiment_is_a_valid_scenario(tmp_path):
-    for e in ablation_experiments():
+def test_every_monte_carlo_experiment_is_a_valid_scenario(tmp_path):
+    experiments = mc_experiments()
+    assert len(experiments) == 66
+    for e in experiments:
         prepare_sweep(DIAGRAMS / f"{e.scenario}.yaml", e.base(),
                       e.cases(quick=False), duration=e.duration,
                       output=tmp_path / e.name)
+    # Every circle row meets the same draws.
+    circles = [e.cases(quick=False) for e in experiments
+               if not e.name.endswith("_light")]
+    assert all(c == circles[0] for c in circles) and len(circles[0]) == 20
 
 
 def test_experiment_set_is_data():
@@ -140,8 +127,13 @@ def test_experiment_set_is_data():
     by_name = {e.name: e for e in EXPERIMENTS}
     assert len(by_name["map"].cases(quick=False)) == 2 * 5 * 5
     assert all(e.quick_duration < e.duration for e in EXPERIMENTS)
-    parts = {e.overrides[0] for e in ablation_experiments()}
-    assert len(parts) == len(report_module.ABLATION_PARTS)
+    # The Monte Carlo's rows: three controllers, each part removed, each
+    # addition to the paper's method, and the paper's two-part holder.
+    from drake_ballbot.experiments.report_set import ADDITIONS, mc_variants
+    from drake_ballbot.scenario import PART_NAMES
+    variants = mc_variants()
+    assert len(variants) == 3 + len(PART_NAMES) + len(ADDITIONS) + 1
+    assert len({v.slug for v in variants}) == len(variants)
 
 
 @pytest.mark.parametrize("args, fragments", [

@@ -139,9 +139,14 @@ def _prepare(experiments, output, quick, duration, notes):
     sweeps = {}
     if quick:
         left_out = [e.name for e in experiments if not e.in_quick]
-        if left_out:
+        monte_carlo = [n for n in left_out if n.startswith("mc_")]
+        named = [n for n in left_out if not n.startswith("mc_")]
+        if monte_carlo:
+            named.append(f"the paired Monte Carlo ({len(monte_carlo)} "
+                         "experiments)")
+        if named:
             notes.append("--quick leaves out (full report only): "
-                         + ", ".join(left_out) + ".")
+                         + ", ".join(named) + ".")
         experiments = [e for e in experiments if e.in_quick]
     for e in experiments:
         run_duration = duration or (e.quick_duration if quick

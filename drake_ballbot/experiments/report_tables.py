@@ -4,12 +4,19 @@ Each table is a `Table` that the page and results.md both render."""
 
 import dataclasses as dc
 
+from drake_ballbot.experiments import paired
 from drake_ballbot.experiments.report_set import (
     CONTROLLERS,
     FORCE_WINDOW,
+    LIGHT_MASSES,
+    MC_RANGES,
+    MC_RUNS,
+    MC_SEED,
     PAPER,
+    mc_variants,
 )
 from drake_ballbot.experiments.sweep_results import succeeded as stayed_up
+from drake_ballbot.experiments.sweep_results import wilson_interval
 from drake_ballbot.scenario.loading import load_scenario
 
 
@@ -181,13 +188,19 @@ def report_tables(runs):
         "A run that falls covers only the seconds before its fall; the "
         "ratio compares both controllers over the same seconds."))
     tables.append(_map_table(runs))
+    tables += _monte_carlo_tables(runs)
     tables.append(_runs_table(runs))
     return tables
 
 
+# The paper table's columns of this project, in order.
+HERE = ("proposed", "baseline", "paper")
+
+
 def _paper_table(runs, force_ratio):
     header = ["result", "paper: proposed", "paper: baseline",
-              "here: proposed", "here: baseline", "reproduce"]
+              "here: proposed", "here: baseline",
+              "here: the paper's method as published", "reproduce"]
     rows = []
 
     def ramp(kind):
@@ -195,9 +208,13 @@ def _paper_table(runs, force_ratio):
         if row is None or row["status"] != "ok":
             return _up(row)
         speed = _fmt(row.get("ball_speed_max_mps"), 3, " m/s")
-        return speed if stayed_up(row) else f"{speed}, {_up(row)}"
-    rows.append(["top ball speed under a step + ramp command (held 1 s)",
-                 *PAPER["ramp"], ramp("proposed"), ramp("baseline"),
+        error = _fmt(row.get("ball_speed_rmse_mps"), 2, " m/s")
+        text = f"{speed}, speed RMSE {error}"
+        return text if stayed_up(row) else f"{text} (until its fall), " \
+            f"{_up(row)}"
+    rows.append(["top ball speed under a step + ramp command (held 1 s), "
+                 "and the speed's RMSE against the command",
+                 *PAPER["ramp"], *(ramp(k) for k in HERE),
                  _command(runs, "ramp", kind="proposed")])
 
     def mse(kind):
@@ -209,39 +226,47 @@ def _paper_table(runs, force_ratio):
             f"{row['fall_time_s']:.2f} s)"
     rows.append([f"contact-force MSE vs the WBIC command, first "
                  f"{min(FORCE_WINDOW, runs.duration('circle')):g} s, "
-                 "4 legs (circle)", *PAPER["force_mse"], mse("proposed"),
-                 mse("baseline"), _command(runs, "circle", kind="proposed")])
+                 "4 legs (circle)", *PAPER["force_mse"],
+                 *(mse(k) for k in HERE),
+                 _command(runs, "circle", kind="proposed")])
     ratio, common = force_ratio
     rows.append(["proposed / baseline contact-force MSE", *PAPER[
         "force_ratio"], f"{_fmt(ratio, 3)} over the same 0–{common:.2f} s"
-        if ratio is not None else "—", "", "see the contact-force table"])
+        if ratio is not None else "—", "", "", "see the contact-force table"])
     rows.append(["lightest ball (any radius) / smallest (any mass) "
                  f"stabilized ({runs.duration('map'):g} s hold)",
                  *PAPER["map"],
                  *(lightest_and_smallest([r for r in runs.rows("map")
                                           if r["controller.kind"] == k])
-                   for k in CONTROLLERS), _map_command(runs, "proposed")])
-    paths = []
-    for name in ("line", "sinusoid"):
-        paths.append(_path_text(name, runs.row(name)))
-    paths.append(_path_text("circle", runs.row("circle", kind="proposed")))
-    turn = runs.row("turn")
-    paths.append(f"turn: {_up(turn)}" + (
-        f", yaw RMSE {_fmt(turn.get('robot_yaw_rmse_rad'), 2, ' rad')}"
-        if turn is not None and turn["status"] == "ok" else ""))
+                   for k in HERE), _map_command(runs, "proposed")])
+
+    def paths(kind):
+        texts = [_path_text(name, runs.row(name, kind=kind))
+                 for name in ("line", "sinusoid", "circle")]
+        turn = runs.row("turn", kind=kind)
+        texts.append(f"turn: {_up(turn)}" + (
+            f", yaw RMSE {_fmt(turn.get('robot_yaw_rmse_rad'), 2, ' rad')}"
+            if turn is not None and turn["status"] == "ok" else ""))
+        return "; ".join(texts)
     rows.append(["paths at 0.3 m/s, 2 kg ball, R = 1 m, μ = 0.9",
-                 *PAPER["paths"], "; ".join(paths), "-",
-                 "; ".join(_command(runs, n) for n in ("line", "sinusoid",
-                                                       "turn"))])
-    gaits = [f"trot: {_up(runs.row('circle', kind='proposed'))} (circle)"]
-    gaits += [f"{g}: {_up(runs.row(g))}" for g in ("bound", "pronk")]
-    rows.append(["gaits on the ball", *PAPER["gaits"], "; ".join(gaits), "-",
-                 "; ".join(_command(runs, g) for g in ("bound", "pronk"))])
+                 *PAPER["paths"], paths("proposed"), "-", paths("paper"),
+                 "; ".join(_command(runs, n, kind="proposed")
+                           for n in ("line", "sinusoid", "turn"))])
+
+    def gaits(kind):
+        texts = [f"trot: {_up(runs.row('circle', kind=kind))} (circle)"]
+        texts += [f"{g}: {_up(runs.row(g, kind=kind))}"
+                  for g in ("bound", "pronk")]
+        return "; ".join(texts)
+    rows.append(["gaits on the ball", *PAPER["gaits"], gaits("proposed"),
+                 "-", gaits("paper"),
+                 "; ".join(_command(runs, g, kind="proposed")
+                           for g in ("bound", "pronk"))])
     circle = runs.row("circle", kind="proposed")
     pitch = None if circle is None else circle.get("pitch_mean_rad")
     rows.append(["pitch while rolling the circle", *PAPER["pitch"],
                  f"{_fmt(pitch, 2, ' rad')} mean (after the settling time)",
-                 "-", _command(runs, "circle", kind="proposed")])
+                 "-", "-", _command(runs, "circle", kind="proposed")])
     return Table("paper", "The paper's results and this project's", header,
                  rows)
 
@@ -264,6 +289,127 @@ def _map_table(runs):
                  f"{runs.duration('map'):g} s hold (stabilization_map.png)",
                  ["controller", "lightest ball held (any radius) / "
                   "smallest (any mass)", "cells held", "reproduce"], rows)
+
+
+# --------------------------------------------------------------------------
+# The paired Monte Carlo.
+
+MC_HEADER = ["controller", "circle: on the ball (Wilson 95 %)",
+             "position RMSE, median (m)",
+             "Δ on the ball vs proposed (bootstrap 95 %)",
+             "Δ position RMSE vs proposed, median of pairs (bootstrap 95 %)",
+             "light balls held 15 s (0.3 / 0.5 kg, R 0.5 m)", "reading",
+             "reproduce"]
+
+
+def _signed(value, digits=2):
+    return "—" if value is None else f"{value:+.{digits}f}"
+
+
+def _interval_text(estimate, low, high, digits=2, unit=""):
+    if estimate is None:
+        return "—"
+    return (f"{_signed(estimate, digits)}{unit} ({_signed(low, digits)} to "
+            f"{_signed(high, digits)})")
+
+
+def _held_text(rows):
+    outcomes = [bool(stayed_up(r)) for r in rows if r["status"] == "ok"]
+    n, k = len(outcomes), sum(outcomes)
+    if not n:
+        return "no run"
+    low, high = wilson_interval(k, n)
+    return f"{k}/{n} ({low:.2f}–{high:.2f})"
+
+
+def _median_rmse(rows):
+    values = sorted(r[paired.RMSE_KEY] for r in rows if stayed_up(r)
+                    and r.get(paired.RMSE_KEY) is not None)
+    if not values:
+        return None
+    return float(paired.np.median(values))
+
+
+def _light_text(rows):
+    cells = []
+    for mass in LIGHT_MASSES:
+        row = next((r for r in rows if r.get("ball.mass") == mass), None)
+        cells.append("—" if row is None else
+                     ("held" if stayed_up(row) else _up(row)))
+    return " / ".join(cells)
+
+
+def _reading(held, rmse):
+    """What the two intervals show, against the proposed controller."""
+    said = []
+    if held[0] is not None and (held[1] > 0 or held[2] < 0):
+        said.append("holds more draws" if held[0] > 0
+                    else "holds fewer draws")
+    if rmse[0] is not None and (rmse[1] > 0 or rmse[2] < 0):
+        said.append("tracks worse" if rmse[0] > 0 else "tracks better")
+    return "; ".join(said) or "no difference shown"
+
+
+def _mc_command(variant):
+    sets = "".join(f" --set {o}" for o in variant.overrides)
+    samples = "".join(f" --sample {k}={lo:g}:{hi:g}"
+                      for k, (lo, hi) in MC_RANGES.items())
+    return (f"ballbot sweep ball_circle{sets}{samples} --runs {MC_RUNS} "
+            f"--seed {MC_SEED} --duration 20; ballbot sweep ball_hold{sets}"
+            " --grid ball.mass=" + ",".join(f"{m:g}" for m in LIGHT_MASSES)
+            + " --grid ball.radius=0.5 --duration 15")
+
+
+def mc_row(variant, rows, light, reference_rows, keys):
+    """One row of MC_HEADER: `rows` the variant's circle draws, `light` its
+    light-ball holds, `reference_rows` the proposed controller's draws."""
+    pairs = paired.paired(reference_rows, rows, keys)
+    held = paired.on_ball_difference(pairs)
+    rmse = paired.rmse_difference(pairs)
+    same = rows is reference_rows
+    median = _median_rmse(rows)
+    return [variant.label, _held_text(rows),
+            "—" if median is None else f"{median:.3f}",
+            "—" if same else _interval_text(*held),
+            "—" if same else (_interval_text(*rmse[:3], 3, " m")
+                              + f", {rmse[3]} draws"),
+            _light_text(light), "—" if same else _reading(held, rmse[:3]),
+            _mc_command(variant)]
+
+
+def _monte_carlo_tables(runs):
+    """The controllers and the ablation (the proposed controller less one
+    part), and the ladder (the paper's method plus our additions), on the
+    same draws; [] when the Monte Carlo did not run."""
+    variants = [v for v in mc_variants() if runs.has(f"mc_{v.slug}")]
+    reference = next((v for v in variants if v.label == "proposed"), None)
+    if reference is None:
+        return []
+    reference_rows = runs.rows(f"mc_{reference.slug}")
+    keys = list(MC_RANGES)
+    out = {"controllers": [], "ablation": [], "ladder": []}
+    for v in variants:
+        rows = runs.rows(f"mc_{v.slug}")
+        out[v.group].append(mc_row(
+            v, reference_rows if v is reference else rows,
+            runs.rows(f"mc_{v.slug}_light"), reference_rows, keys))
+    draws = (f"{MC_RUNS} draws (seed {MC_SEED}): ball 1–4 kg, R 0.7–1.2 m, "
+             "μ 0.6–1.0, the robot offset ±5 cm in x and y; the circle "
+             "(r 0.7 m, 0.3 m/s) for 20 s")
+    note = (f"{draws}. Every row meets the same draws. Δ on the ball: the "
+            "mean over draws of (this row held) − (proposed held); Δ "
+            "position RMSE: the median over the draws both held of this "
+            "row's RMSE less the proposed one's. Both intervals are "
+            f"percentile bootstraps over the draws ({paired.RESAMPLES} "
+            f"resamples, seed {paired.BOOTSTRAP_SEED}); \"no difference "
+            "shown\" means both intervals include zero, and their width "
+            "says how large a difference the draws could still hide.")
+    return [Table("monte_carlo", "Paired Monte Carlo: the three "
+                  "controllers and the proposed one less one part",
+                  MC_HEADER, out["controllers"] + out["ablation"], note),
+            Table("ladder", "The ladder: the paper's method plus our "
+                  "additions, on the same draws", MC_HEADER, out["ladder"],
+                  note)]
 
 
 def _runs_table(runs):
