@@ -1,9 +1,11 @@
 """Every summary key of metrics.py on small synthetic logs whose answers are
 known by hand: a robot trotting on flat ground along its heading with a
 known velocity, yaw-rate and height error; a robot on a ball with a known
-position, speed, yaw, pitch, contact-force and torque error; the timing
-percentiles and failure counts from diagnostics held over several log
-samples; and the helpers (moving mean, sustained maximum)."""
+position, speed, yaw, pitch, contact-force and torque error; how much of
+a known planned ball torque the simulated feet deliver; the estimator's
+errors against the plant; the timing percentiles and failure counts from
+diagnostics held over several log samples; and the helpers (moving mean,
+sustained maximum)."""
 
 import types
 
@@ -111,9 +113,18 @@ def test_flat_ground_figures():
     assert s["mpc_solve_ms_p50"] == pytest.approx(67.5)
     assert s["mpc_solve_ms_p95"] == pytest.approx(np.percentile(events, 95))
     assert s["wbic_ms_p50"] == pytest.approx(6.75)
+    # 1.0..13.4 ms: the 95th percentile of 1..134, over ten.
+    assert s["wbic_ms_p95"] == pytest.approx(12.735)
+    assert s["fall_reason"] is None
     assert s["mpc_failures"] == 2 and s["wbic_failures"] == 1
     for key in ("on_ball", "ball_position_rmse_m", "contact_force_mse_n2",
-                "ball_torque_tracking_rmse_nm"):
+                "ball_torque_tracking_rmse_nm",
+                "ball_torque_delivered_fraction",
+                "ball_torque_delivery_rmse_nm",
+                # No estimator: the controller read the plant.
+                "estimation_position_rmse_m",
+                "estimation_velocity_rmse_mps",
+                "ball_estimation_position_rmse_m"):
         assert s[key] is None
 
 
@@ -191,6 +202,68 @@ def test_ball_figures():
     for key in ("mean_forward_speed_mps", "velocity_rmse_mps",
                 "height_rmse_m"):
         assert s[key] is None
+    # No planned force: no planned torque to deliver a fraction of.
+    assert s["ball_torque_delivered_fraction"] is None
+
+
+def test_ball_torque_delivery_figures():
+    """A level trunk riding the ball, its feet at the stand pose: the plan
+    pushes every foot 2.5 N along x, the simulated feet 2 N along x and
+    1 N along y, plus a wave of period 0.25 s along y (its 0.25 s mean is
+    zero).  A force (fx, fy, 0) at height h above the ball's ground point
+    puts (h fy, -h fx) on the ball (r x (-f)), so the planned torque is
+    (0, -10 h) and the simulated one (4 h, -8 h): delivered fraction
+    (80 h^2) / (100 h^2) = 0.8, delivery RMSE |(4 h, 2 h)| = h sqrt(20)."""
+    R = 0.8
+    scenario = scenario_from_data({
+        "ball": {"radius": R}, "metrics": {"settle_time": 1.0}}, name="ball")
+    log = _ball_log(scenario)
+    p_ball = log["ball_state"][:, 4:7]
+    log["robot_state"] = _robot_state(p_ball + [0.0, 0.0, R + 0.3],
+                                      log["ball_state"][:, 10:13])
+    # Trunk at 2 R + 0.3 over the ground point; feet (l2 + l3) cos 0.8
+    # below it (hip -0.8, knee 1.6: thigh and shank at -0.8 and +0.8 rad).
+    h = 2 * R + 0.3 - (robot.HIP_LINK_LENGTH
+                       + robot.KNEE_LINK_LENGTH) * np.cos(0.8)
+    log["mpc_forces"] = np.tile([2.5, 0.0, 0.0] * 4, (N, 1))
+    sim = np.tile([2.0, 1.0, 0.0] * 4, (N, 1))
+    sim[:, 1::3] += 3.0 * np.sin(2 * np.pi * T / 0.25)[:, None]
+    log["foot_forces"] = sim
+    s = compute_summary(_result(scenario, log))
+    assert s["ball_torque_delivered_fraction"] == pytest.approx(0.8,
+                                                                abs=1e-9)
+    assert s["ball_torque_delivery_rmse_nm"] == pytest.approx(
+        h * np.sqrt(20.0), abs=1e-9)
+
+
+def test_estimation_figures():
+    """The estimate's error against the plant, RMS over the run, its
+    not-yet-estimated (NaN) samples left out: trunk position (0.03, 0.04,
+    0) off for samples 10..199 and 0.12 m up from 200 on, velocity 0.2 m/s
+    off; ball centre 2 cm off.  The other columns (joints, angular and
+    ball velocities) are off by much more and must not count."""
+    scenario = scenario_from_data({"ball": {"radius": 0.8}}, name="ball")
+    log = _ball_log(scenario)
+    est = log["robot_state"].copy()
+    est[:200, 4:7] += [0.03, 0.04, 0.0]
+    est[200:, 4:7] += [0.0, 0.0, 0.12]
+    est[:, 22:25] += [0.0, 0.2, 0.0]
+    est[:, 7:22] += 9.0           # joints, angular velocity
+    est[:, 25:] += 9.0            # joint velocities
+    est[:10] = np.nan
+    ball = log["ball_state"].copy()
+    ball[:, 4:7] += [0.0, 0.02, 0.0]
+    ball[:, 7:10] += 3.0
+    ball[:, 10:13] += 5.0
+    ball[:5] = np.nan
+    log.update(estimated_robot_state=est, estimated_ball_state=ball)
+    s = compute_summary(_result(scenario, log))
+    assert s["estimation_position_rmse_m"] == pytest.approx(
+        np.sqrt((190 * 0.05**2 + 201 * 0.12**2) / 391), abs=1e-12)
+    assert s["estimation_velocity_rmse_mps"] == pytest.approx(0.2,
+                                                              abs=1e-12)
+    assert s["ball_estimation_position_rmse_m"] == pytest.approx(0.02,
+                                                                 abs=1e-12)
 
 
 def test_a_fall_is_reported():
