@@ -46,13 +46,15 @@ def known_experiments():
     return {e.name: e for e in (*EXPERIMENTS, *ablation_experiments())}
 
 
-def synthetic_sweep(experiment, output, duration=None):
+def synthetic_sweep(experiment, output, duration=None, keys=None):
     """The Sweep of `experiment` writing to `output`, its keys those of
-    its grid, its duration the full report's (or `duration`)."""
+    its grid (or `keys`), its duration the full report's (or
+    `duration`)."""
     grid = dict(experiment.grid or {})
     duration = experiment.duration if duration is None else duration
+    keys = list(grid) if keys is None else list(keys)
     return Sweep(scenario=DIAGRAMS / f"{experiment.scenario}.yaml",
-                 base=experiment.base(), keys=list(grid), cases=[],
+                 base=experiment.base(), keys=keys, cases=[],
                  duration=duration, output=Path(output),
                  keep_logs=experiment.keep_logs,
                  definition={"mode": "grid", "experiment": experiment.name,
@@ -87,7 +89,8 @@ def synthetic_row(sweep, index, spec):
     return row
 
 
-def synthetic_runs(folder, rows, *, definitions=None, durations=None):
+def synthetic_runs(folder, rows, *, definitions=None, durations=None,
+                   keys=None):
     """The report's Runs over `rows` ({experiment name: [row dict]}),
     case folders under `folder`/runs/<name>/.
 
@@ -96,14 +99,16 @@ def synthetic_runs(folder, rows, *, definitions=None, durations=None):
             not have yet (added to, or replacing, the known ones).
         durations: {name: seconds} instead of an experiment's full-report
             duration.
+        keys: {name: [swept key]} instead of an experiment's grid keys
+            (e.g. for sampled cases, which have no grid).
     """
     experiments = {**known_experiments(), **(definitions or {})}
-    durations = durations or {}
+    durations, keys = durations or {}, keys or {}
     results = {}
     for name, specs in rows.items():
         sweep = synthetic_sweep(experiments[name],
                                 Path(folder) / "runs" / name,
-                                durations.get(name))
+                                durations.get(name), keys.get(name))
         made = [synthetic_row(sweep, i, s) for i, s in enumerate(specs)]
         results[name] = SweepResult(sweep=sweep, rows=made, skipped=0,
                                     wall_time=0.0)
@@ -111,5 +116,6 @@ def synthetic_runs(folder, rows, *, definitions=None, durations=None):
 
 
 def table_cells(table):
-    """{first cell: {column header: cell}} of a report Table."""
+    """{first cell: {column header: cell}} of a report Table whose first
+    cells name its rows (not the runs table's)."""
     return {row[0]: dict(zip(table.header, row)) for row in table.rows}

@@ -371,3 +371,15 @@ def test_results_markdown_holds_every_table_but_the_runs(tables):
         assert f"**{tables[key].title}**" in markdown, key
     assert f"**{tables['runs'].title}**" not in markdown
     assert "| baseline | 2 kg / 0.4 m | 2 of 4 |" in markdown
+
+
+def test_synthetic_rows_refuse_keys_that_are_neither_swept_nor_summary(
+        tmp_path):
+    """A misspelt key in a fixture fails rather than leaving its cell
+    empty; swept keys other than a grid's can be declared."""
+    with pytest.raises(KeyError, match="ball_position_rmse"):
+        synthetic_runs(tmp_path / "a", {"line": [{"ball_position_rmse": 1}]})
+    runs = synthetic_runs(tmp_path / "b", {"line": [{"seed": 3, **UP}]},
+                          keys={"line": ["seed"]})
+    assert runs.row("line", seed=3)["case"] == "000-synthetic"
+    assert runs.row("line", seed=3)["on_ball"] is True
