@@ -125,3 +125,26 @@ def test_the_command_finder_sees_commands_and_skips_synopses():
                               "ballbot run ball_line --duration 8"]
     assert links("see [a](a.md#x), [b](https://b.org) and ![c](img/c.png)"
                  ) == ["a.md", "img/c.png"]
+
+
+def test_readme_lists_every_mechanism_where_the_code_has_it():
+    """The README's table of controller.ablate / controller.add names is
+    scenario.PARTS row by row, and each `where` names a module of
+    drake_ballbot/control/ and (when it says one) a function there."""
+    import importlib
+    from drake_ballbot.scenario import PARTS
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## The mechanisms, one switch each")[1].split(
+        "\n## ")[0]
+    rows = [[cell.strip() for cell in line.strip("|").split("|")]
+            for line in section.splitlines() if line.startswith("| `")]
+    assert [(r[0].strip("`"), r[1], r[3].strip("`")) for r in rows] == [
+        (p.name, "yes" if p.in_paper else "no", p.where) for p in PARTS]
+    for part in PARTS:
+        for place in part.where.split(", "):
+            module, _, function = place.partition(".")
+            loaded = importlib.import_module(
+                f"drake_ballbot.control.{module}")
+            for name in function.split("."):
+                if name:
+                    loaded = getattr(loaded, name)

@@ -159,15 +159,24 @@ class Variant:
             " - ", "_minus_").replace(" ", "_")
 
 
+# The order the ablation runs in (the report runs experiments in order, and
+# a report cut short has the first): the paper's parts that the old
+# single-run ablation found to change nothing, then the WBIC's, the
+# reference's and the moving support's parts.
+ABLATION_ORDER = ("force_reference", "foot_placement", "torque_tracking",
+                  "equivalent_mass", "rolling_contact", "force_split",
+                  "ball_task", "lean_feedforward", "relative_damping",
+                  "rolling_lever_arms", "surface_raibert",
+                  "landing_velocity", "wbic_mode_switch", "rocking_schedule",
+                  "acceleration_feedforward", "weight_torque")
+
+
 def mc_variants():
-    """The Monte Carlo's rows: the three controllers, the proposed one
-    less each part, the paper's method plus each addition, and plus the
-    fewest additions with which it holds (PAPER_HOLDS_WITH)."""
+    """The Monte Carlo's rows: the three controllers, the paper's method
+    plus each addition and plus the fewest additions with which it holds
+    (PAPER_HOLDS_WITH), and the proposed controller less each part."""
     out = [Variant(kind, (f"controller.kind={kind}",), "controllers")
            for kind in CONTROLLERS]
-    out += [Variant(f"proposed - {part}", (
-        "controller.kind=proposed", f"controller.ablate=[{part}]"),
-        "ablation", part) for part in PART_NAMES]
     out += [Variant(f"paper + {part}", (
         "controller.kind=paper", f"controller.add=[{part}]"), "ladder",
         part) for part in ADDITIONS]
@@ -175,6 +184,9 @@ def mc_variants():
     out.append(Variant("paper + " + " + ".join(PAPER_HOLDS_WITH), (
         "controller.kind=paper", f"controller.add=[{both}]"), "ladder",
         "+".join(PAPER_HOLDS_WITH)))
+    out += [Variant(f"proposed - {part}", (
+        "controller.kind=proposed", f"controller.ablate=[{part}]"),
+        "ablation", part) for part in ABLATION_ORDER]
     return out
 
 
