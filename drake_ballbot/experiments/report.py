@@ -38,6 +38,7 @@ from drake_ballbot.experiments.report_page import (
 from drake_ballbot.experiments.report_set import (
     CONTROLLERS,
     EXPERIMENTS,
+    MC_RUNS,
     REQUIRED,
     Experiment,
     mc_experiments,
@@ -80,7 +81,8 @@ class Report:
 
 def run_report(output="runs/report", *, quick=False, workers=None,
                scheduler=None, progress=True, duration=None,
-               experiments=EXPERIMENTS, monte_carlo=None):
+               experiments=EXPERIMENTS, monte_carlo=None,
+               ablation_draws=None):
     """Runs the experiment set and writes DIR/index.html; returns a Report.
 
     Args:
@@ -91,13 +93,15 @@ def run_report(output="runs/report", *, quick=False, workers=None,
         monte_carlo: the paired Monte Carlo's experiments (default: every
             row of report_set.mc_variants, when the schema has the split
             parts; the full report only).
+        ablation_draws: the Monte Carlo's ablation rows on only the first
+            this many draws (all MC_RUNS when None).
     """
     start = time.perf_counter()
     output = Path(output)
     notes = []
     experiments = list(experiments)
     if monte_carlo is None and schema_has_parts():
-        monte_carlo = mc_experiments()
+        monte_carlo = mc_experiments(ablation_draws=ablation_draws)
     if monte_carlo is None:
         notes.append("Monte Carlo skipped: this version's scenario schema "
                      "has no controller.add.")
@@ -252,6 +256,11 @@ def add_command(subparsers):
                         f"and {README_END}")
     report.add_argument("--quiet", action="store_true",
                         help="no progress bar")
+    report.add_argument(
+        "--ablation-draws", type=int, default=None, metavar="N",
+        help="run the Monte Carlo's ablation rows on only the first N of "
+        "its 20 draws (machine time; the paired statistics use the draws "
+        "both rows ran)")
     report.add_argument("--smoke-duration", type=float, default=None,
                         help=argparse.SUPPRESS)
     report.set_defaults(handler=command)
@@ -265,9 +274,14 @@ def command(args):
         check_readme(args.readme)
     if args.smoke_duration is not None and not args.smoke_duration > 0:
         raise SweepError("ballbot: --smoke-duration must be > 0")
+    if args.ablation_draws is not None and not (
+            1 <= args.ablation_draws <= MC_RUNS):
+        raise SweepError(f"ballbot: --ablation-draws must be between 1 and "
+                         f"{MC_RUNS}")
     report = run_report(args.output, quick=args.quick, workers=args.workers,
                         scheduler=args.scheduler, progress=not args.quiet,
-                        duration=args.smoke_duration)
+                        duration=args.smoke_duration,
+                        ablation_draws=args.ablation_draws)
     if args.readme is not None:
         update_readme(args.readme, (report.output / "results.md")
                       .read_text())

@@ -77,10 +77,11 @@ class Experiment:
     ladder: str | None = None
     in_quick: bool = True
     sample: tuple | None = None     # (ranges, runs, seed): --sample cases
+    sample_count: int | None = None  # only the first draws of `sample`
 
     def cases(self, quick):
         if self.sample is not None:
-            return sample_cases(*self.sample)
+            return sample_cases(*self.sample)[:self.sample_count]
         grid = self.quick_grid if quick and self.quick_grid else self.grid
         return grid_cases(grid or {})
 
@@ -190,17 +191,22 @@ def mc_variants():
     return out
 
 
-def mc_experiments(variants=None):
+def mc_experiments(variants=None, ablation_draws=None):
     """Per variant: the circle on MC_RUNS draws of MC_RANGES (one seed, so
     that every variant meets the same balls and offsets) and the light
-    balls held (LIGHT_MASSES at LIGHT_RADIUS).  Full report only."""
+    balls held (LIGHT_MASSES at LIGHT_RADIUS).  Full report only.
+
+    ablation_draws: the ablation rows on only the first this many draws
+    (machine time: a row of 20 circles of 20 s is about 7 minutes on a
+    2-core machine; the paired statistics use the draws both rows ran)."""
     out = []
     for v in variants or mc_variants():
+        count = ablation_draws if v.group == "ablation" else None
         out += [
             Experiment(f"mc_{v.slug}", "ball_circle", MC_DURATION,
                        MC_DURATION, overrides=v.overrides,
                        sample=(MC_RANGES, MC_RUNS, MC_SEED),
-                       in_quick=False),
+                       sample_count=count, in_quick=False),
             Experiment(f"mc_{v.slug}_light", "ball_hold", LIGHT_DURATION,
                        LIGHT_DURATION, overrides=v.overrides,
                        grid={"ball.mass": LIGHT_MASSES,
