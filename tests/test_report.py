@@ -125,7 +125,7 @@ def test_experiment_set_is_data():
     assert len(names) == len(set(names))
     assert set(report_module.REQUIRED) <= set(names)
     by_name = {e.name: e for e in EXPERIMENTS}
-    assert len(by_name["map"].cases(quick=False)) == 2 * 5 * 5
+    assert len(by_name["map"].cases(quick=False)) == 3 * 5 * 5
     assert all(e.quick_duration < e.duration for e in EXPERIMENTS)
     # The Monte Carlo's rows: three controllers, each part removed, each
     # addition to the paper's method, and the paper's two-part holder.

@@ -1,22 +1,31 @@
 """The report's tables (experiments/report_tables.py) and its page
 (report_page.py) on synthetic results whose every number is known
-(synthetic_report.py): each cell of the paper table, the contact-force MSE
-table, the stabilization map, the ablation and the list of runs, by
-column, so that a value in the wrong column (the proposed controller's in
-the baseline's, a pitch where a position error belongs) or the wrong one
-of several (the heaviest ball held instead of the lightest) fails; and the
-page holds every table as the tables give it, in the page's order."""
+(synthetic_report.py): each cell of the paper table (the paper's numbers,
+then this project's proposed, baseline and the paper's method as
+published), the contact-force MSE table, the stabilization map, the
+paired Monte Carlo's two tables (the controllers and the ablation, and the
+ladder) and the list of runs, by column, so that a value in the wrong
+column (one controller's in another's, a pitch where a position error
+belongs) or the wrong one of several (the heaviest ball held instead of
+the lightest, draws paired by their order instead of their values) fails;
+and the page holds every table as the tables give it, in the page's
+order."""
 
+import html
 from html.parser import HTMLParser
 
 import numpy as np
 import pytest
 
+from drake_ballbot.experiments import paired as paired_module
+from drake_ballbot.experiments.paired import BOOTSTRAP_SEED, RESAMPLES
 from drake_ballbot.experiments.report_page import page_html, results_markdown
+from drake_ballbot.experiments.report_set import MC_RANGES
 from drake_ballbot.experiments.report_tables import (
     lightest_and_smallest,
     report_tables,
 )
+from drake_ballbot.experiments.sweep_results import wilson_interval
 
 from synthetic_report import synthetic_runs, table_cells
 
@@ -52,6 +61,7 @@ BASELINE_LOG = force_log(lambda k: [0.0, 8.0, 0.0], samples=30)
 MOVING_SUPPORT_LOG = force_log(lambda k: [0.0, 0.0, 7.0])
 
 UP = {"on_ball": True, "fell": False}
+ERROR = {"status": "error"}
 
 
 def fell(at):
@@ -68,16 +78,107 @@ def dropped(kind, mass, radius, at):
             "ball.radius": radius, **fell(at)}
 
 
+def proposed(**values):
+    return {"controller.kind": "proposed", **values}
+
+
+def paper(**values):
+    return {"controller.kind": "paper", **values}
+
+
+# --------------------------------------------------------------------------
+# The paired Monte Carlo: five draws of MC_RANGES, the same for every
+# variant; each variant's rows have their own case ids (as each sweep
+# hashes its own overrides) and one variant's come in another order, so
+# that only pairing by the sampled values gives the cells below.
+DRAWS = [dict(zip(MC_RANGES, values)) for values in (
+    (1.25, 0.75, 0.65, 0.01, -0.04),
+    (3.5, 1.1, 0.95, -0.03, 0.02),
+    (2.0, 0.9, 0.7, 0.04, 0.0),
+    (3.0, 0.8, 0.85, 0.0, 0.03),
+    (1.75, 1.0, 0.8, -0.02, -0.01))]
+# A draw no other variant ran (paired with nothing): the last one but for
+# the robot's offset in y (so that matching on fewer keys than all pairs
+# it).
+UNMATCHED = {**DRAWS[4], "initial.robot_offset.1": 0.045}
+
+
+def on(rmse):
+    """A draw held to the end with this position RMSE (m)."""
+    return {**UP, "ball_position_rmse_m": rmse}
+
+
+def off(at):
+    """A draw that fell at `at` s (its RMSE until the fall, which no
+    median or difference may count)."""
+    return {**fell(at), "ball_position_rmse_m": 0.9 + at / 100}
+
+
+def draws(tag, outcomes, order=range(len(DRAWS)), extra=()):
+    """A variant's circle rows: outcomes[i] on DRAWS[i], in `order`, case
+    ids '<position>-<tag>'; `extra`: (values, outcome) pairs after."""
+    shown = [(DRAWS[i], outcomes[i]) for i in order] + list(extra)
+    return [{"case": f"{position:03d}-{tag}", **values, **outcome}
+            for position, (values, outcome) in enumerate(shown)]
+
+
+def light(at_03, at_05):
+    """The light-ball holds: the 0.3 and the 0.5 kg ball at R 0.5 m."""
+    return [{"ball.mass": 0.3, "ball.radius": 0.5, **at_03},
+            {"ball.mass": 0.5, "ball.radius": 0.5, **at_05}]
+
+
+PROPOSED_RMSE = [0.05, 0.06, 0.07, 0.08, 0.09]
+# The baseline's differences from the proposed RMSEs straddle zero:
+# [+0.03, -0.02, +0.015, -0.04, +0.01], median +0.01.
+BASELINE_RMSE = [0.08, 0.04, 0.085, 0.04, 0.1]
+
+MC_ROWS = {
+    # Holds every draw.
+    "mc_proposed": draws("7f3a9c01", [on(r) for r in PROPOSED_RMSE]),
+    "mc_proposed_light": light(fell(1.25), UP),
+    # Falls on every draw that ran; one ended in an error.
+    "mc_paper": draws("b2e4d6f8", [off(6.0), off(7.0), ERROR, off(8.0),
+                                   off(9.0)]),
+    "mc_paper_light": light(ERROR, fell(0.25)),
+    "mc_baseline": draws("0c1d2e3f", [on(r) for r in BASELINE_RMSE]),
+    "mc_baseline_light": light(fell(0.5), fell(0.75)),
+    # Holds 3 of 5 (draws 0, 2, 4: RMSE differences +0.03, +0.06, +0.12),
+    # its rows shuffled.
+    "mc_proposed_minus_foot_placement": draws(
+        "5a6b7c8d", [on(0.08), off(4.5), on(0.13), off(9.75), on(0.21)],
+        order=(3, 0, 4, 1, 2)),
+    "mc_proposed_minus_foot_placement_light": light(UP, fell(2.0)),
+    # Holds 2 of 5 (draws 0 and 4: differences +0.02, +0.05).
+    "mc_proposed_minus_force_split": draws(
+        "9e8d7c6b", [on(0.07), off(1.5), off(2.5), off(3.5), on(0.14)]),
+    "mc_proposed_minus_force_split_light": light(fell(0.4), fell(0.6)),
+    # The ladder: every draw that ran held, 0.1 m worse (draw 3 ended in
+    # an error: no draw, and no fall); no light-ball run.
+    "mc_paper_plus_rolling_contact": draws(
+        "1234abcd", [on(r + 0.1) if i != 3 else ERROR
+                     for i, r in enumerate(PROPOSED_RMSE)]),
+    # Holds 4 of the 5 draws, each 0.01 m better, and one more draw that
+    # the proposed controller did not run.
+    "mc_paper_plus_force_split_plus_relative_damping": draws(
+        "fedc4321", [on(0.04), on(0.05), off(5.0), on(0.07), on(0.08)],
+        extra=[(UNMATCHED, on(0.02))]),
+    "mc_paper_plus_force_split_plus_relative_damping_light": light(UP, UP),
+}
+
 # Every value differs from every other of its row, so that one read from
 # the wrong key shows.
 ROWS = {
     "ramp": [
-        {"controller.kind": "proposed", **UP, "ball_speed_max_mps": 0.712,
-         "ball_position_rmse_m": 0.333, "pitch_mean_rad": 0.171,
-         "contact_force_mse_n2": 41.5, "real_time_factor": 0.87},
+        proposed(**UP, ball_speed_max_mps=0.712, ball_speed_rmse_mps=0.0812,
+                 ball_position_rmse_m=0.333, pitch_mean_rad=0.171,
+                 contact_force_mse_n2=41.5, real_time_factor=0.87),
         {"controller.kind": "baseline", **fell(12.5),
-         "ball_speed_max_mps": 0.31, "ball_position_rmse_m": 0.444,
-         "contact_force_mse_n2": 52.25, "real_time_factor": 0.91},
+         "ball_speed_max_mps": 0.31, "ball_speed_rmse_mps": 0.146,
+         "ball_position_rmse_m": 0.444, "contact_force_mse_n2": 52.25,
+         "real_time_factor": 0.91},
+        paper(**UP, ball_speed_max_mps=0.655, ball_speed_rmse_mps=0.0391,
+              ball_position_rmse_m=0.222, contact_force_mse_n2=47.0),
     ],
     "circle": [
         {"controller.kind": "proposed", **UP,
@@ -90,22 +191,28 @@ ROWS = {
          "pitch_mean_rad": -0.12, "ball_torque_tracking_rmse_nm": 1.23,
          "ball_speed_max_mps": 0.18, "real_time_factor": 0.7,
          "log": BASELINE_LOG},
+        paper(**fell(15.5), contact_force_mse_n2=71.5,
+              ball_position_rmse_m=0.388, pitch_mean_rad=0.09),
     ],
     "circle_baseline_moving_support": [
         {**UP, "contact_force_mse_n2": 49.0, "ball_position_rmse_m": 0.25,
          "log": MOVING_SUPPORT_LOG},
     ],
-    "line": [{**UP, "ball_position_rmse_m": 0.12, "pitch_mean_rad": 0.31,
-              "real_time_factor": 1.37}],
-    "sinusoid": [{**UP, "ball_position_rmse_m": 0.27,
-                  "pitch_mean_rad": 0.05}],
-    "turn": [{**UP, "robot_yaw_rmse_rad": 0.047,
-              "ball_position_rmse_m": 0.5, "pitch_mean_rad": 0.08}],
-    "bound": [{**UP}],
-    "pronk": [{**fell(3.2)}],
+    "line": [proposed(**UP, ball_position_rmse_m=0.12, pitch_mean_rad=0.31,
+                      real_time_factor=1.37),
+             paper(**fell(8.5), ball_position_rmse_m=0.61)],
+    "sinusoid": [proposed(**UP, ball_position_rmse_m=0.27,
+                          pitch_mean_rad=0.05),
+                 paper(**UP, ball_position_rmse_m=0.34)],
+    "turn": [proposed(**UP, robot_yaw_rmse_rad=0.047,
+                      ball_position_rmse_m=0.5, pitch_mean_rad=0.08),
+             paper(**UP, robot_yaw_rmse_rad=0.18, ball_position_rmse_m=0.7)],
+    "bound": [proposed(**UP), paper(**fell(1.75))],
+    "pronk": [proposed(**fell(3.2)), paper(**ERROR)],
     # Proposed: held 1 and 2 kg at 1 m, 2 kg at 0.6 m, 4 kg at 0.8 m;
     # lighter and smaller balls fell or ended in an error.  Baseline: held
-    # 2 kg at 1 m and 4 kg at 0.4 m.
+    # 2 kg at 1 m and 4 kg at 0.4 m.  The paper's method: 4 kg at 1 and at
+    # 0.5 m.
     "map": [
         held("proposed", 1.0, 1.0), held("proposed", 2.0, 0.6),
         held("proposed", 4.0, 0.8), dropped("proposed", 0.3, 0.4, 1.5),
@@ -116,26 +223,20 @@ ROWS = {
         held("baseline", 2.0, 1.0), held("baseline", 4.0, 0.4),
         dropped("baseline", 0.5, 0.5, 0.8),
         dropped("baseline", 0.5, 1.0, 1.1),
+        held("paper", 4.0, 1.0), held("paper", 4.0, 0.5),
+        dropped("paper", 1.0, 0.5, 0.4),
     ],
-    "ablate_foot_placement_circle": [
-        {**UP, "ball_position_rmse_m": 0.144, "contact_force_mse_n2": 33.3,
-         "ball_torque_tracking_rmse_nm": 0.52, "pitch_mean_rad": 0.4}],
-    "ablate_foot_placement_ramp": [{**UP, "ball_speed_max_mps": 0.65}],
-    "ablate_foot_placement_hold": [
-        {"ball.mass": 0.3, "ball.radius": 0.5, **fell(0.5)},
-        {"ball.mass": 0.5, "ball.radius": 0.5, **UP},
-        {"ball.mass": 0.3, "ball.radius": 0.8, **fell(0.6)},
-        {"ball.mass": 0.5, "ball.radius": 0.8, **fell(0.7)},
-        {"ball.mass": 1.0, "ball.radius": 0.8, **UP},
-        {"ball.mass": 0.3, "ball.radius": 1.0, **fell(0.9)},
-    ],
+    **MC_ROWS,
 }
+NO_MC_ROWS = {k: v for k, v in ROWS.items() if not k.startswith("mc_")}
 
 RUN = "ballbot run"
 MAP_GRID = ("--grid ball.mass=0.3,0.5,1.0,2.0,4.0 "
             "--grid ball.radius=0.4,0.5,0.6,0.8,1.0 --duration 15")
 CIRCLE = {kind: f"{RUN} ball_circle --duration 40 --set controller.kind="
           f"{kind}" for kind in ("proposed", "baseline")}
+PAPER_METHOD = "here: the paper's method as published"
+PAGE_ORDER = ["paper", "force_mse", "map", "monte_carlo", "ladder", "runs"]
 
 
 @pytest.fixture(scope="module")
@@ -148,28 +249,52 @@ def tables(runs):
     return {t.key: t for t in report_tables(runs)}
 
 
-def test_tables_in_the_pages_order(tables):
-    assert list(tables) == ["paper", "force_mse", "map", "ablation", "runs"]
+@pytest.fixture(scope="module")
+def runs_without_mc(tmp_path_factory):
+    return synthetic_runs(tmp_path_factory.mktemp("report_no_mc"),
+                          NO_MC_ROWS)
+
+
+def test_tables_in_the_pages_order(tables, runs_without_mc):
+    """The Monte Carlo's two tables between the map and the runs; none of
+    them without its runs."""
+    assert list(tables) == PAGE_ORDER
+    assert [t.key for t in report_tables(runs_without_mc)] == [
+        "paper", "force_mse", "map", "runs"]
+
+
+def test_no_monte_carlo_tables_without_the_proposed_controllers_draws(
+        tmp_path):
+    """The differences are from the proposed controller: without its draws
+    there is nothing to pair the others with."""
+    rows = {**NO_MC_ROWS, **{k: v for k, v in MC_ROWS.items()
+                             if not k.startswith("mc_proposed")}}
+    keys = [t.key for t in report_tables(synthetic_runs(tmp_path, rows))]
+    assert keys == ["paper", "force_mse", "map", "runs"]
+
+
+PAPER_LABELS = [
+    "top ball speed under a step + ramp command (held 1 s), and the "
+    "speed's RMSE against the command",
+    "contact-force MSE vs the WBIC command, first 10 s, 4 legs (circle)",
+    "proposed / baseline contact-force MSE",
+    "lightest ball (any radius) / smallest (any mass) stabilized "
+    "(15 s hold)",
+    "paths at 0.3 m/s, 2 kg ball, R = 1 m, μ = 0.9",
+    "gaits on the ball",
+    "pitch while rolling the circle",
+]
 
 
 def test_paper_table_cell_by_cell(tables):
-    paper = tables["paper"]
-    assert paper.header == ["result", "paper: proposed", "paper: baseline",
-                            "here: proposed", "here: baseline", "reproduce"]
-    labels = [
-        "top ball speed under a step + ramp command (held 1 s)",
-        "contact-force MSE vs the WBIC command, first 10 s, 4 legs (circle)",
-        "proposed / baseline contact-force MSE",
-        "lightest ball (any radius) / smallest (any mass) stabilized "
-        "(15 s hold)",
-        "paths at 0.3 m/s, 2 kg ball, R = 1 m, μ = 0.9",
-        "gaits on the ball",
-        "pitch while rolling the circle",
-    ]
-    assert [row[0] for row in paper.rows] == labels
-    cells = table_cells(paper)
-    ramp, mse, ratio, lightest, paths, gaits, pitch = (cells[label]
-                                                       for label in labels)
+    paper_table = tables["paper"]
+    assert paper_table.header == [
+        "result", "paper: proposed", "paper: baseline", "here: proposed",
+        "here: baseline", PAPER_METHOD, "reproduce"]
+    assert [row[0] for row in paper_table.rows] == PAPER_LABELS
+    cells = table_cells(paper_table)
+    ramp, mse, ratio, lightest, paths, gaits, pitch = (
+        cells[label] for label in PAPER_LABELS)
     # The paper's numbers (report_set.PAPER), left of this project's.
     assert [c["paper: proposed"] for c in cells.values()] == [
         "0.75 m/s", "1810.2 N²", "0.86", "0.5 kg / 0.5 m",
@@ -178,19 +303,24 @@ def test_paper_table_cell_by_cell(tables):
     assert [c["paper: baseline"] for c in cells.values()] == [
         "well below, steady error", "2109.4 N²", "", "4 kg / 0.8 m", "-",
         "-", "-"]
-    assert ramp["here: proposed"] == "0.712 m/s"
-    assert ramp["here: baseline"] == "0.31 m/s, fell at 12.50 s"
+    assert ramp["here: proposed"] == "0.712 m/s, speed RMSE 0.081 m/s"
+    assert ramp["here: baseline"] == (
+        "0.31 m/s, speed RMSE 0.15 m/s (until its fall), fell at 12.50 s")
+    assert ramp[PAPER_METHOD] == "0.655 m/s, speed RMSE 0.039 m/s"
     assert ramp["reproduce"] == (f"{RUN} ball_ramp --duration 30 --set "
                                  "controller.kind=proposed")
     assert mse["here: proposed"] == "26.24 N²"
     assert mse["here: baseline"] == "64 N² (until its fall at 7.25 s)"
+    assert mse[PAPER_METHOD] == "71.5 N² (until its fall at 15.50 s)"
     assert mse["reproduce"] == CIRCLE["proposed"]
     # Over the 7.25 s both ran: 22.67 / 64.
     assert ratio["here: proposed"] == "0.354 over the same 0–7.25 s"
     assert ratio["here: baseline"] == ""
+    assert ratio[PAPER_METHOD] == ""
     assert ratio["reproduce"] == "see the contact-force table"
     assert lightest["here: proposed"] == "1 kg / 0.6 m"
     assert lightest["here: baseline"] == "2 kg / 0.4 m"
+    assert lightest[PAPER_METHOD] == "4 kg / 0.5 m"
     assert lightest["reproduce"] == (
         f"ballbot sweep ball_hold --set controller.kind=proposed {MAP_GRID}")
     assert paths["here: proposed"] == (
@@ -199,17 +329,27 @@ def test_paper_table_cell_by_cell(tables):
         "circle: on the ball, position RMSE 0.091 m; "
         "turn: on the ball, yaw RMSE 0.047 rad")
     assert paths["here: baseline"] == "-"
-    assert paths["reproduce"] == (
-        f"{RUN} ball_line --duration 20; {RUN} ball_sinusoid --duration 30; "
-        f"{RUN} ball_turn --duration 20")
+    assert paths[PAPER_METHOD] == (
+        "line: fell at 8.50 s, position RMSE 0.61 m; "
+        "sinusoid: on the ball, position RMSE 0.34 m; "
+        "circle: fell at 15.50 s, position RMSE 0.39 m; "
+        "turn: on the ball, yaw RMSE 0.18 rad")
+    assert paths["reproduce"] == "; ".join(
+        f"{RUN} ball_{name} --duration {seconds} --set "
+        "controller.kind=proposed"
+        for name, seconds in (("line", 20), ("sinusoid", 30), ("turn", 20)))
     assert gaits["here: proposed"] == ("trot: on the ball (circle); "
                                        "bound: on the ball; "
                                        "pronk: fell at 3.20 s")
     assert gaits["here: baseline"] == "-"
-    assert gaits["reproduce"] == (f"{RUN} ball_bound --duration 20; "
-                                  f"{RUN} ball_pronk --duration 20")
+    assert gaits[PAPER_METHOD] == ("trot: fell at 15.50 s (circle); "
+                                   "bound: fell at 1.75 s; pronk: error")
+    assert gaits["reproduce"] == "; ".join(
+        f"{RUN} ball_{name} --duration 20 --set controller.kind=proposed"
+        for name in ("bound", "pronk"))
     assert pitch["here: proposed"] == "0.21 rad mean (after the settling time)"
     assert pitch["here: baseline"] == "-"
+    assert pitch[PAPER_METHOD] == "-"
     assert pitch["reproduce"] == CIRCLE["proposed"]
 
 
@@ -246,12 +386,12 @@ def test_map_table(tables):
                            "smallest (any mass)", "cells held", "reproduce"]
     # An error is not a held cell, but it is one of the cells.
     assert stab.rows == [
-        ["proposed", "1 kg / 0.6 m", "4 of 7",
-         f"ballbot sweep ball_hold --set controller.kind=proposed "
-         f"{MAP_GRID}"],
-        ["baseline", "2 kg / 0.4 m", "2 of 4",
-         f"ballbot sweep ball_hold --set controller.kind=baseline "
-         f"{MAP_GRID}"]]
+        [kind, lightest, cells,
+         f"ballbot sweep ball_hold --set controller.kind={kind} {MAP_GRID}"]
+        for kind, lightest, cells in (
+            ("proposed", "1 kg / 0.6 m", "4 of 7"),
+            ("paper", "4 kg / 0.5 m", "2 of 3"),
+            ("baseline", "2 kg / 0.4 m", "2 of 4"))]
 
 
 def test_lightest_and_smallest_are_the_minima_of_the_held_balls():
@@ -270,21 +410,185 @@ def test_lightest_and_smallest_are_the_minima_of_the_held_balls():
     assert lightest_and_smallest([]) == "none held"
 
 
-def test_ablation_table(tables):
-    ablation = tables["ablation"]
-    assert ablation.header == [
-        "switched off", "circle 40 s", "position RMSE (m)",
-        "contact-force MSE, first 10 s (N²)", "torque-tracking RMSE (N m)",
-        "ramp 30 s: top speed held 1 s (m/s)",
-        "lightest ball held 15 s at R = 0.5 / 0.8 / 1 m"]
-    assert ablation.rows == [
-        # The map's proposed cells: none at 0.5 m, 4 kg at 0.8, 1 kg at 1.
-        ["none (proposed)", "on the ball", "0.0912", "26.24", "0.377",
-         "0.712", "— / 4 kg / 1 kg"],
-        ["foot_placement", "on the ball", "0.144", "33.3", "0.52", "0.65",
-         "0.5 kg / 1 kg / none"],
-        ["baseline", "fell at 7.25 s", "0.655", "64", "1.23", "0.31",
-         "none / — / 2 kg"]]
+# --------------------------------------------------------------------------
+# The paired Monte Carlo's tables.
+
+MC_HEADER = [
+    "controller", "circle: on the ball (Wilson 95 %)",
+    "position RMSE, median (m)", "Δ on the ball vs proposed (bootstrap 95 %)",
+    "Δ position RMSE vs proposed, median of pairs (bootstrap 95 %)",
+    "light balls held 15 s (0.3 / 0.5 kg, R 0.5 m)", "reading", "reproduce"]
+HELD, MEDIAN, D_HELD, D_RMSE, LIGHT, READING, REPRODUCE = MC_HEADER[1:]
+
+
+def wilson(k, n):
+    """The on-the-ball cell: k of n with the Wilson 95 % interval."""
+    low, high = wilson_interval(k, n)
+    return f"{k}/{n} ({low:.2f}–{high:.2f})"
+
+
+def percentile_bootstrap(values, statistic):
+    """The 95 % percentile-bootstrap interval of statistic(values), drawn
+    here with numpy's choice (the same generator and seed as paired's)."""
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    picks = rng.choice(np.asarray(values, dtype=float),
+                       size=(RESAMPLES, len(values)))
+    return np.quantile(statistic(picks, axis=1), [0.025, 0.975])
+
+
+# The baseline's RMSE differences, in the proposed controller's draw
+# order: the only interval here that is not a few atoms of the resampled
+# statistic (those are worked out by hand in the comments below).
+BASELINE_DIFFERENCES = [b - a for a, b in zip(PROPOSED_RMSE, BASELINE_RMSE)]
+BASELINE_LOW, BASELINE_HIGH = percentile_bootstrap(BASELINE_DIFFERENCES,
+                                                   np.median)
+
+MC_CELLS = {
+    "proposed": {HELD: wilson(5, 5), MEDIAN: "0.070", D_HELD: "—",
+                 D_RMSE: "—", LIGHT: "fell at 1.25 s / held",
+                 READING: "—"},
+    # The error draw is neither held nor fallen, nor paired.
+    "paper": {HELD: wilson(0, 4), MEDIAN: "—",
+              D_HELD: "-1.00 (-1.00 to -1.00)", D_RMSE: "—, 0 draws",
+              LIGHT: "error / fell at 0.25 s", READING: "holds fewer draws"},
+    "baseline": {HELD: wilson(5, 5), MEDIAN: "0.080",
+                 D_HELD: "+0.00 (+0.00 to +0.00)",
+                 D_RMSE: f"+0.010 m ({BASELINE_LOW:+.3f} to "
+                 f"{BASELINE_HIGH:+.3f}), 5 draws",
+                 LIGHT: "fell at 0.50 s / fell at 0.75 s",
+                 READING: "no difference shown"},
+    # Δ on the ball: the mean of [0, -1, 0, -1, 0]; a resample holds all
+    # five with probability 0.6^5 = 0.078 (> 2.5 %: the high end is 0) and
+    # four or more of the falls with 0.087 (the low end -0.8).  Δ RMSE:
+    # the median of 3 of [0.03, 0.06, 0.12] is the lowest (highest) with
+    # probability 7/27 > 2.5 %.
+    "proposed - foot_placement": {
+        HELD: wilson(3, 5), MEDIAN: "0.130",
+        D_HELD: "-0.40 (-0.80 to +0.00)",
+        D_RMSE: "+0.060 m (+0.030 to +0.120), 3 draws",
+        LIGHT: "held / fell at 2.00 s", READING: "tracks worse"},
+    # Three falls: a resample without one has probability 0.4^5 = 0.010
+    # (< 2.5 %: the high end is -0.2, below zero).
+    "proposed - force_split": {
+        HELD: wilson(2, 5), MEDIAN: "0.105",
+        D_HELD: "-0.60 (-1.00 to -0.20)",
+        D_RMSE: "+0.035 m (+0.020 to +0.050), 2 draws",
+        LIGHT: "fell at 0.40 s / fell at 0.60 s",
+        READING: "holds fewer draws; tracks worse"},
+}
+LADDER_CELLS = {
+    "paper + rolling_contact": {
+        HELD: wilson(4, 4), MEDIAN: "0.165",
+        D_HELD: "+0.00 (+0.00 to +0.00)",
+        D_RMSE: "+0.100 m (+0.100 to +0.100), 4 draws", LIGHT: "— / —",
+        READING: "tracks worse"},
+    # Its draw the proposed controller did not run counts in its own cells
+    # (5/6, the median of 0.04, 0.05, 0.07, 0.08, 0.02) but is paired with
+    # nothing; one fall in 5 pairs: the low end -0.6 (P(3 or more falls)
+    # = 0.058, P(4 or more) = 0.007).
+    "paper + force_split + relative_damping": {
+        HELD: wilson(5, 6), MEDIAN: "0.050",
+        D_HELD: "-0.20 (-0.60 to +0.00)",
+        D_RMSE: "-0.010 m (-0.010 to -0.010), 4 draws", LIGHT: "held / held",
+        READING: "tracks better"},
+}
+SAMPLES = ("--sample ball.mass=1:4 --sample ball.radius=0.7:1.2 "
+           "--sample ball.friction=0.6:1 --sample initial.robot_offset.0="
+           "-0.05:0.05 --sample initial.robot_offset.1=-0.05:0.05")
+
+
+def mc_command(*sets):
+    # A list value quoted for the shell.
+    sets = "".join(f" --set '{s}'" if "[" in s else f" --set {s}"
+                   for s in sets)
+    return (f"ballbot sweep ball_circle{sets} {SAMPLES} --runs 20 --seed 1 "
+            f"--duration 20; ballbot sweep ball_hold{sets} --grid "
+            "ball.mass=0.3,0.5 --grid ball.radius=0.5 --duration 15")
+
+
+MC_COMMANDS = {
+    "proposed": mc_command("controller.kind=proposed"),
+    "paper": mc_command("controller.kind=paper"),
+    "baseline": mc_command("controller.kind=baseline"),
+    "proposed - foot_placement": mc_command(
+        "controller.kind=proposed", "controller.ablate=[foot_placement]"),
+    "proposed - force_split": mc_command(
+        "controller.kind=proposed", "controller.ablate=[force_split]"),
+    "paper + rolling_contact": mc_command(
+        "controller.kind=paper", "controller.add=[rolling_contact]"),
+    "paper + force_split + relative_damping": mc_command(
+        "controller.kind=paper",
+        "controller.add=[force_split,relative_damping]"),
+}
+
+
+def test_expected_cells_rest_on_the_known_intervals():
+    """The test's own figures: the Wilson interval of 5/5 and 3/5 as
+    tabulated, and the baseline's RMSE interval straddling zero around
+    its median of +0.01 (so that 'no difference shown' is the reading)."""
+    assert wilson(5, 5) == "5/5 (0.57–1.00)"
+    assert wilson(3, 5) == "3/5 (0.23–0.88)"
+    assert np.median(BASELINE_DIFFERENCES) == pytest.approx(0.01)
+    assert BASELINE_LOW < 0 < 0.01 < BASELINE_HIGH
+
+
+def test_monte_carlo_table_cell_by_cell(tables):
+    """The controllers (in CONTROLLERS' order), then the proposed one less
+    each part that ran (in mc_variants' order): held k/n with its Wilson
+    interval, the median RMSE of the held draws, the paired differences
+    from the proposed controller with their bootstrap intervals, the
+    light balls and what the intervals show."""
+    mc = tables["monte_carlo"]
+    assert mc.title == ("Paired Monte Carlo: the three controllers and the "
+                        "proposed one less one part")
+    assert mc.header == MC_HEADER
+    cells = table_cells(mc)
+    assert list(cells) == list(MC_CELLS)
+    for label, expected in MC_CELLS.items():
+        assert {k: cells[label][k] for k in expected} == expected, label
+        assert cells[label][REPRODUCE] == MC_COMMANDS[label], label
+    assert f"{RESAMPLES} resamples, seed {BOOTSTRAP_SEED}" in mc.note
+    assert mc.note.startswith("20 draws (seed 1): ball 1–4 kg, R 0.7–1.2 m")
+
+
+def test_ladder_table_holds_the_papers_method_plus_our_additions(tables):
+    """Only the `paper + ...` rows, in mc_variants' order (each addition,
+    then the fewest with which it holds), against the proposed
+    controller as the Monte Carlo table is."""
+    ladder = tables["ladder"]
+    assert ladder.title == ("The ladder: the paper's method plus our "
+                            "additions, on the same draws")
+    assert ladder.header == MC_HEADER
+    assert ladder.note == tables["monte_carlo"].note
+    cells = table_cells(ladder)
+    assert list(cells) == list(LADDER_CELLS)
+    for label, expected in LADDER_CELLS.items():
+        assert {k: cells[label][k] for k in expected} == expected, label
+        assert cells[label][REPRODUCE] == MC_COMMANDS[label], label
+
+
+def _by_row_order(rows_a, rows_b, keys):
+    return [(a, b) for a, b in zip(rows_a, rows_b)
+            if a["status"] == "ok" and b["status"] == "ok"]
+
+
+def _by_case_id(rows_a, rows_b, keys):
+    by_case = {b["case"]: b for b in rows_b if b["status"] == "ok"}
+    return [(a, by_case[a["case"]]) for a in rows_a
+            if a["status"] == "ok" and a["case"] in by_case]
+
+
+@pytest.mark.parametrize("wrong", [_by_row_order, _by_case_id])
+def test_draws_paired_by_row_order_or_case_id_would_show(runs, monkeypatch,
+                                                         wrong):
+    """The fixture tells pairing by the sampled values from pairing by
+    position or by case id (the shuffled ablation's row changes), so that
+    the cell-by-cell test above catches either."""
+    monkeypatch.setattr(paired_module, "paired", wrong)
+    tables = {t.key: t for t in report_tables(runs)}
+    row = table_cells(tables["monte_carlo"])["proposed - foot_placement"]
+    expected = MC_CELLS["proposed - foot_placement"]
+    assert row[D_RMSE] != expected[D_RMSE]
 
 
 def test_runs_table(tables):
@@ -297,8 +601,11 @@ def test_runs_table(tables):
         name for name, rows in ROWS.items() for _ in rows]
     by_folder = {r[-1]: r for r in runs_table.rows}
     assert by_folder["runs/line/cases/000-synthetic/"] == [
-        "line", "-", "on the ball", "0.12", "—", "—", "1.4",
-        "runs/line/cases/000-synthetic/"]
+        "line", "controller.kind=proposed", "on the ball", "0.12", "—", "—",
+        "1.4", "runs/line/cases/000-synthetic/"]
+    assert by_folder[
+        "runs/circle_baseline_moving_support/cases/000-synthetic/"][:5] == [
+        "circle_baseline_moving_support", "-", "on the ball", "0.25", "49"]
     assert by_folder["runs/circle/cases/001-synthetic/"] == [
         "circle", "controller.kind=baseline", "fell at 7.25 s", "0.655",
         "64", "0.18", "0.7", "runs/circle/cases/001-synthetic/"]
@@ -308,6 +615,13 @@ def test_runs_table(tables):
     assert by_folder["runs/map/cases/005-synthetic/"] == [
         "map", "controller.kind=proposed, ball.mass=0.3, ball.radius=0.6",
         "error", "—", "—", "—", "—", "runs/map/cases/005-synthetic/"]
+    # A sampled case: its values are the sample's keys (MC_RANGES').
+    folder = "runs/mc_proposed_minus_foot_placement/cases/000-5a6b7c8d/"
+    assert by_folder[folder] == [
+        "mc_proposed_minus_foot_placement",
+        "ball.mass=3.0, ball.radius=0.8, ball.friction=0.85, "
+        "initial.robot_offset.0=0.0, initial.robot_offset.1=0.03",
+        "fell at 9.75 s", "0.998", "—", "—", "—", folder]
 
 
 class _PageTables(HTMLParser):
@@ -348,38 +662,78 @@ META = {"quick": False, "smoke_duration": None, "wall_time_s": 12.0,
                      "python": "3.12", "dask": "2025.1"}}
 
 
-def test_page_holds_every_table_as_given(tables, runs):
-    """index.html: the paper table, then (after the figures) the
-    contact-force MSE, the map, the ablation and the runs, each with the
-    Table's title, header and cells."""
+def _page_tables(tables, runs):
     page = page_html(list(tables.values()), [], runs, META, [])
     parser = _PageTables()
     parser.feed(page)
-    shown = {title: rows for title, rows in parser.tables}
-    assert list(shown) == [tables[k].title for k in (
-        "paper", "force_mse", "map", "ablation", "runs")]
-    for table in tables.values():
-        assert shown[table.title] == [table.header, *table.rows], table.key
+    return page, {title: rows for title, rows in parser.tables}
+
+
+def test_page_holds_every_table_as_given(tables, runs):
+    """index.html: the paper table, then (after the figures) the
+    contact-force MSE, the map and the runs, each with the Table's title,
+    header and cells (the Monte Carlo's: see the next test)."""
+    page, shown = _page_tables(tables, runs)
+    keys = [k for k in PAGE_ORDER if k not in ("monte_carlo", "ladder")]
+    assert [t for t in shown if t not in (
+        tables["monte_carlo"].title, tables["ladder"].title)] == [
+        tables[k].title for k in keys]
+    for key in keys:
+        table = tables[key]
+        assert shown[table.title] == [table.header, *table.rows], key
     assert page.index("Figures") < page.index(tables["force_mse"].title)
     assert "64 N² against the proposed 22.67 N² (0–7.25 s)" in page
     assert "4 of 7" in page
 
 
+def test_page_holds_the_monte_carlo_tables_between_the_map_and_the_runs(
+        tables, runs):
+    page, shown = _page_tables(tables, runs)
+    assert list(shown) == [tables[k].title for k in PAGE_ORDER]
+    for key in ("monte_carlo", "ladder"):
+        table = tables[key]
+        assert shown[table.title] == [table.header, *table.rows], key
+    assert html.escape(tables["monte_carlo"].note) in page
+
+
+def test_page_without_the_monte_carlo(runs_without_mc):
+    tables = {t.key: t for t in report_tables(runs_without_mc)}
+    _, shown = _page_tables(tables, runs_without_mc)
+    assert list(shown) == [tables[k].title for k in (
+        "paper", "force_mse", "map", "runs")]
+
+
 def test_results_markdown_holds_every_table_but_the_runs(tables):
     markdown = results_markdown(list(tables.values()), META, [])
-    for key in ("paper", "force_mse", "map", "ablation"):
+    for key in ("paper", "force_mse", "map", "monte_carlo", "ladder"):
         assert f"**{tables[key].title}**" in markdown, key
     assert f"**{tables['runs'].title}**" not in markdown
+    assert markdown.index(tables["map"].title) < markdown.index(
+        tables["monte_carlo"].title) < markdown.index(tables["ladder"].title)
     assert "| baseline | 2 kg / 0.4 m | 2 of 4 |" in markdown
+    assert ("| proposed - foot_placement | 3/5 (0.23–0.88) | 0.130 | "
+            "-0.40 (-0.80 to +0.00) | +0.060 m (+0.030 to +0.120), 3 draws "
+            "| held / fell at 2.00 s | tracks worse | `ballbot sweep "
+            "ball_circle") in markdown
 
 
 def test_synthetic_rows_refuse_keys_that_are_neither_swept_nor_summary(
         tmp_path):
     """A misspelt key in a fixture fails rather than leaving its cell
-    empty; swept keys other than a grid's can be declared."""
+    empty; swept keys other than a grid's can be declared, and a sampled
+    experiment's are its ranges' keys without being declared."""
     with pytest.raises(KeyError, match="ball_position_rmse"):
         synthetic_runs(tmp_path / "a", {"line": [{"ball_position_rmse": 1}]})
     runs = synthetic_runs(tmp_path / "b", {"line": [{"seed": 3, **UP}]},
                           keys={"line": ["seed"]})
     assert runs.row("line", seed=3)["case"] == "000-synthetic"
     assert runs.row("line", seed=3)["on_ball"] is True
+    runs = synthetic_runs(tmp_path / "c", {"mc_proposed": [
+        {**DRAWS[1], **UP}]})
+    sweep = runs.results["mc_proposed"].sweep
+    assert sweep.keys == list(MC_RANGES)
+    assert sweep.definition["mode"] == "sample"
+    assert runs.row("mc_proposed", **{"ball.mass": 3.5})["ball.radius"] == 1.1
+    with pytest.raises(KeyError, match=r"\['ball\.mas'\]"):
+        synthetic_runs(tmp_path / "d", {"mc_proposed_light": [
+            {"ball.mas": 0.3, "ball.radius": 0.5}]})

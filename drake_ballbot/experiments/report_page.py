@@ -43,9 +43,12 @@ FIGURE_CAPTIONS = {
 
 
 def _cell(text):
-    text = html.escape(str(text))
+    text = str(text)
     if text.startswith("ballbot "):
-        return "<code>" + text.replace("; ", "</code><br><code>") + "</code>"
+        # Split before escaping: an escaped quote (&#x27;) ends in ";".
+        return "<br>".join(f"<code>{html.escape(command)}</code>"
+                           for command in text.split("; "))
+    text = html.escape(text)
     if text.startswith("runs/"):
         return f'<a href="{text}">{text}</a>'
     return text
@@ -84,7 +87,7 @@ def page_html(tables, images, runs, meta, notes):
         link = f"runs/circle/cases/{replay['case']}/replay.html"
         parts.append(f'<p>Replay of the proposed controller on the circle: '
                      f'<a href="{link}">{link}</a></p>')
-    for key in ("force_mse", "map", "ablation", "runs"):
+    for key in ("force_mse", "map", "monte_carlo", "ladder", "runs"):
         if key in by_key:
             parts.append(_html_table(by_key[key]))
     parts.append("</body></html>\n")

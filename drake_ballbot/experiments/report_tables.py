@@ -350,19 +350,23 @@ def _reading(held, rmse):
     return "; ".join(said) or "no difference shown"
 
 
-def _mc_command(variant):
-    sets = "".join(f" --set {o}" for o in variant.overrides)
+def _mc_command(variant, draws=MC_RUNS):
+    """The two sweeps of a row; `draws` the first draws it ran (the same
+    draws as --runs MC_RUNS, whose first `draws` they are)."""
+    sets = "".join(f" --set '{o}'" if "[" in o else f" --set {o}"
+                   for o in variant.overrides)
     samples = "".join(f" --sample {k}={lo:g}:{hi:g}"
                       for k, (lo, hi) in MC_RANGES.items())
-    return (f"ballbot sweep ball_circle{sets}{samples} --runs {MC_RUNS} "
+    return (f"ballbot sweep ball_circle{sets}{samples} --runs {draws} "
             f"--seed {MC_SEED} --duration 20; ballbot sweep ball_hold{sets}"
             " --grid ball.mass=" + ",".join(f"{m:g}" for m in LIGHT_MASSES)
             + " --grid ball.radius=0.5 --duration 15")
 
 
-def mc_row(variant, rows, light, reference_rows, keys):
-    """One row of MC_HEADER: `rows` the variant's circle draws, `light` its
-    light-ball holds, `reference_rows` the proposed controller's draws."""
+def mc_row(variant, rows, light, reference_rows, keys, draws=MC_RUNS):
+    """One row of MC_HEADER: `rows` the variant's circle draws (the first
+    `draws`), `light` its light-ball holds, `reference_rows` the proposed
+    controller's draws."""
     pairs = paired.paired(reference_rows, rows, keys)
     held = paired.on_ball_difference(pairs)
     rmse = paired.rmse_difference(pairs)
@@ -374,7 +378,7 @@ def mc_row(variant, rows, light, reference_rows, keys):
             "—" if same else (_interval_text(*rmse[:3], 3, " m")
                               + f", {rmse[3]} draws"),
             _light_text(light), "—" if same else _reading(held, rmse[:3]),
-            _mc_command(variant)]
+            _mc_command(variant, draws)]
 
 
 def _monte_carlo_tables(runs):
@@ -390,13 +394,16 @@ def _monte_carlo_tables(runs):
     out = {"controllers": [], "ablation": [], "ladder": []}
     for v in variants:
         rows = runs.rows(f"mc_{v.slug}")
+        draws = runs.experiments[f"mc_{v.slug}"].sample_count or MC_RUNS
         out[v.group].append(mc_row(
             v, reference_rows if v is reference else rows,
-            runs.rows(f"mc_{v.slug}_light"), reference_rows, keys))
+            runs.rows(f"mc_{v.slug}_light"), reference_rows, keys, draws))
     draws = (f"{MC_RUNS} draws (seed {MC_SEED}): ball 1–4 kg, R 0.7–1.2 m, "
              "μ 0.6–1.0, the robot offset ±5 cm in x and y; the circle "
              "(r 0.7 m, 0.3 m/s) for 20 s")
-    note = (f"{draws}. Every row meets the same draws. Δ on the ball: the "
+    note = (f"{draws}. Every row meets the same draws (a row run on "
+            "fewer, see its k/n, meets the first of them, and its paired "
+            "figures use those). Δ on the ball: the "
             "mean over draws of (this row held) − (proposed held); Δ "
             "position RMSE: the median over the draws both held of this "
             "row's RMSE less the proposed one's. Both intervals are "
