@@ -183,11 +183,14 @@ ROWS = {
     "circle": [
         {"controller.kind": "proposed", **UP,
          "contact_force_mse_n2": PROPOSED_MSE_10,
+         "contact_force_component_mse_n2": 7.125,
          "ball_position_rmse_m": 0.0912, "pitch_mean_rad": 0.2134,
          "ball_torque_tracking_rmse_nm": 0.377, "ball_speed_max_mps": 0.29,
          "real_time_factor": 0.66, "log": PROPOSED_LOG},
         {"controller.kind": "baseline", **fell(7.25),
-         "contact_force_mse_n2": 64.0, "ball_position_rmse_m": 0.655,
+         "contact_force_mse_n2": 64.0,
+         "contact_force_component_mse_n2": 19.5,
+         "ball_position_rmse_m": 0.655,
          "pitch_mean_rad": -0.12, "ball_torque_tracking_rmse_nm": 1.23,
          "ball_speed_max_mps": 0.18, "real_time_factor": 0.7,
          "log": BASELINE_LOG},
@@ -234,7 +237,7 @@ RUN = "ballbot run"
 MAP_GRID = ("--grid ball.mass=0.3,0.5,1.0,2.0,4.0 "
             "--grid ball.radius=0.4,0.5,0.6,0.8,1.0 --duration 15")
 CIRCLE = {kind: f"{RUN} ball_circle --duration 40 --set controller.kind="
-          f"{kind}" for kind in ("proposed", "baseline")}
+          f"{kind}" for kind in ("proposed", "baseline", "paper")}
 PAPER_METHOD = "here: the paper's method as published"
 PAGE_ORDER = ["paper", "force_mse", "map", "monte_carlo", "ladder", "runs"]
 
@@ -359,20 +362,24 @@ def test_force_table_compares_over_the_shared_window(tables):
     the logs; the ratio is proposed / this."""
     force = tables["force_mse"]
     assert force.header == [
-        "controller", "MSE over its window", "its window",
-        "MSE over the window shared with the proposed run",
+        "controller", "MSE over its window (‖f_sim − f_WBIC‖², stance "
+        "samples)", "the paper's reading (per component, every sample)",
+        "its window", "MSE over the window shared with the proposed run",
         "proposed / this (same window)", "reproduce"]
     cells = table_cells(force)
-    assert list(cells) == ["proposed", "baseline",
+    assert list(cells) == ["proposed", "baseline", "the paper's method",
                            "baseline + moving support"]
     assert list(cells["proposed"].values())[1:] == [
-        "26.24 N²", "0–10.00 s", "26.24 N² (0–10.00 s)", "—",
+        "26.24 N²", "7.125 N²", "0–10.00 s", "26.24 N² (0–10.00 s)", "—",
         CIRCLE["proposed"]]
     assert list(cells["baseline"].values())[1:] == [
-        "64 N²", "0–7.25 s", "64 N² against the proposed 22.67 N² "
-        "(0–7.25 s)", "0.354", CIRCLE["baseline"]]
+        "64 N²", "19.5 N²", "0–7.25 s", "64 N² against the proposed "
+        "22.67 N² (0–7.25 s)", "0.354", CIRCLE["baseline"]]
+    # Its synthetic run has no log: the table says so.
+    assert list(cells["the paper's method"].values())[1:] == [
+        "no run", "—", "—", "—", "—", CIRCLE["paper"]]
     assert list(cells["baseline + moving support"].values())[1:] == [
-        "49 N²", "0–10.00 s", "49 N² against the proposed 26.24 N² "
+        "49 N²", "—", "0–10.00 s", "49 N² against the proposed 26.24 N² "
         "(0–10.00 s)", "0.536",
         f"{RUN} ball_circle --duration 40 --set controller.kind=baseline "
         "--set controller.moving_support=true"]

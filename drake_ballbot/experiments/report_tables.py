@@ -138,7 +138,10 @@ def _force_comparison(runs):
     compared = [("proposed", proposed, _command(runs, "circle",
                                                 kind="proposed")),
                 ("baseline", runs.run("circle", "baseline", kind="baseline"),
-                 _command(runs, "circle", kind="baseline"))]
+                 _command(runs, "circle", kind="baseline")),
+                ("the paper's method", runs.run("circle", "paper",
+                                                kind="paper"),
+                 _command(runs, "circle", kind="paper"))]
     if runs.has("circle_baseline_moving_support"):
         compared.append(("baseline + moving support",
                          runs.run("circle_baseline_moving_support", "b+ms"),
@@ -153,26 +156,31 @@ def _force_comparison(runs):
 
 
 def _force_row(label, run, proposed, window):
-    """([label, own MSE, own window, shared-window MSE, ratio], ratio,
-    shared seconds) of one run against the proposed one."""
+    """([label, own MSE, the paper's reading, own window, shared-window
+    MSE, ratio], ratio, shared seconds) of one run against the proposed
+    one."""
     from drake_ballbot.experiments import figures
     if run is None:
-        return [label, "no run", "—", "—", "—"], None, None
+        return [label, "no run", "—", "—", "—", "—"], None, None
     own_end = min(window, run.fall_time() or window)
     own = _fmt(run.summary.get("contact_force_mse_n2"), 4, " N²")
+    # The paper's reading: per component, all four legs, every sample.
+    own = [own, _fmt(run.summary.get("contact_force_component_mse_n2"), 4,
+                     " N²")]
     if proposed is None:
-        return [label, own, f"0–{own_end:.2f} s", "—", "—"], None, None
+        return [label, *own, f"0–{own_end:.2f} s", "—", "—"], None, None
     common = min(own_end, proposed.fall_time() or window)
     mine = figures.force_mse(run, common)
     if run is proposed:
         shared = f"{_fmt(mine, 4, ' N²')} (0–{common:.2f} s)"
-        return [label, own, f"0–{own_end:.2f} s", shared, "—"], None, common
+        return [label, *own, f"0–{own_end:.2f} s", shared, "—"], None, \
+            common
     theirs = figures.force_mse(proposed, common)
     pair = theirs / mine if mine and theirs else None
     shared = (f"{_fmt(mine, 4, ' N²')} against the proposed "
               f"{_fmt(theirs, 4, ' N²')} (0–{common:.2f} s)")
-    return ([label, own, f"0–{own_end:.2f} s", shared, _fmt(pair, 3)], pair,
-            common)
+    return ([label, *own, f"0–{own_end:.2f} s", shared, _fmt(pair, 3)],
+            pair, common)
 
 
 def report_tables(runs):
@@ -182,11 +190,18 @@ def report_tables(runs):
     tables.append(Table(
         "force_mse", "Contact-force MSE on the circle (simulated force "
         "against the WBIC command, stance feet, all four legs)",
-        ["controller", "MSE over its window", "its window",
-         "MSE over the window shared with the proposed run",
+        ["controller", "MSE over its window (‖f_sim − f_WBIC‖², stance "
+         "samples)", "the paper's reading (per component, every sample)",
+         "its window", "MSE over the window shared with the proposed run",
          "proposed / this (same window)", "reproduce"], force_rows,
         "A run that falls covers only the seconds before its fall; the "
-        "ratio compares both controllers over the same seconds."))
+        "ratio compares both controllers over the same seconds. The first "
+        "MSE (summary contact_force_mse_n2) is the mean over scheduled-"
+        "stance samples of the squared vector error; the paper's reading "
+        "(contact_force_component_mse_n2) is the mean over every sample, "
+        "each component and all four legs (a swing leg's zero command "
+        "against its zero force counts), the paper's \"between the real "
+        "contact force and the WBIC command among four legs\"."))
     tables.append(_map_table(runs))
     tables += _monte_carlo_tables(runs)
     tables.append(_runs_table(runs))
