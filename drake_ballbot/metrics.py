@@ -25,6 +25,7 @@ FLAT_KEYS = ("mean_forward_speed_mps", "velocity_rmse_mps",
              "yaw_rate_rmse_radps", "height_rmse_m")
 BALL_KEYS = ("on_ball", "ball_position_rmse_m", "ball_speed_max_mps",
              "ball_speed_rmse_mps", "robot_yaw_rmse_rad", "pitch_mean_rad",
+             "roll_mean_rad",
              "contact_force_mse_n2", "contact_force_component_mse_n2",
              "ball_torque_rmse_nm",
              "ball_torque_tracking_rmse_nm", "ball_torque_delivered_fraction",
@@ -194,6 +195,8 @@ def _ball_figures(result, log, t, trunk, settled):
     out["ball_speed_max_mps"] = sustained_max(t, speed, SUSTAINED_WINDOW)
     out["pitch_mean_rad"] = (float(np.mean(trunk["rpy"][settled, 1]))
                              if settled.any() else None)
+    out["roll_mean_rad"] = (float(np.mean(trunk["rpy"][settled, 0]))
+                            if settled.any() else None)
     if "ball_path" in log:
         path = log["ball_path"]
         fields = list(BallPath._fields)

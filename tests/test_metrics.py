@@ -144,9 +144,10 @@ def _ball_log(scenario):
     view.vx = 0.3                    # reference speed 0.3, ball 0.2
     ref = np.zeros((N, 12))
     trunk = p_ball + [0.0, 0.0, R + 0.3]
-    # Trunk pitched 0.05 rad (nose down), yawed 0.1 rad off a zero-yaw
-    # reference.
-    state = _robot_state(trunk, np.tile(v_ball, (N, 1)), rpy=(0.0, 0.05, 0.1))
+    # Trunk rolled -0.03 rad, pitched 0.05 rad (nose down), yawed 0.1 rad
+    # off a zero-yaw reference.
+    state = _robot_state(trunk, np.tile(v_ball, (N, 1)),
+                         rpy=(-0.03, 0.05, 0.1))
     # Stance: FR and HL; simulated forces 5 N off the WBIC's there
     # (3, 4, 0), and anything at the swing feet.
     contact = np.tile([1.0, 0.0, 0.0, 1.0], (N, 1))
@@ -182,6 +183,7 @@ def test_ball_figures():
     assert s["ball_speed_max_mps"] == pytest.approx(0.2, abs=1e-12)
     assert s["robot_yaw_rmse_rad"] == pytest.approx(0.1, abs=1e-9)
     assert s["pitch_mean_rad"] == pytest.approx(0.05, abs=1e-9)
+    assert s["roll_mean_rad"] == pytest.approx(-0.03, abs=1e-9)
     # Only stance feet, first 3 s: |(3, 4, 0)|^2.
     assert s["contact_force_mse_n2"] == pytest.approx(25.0, abs=1e-9)
     # Per component, all four legs, every sample of the first 3 s: the two

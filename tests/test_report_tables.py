@@ -185,6 +185,7 @@ ROWS = {
          "contact_force_mse_n2": PROPOSED_MSE_10,
          "contact_force_component_mse_n2": 7.125,
          "ball_position_rmse_m": 0.0912, "pitch_mean_rad": 0.2134,
+         "roll_mean_rad": -0.0163,
          "ball_torque_tracking_rmse_nm": 0.377, "ball_speed_max_mps": 0.29,
          "real_time_factor": 0.66, "log": PROPOSED_LOG},
         {"controller.kind": "baseline", **fell(7.25),
@@ -197,6 +198,8 @@ ROWS = {
         paper(**fell(15.5), contact_force_mse_n2=71.5,
               ball_position_rmse_m=0.388, pitch_mean_rad=0.09),
     ],
+    "circle_trunk_lean": [
+        {**UP, "pitch_mean_rad": -0.0449, "roll_mean_rad": -0.152}],
     "circle_baseline_moving_support": [
         {**UP, "contact_force_mse_n2": 49.0, "ball_position_rmse_m": 0.25,
          "log": MOVING_SUPPORT_LOG},
@@ -285,7 +288,8 @@ PAPER_LABELS = [
     "(15 s hold)",
     "paths at 0.3 m/s, 2 kg ball, R = 1 m, μ = 0.9",
     "gaits on the ball",
-    "pitch while rolling the circle",
+    "trunk attitude while rolling the circle (means after the settling "
+    "time)",
 ]
 
 
@@ -350,10 +354,15 @@ def test_paper_table_cell_by_cell(tables):
     assert gaits["reproduce"] == "; ".join(
         f"{RUN} ball_{name} --duration 20 --set controller.kind=proposed"
         for name in ("bound", "pronk"))
-    assert pitch["here: proposed"] == "0.21 rad mean (after the settling time)"
+    assert pitch["here: proposed"] == (
+        "the lean by the centre of mass (reference.lean com): pitch "
+        "0.21 rad, roll -0.016 rad; by the trunk's tilt (trunk): pitch "
+        "-0.045 rad, roll -0.15 rad")
     assert pitch["here: baseline"] == "-"
     assert pitch[PAPER_METHOD] == "-"
-    assert pitch["reproduce"] == CIRCLE["proposed"]
+    assert pitch["reproduce"] == (
+        f"{CIRCLE['proposed']}; {RUN} ball_circle --duration 40 --set "
+        "reference.lean=trunk")
 
 
 def test_force_table_compares_over_the_shared_window(tables):

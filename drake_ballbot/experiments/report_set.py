@@ -111,6 +111,10 @@ EXPERIMENTS = (
     Experiment("circle_baseline_moving_support", "ball_circle", 40.0, 10.0,
                overrides=("controller.kind=baseline",
                           "controller.moving_support=true"), keep_logs=True),
+    # The paper's steady pitch: the lean made by the trunk's attitude
+    # (reference.lean: trunk) instead of the centre of mass's offset.
+    Experiment("circle_trunk_lean", "ball_circle", 40.0, 10.0,
+               overrides=("reference.lean=trunk",)),
     # Fig. 6 (with the circle); the paper's method on each too.
     Experiment("line", "ball_line", 20.0, 6.0, keep_logs=True,
                grid={"controller.kind": METHODS}),

@@ -277,11 +277,23 @@ def _paper_table(runs, force_ratio):
                  "-", gaits("paper"),
                  "; ".join(_command(runs, g, kind="proposed")
                            for g in ("bound", "pronk"))])
-    circle = runs.row("circle", kind="proposed")
-    pitch = None if circle is None else circle.get("pitch_mean_rad")
-    rows.append(["pitch while rolling the circle", *PAPER["pitch"],
-                 f"{_fmt(pitch, 2, ' rad')} mean (after the settling time)",
-                 "-", "-", _command(runs, "circle", kind="proposed")])
+    def attitude(row, lean):
+        if row is None or row["status"] != "ok":
+            return f"{lean}: {_up(row)}"
+        return (f"{lean}: pitch {_fmt(row.get('pitch_mean_rad'), 2, ' rad')}"
+                f", roll {_fmt(row.get('roll_mean_rad'), 2, ' rad')}"
+                + ("" if stayed_up(row) else f" ({_up(row)})"))
+    leaning = [attitude(runs.row("circle", kind="proposed"),
+                        "the lean by the centre of mass (reference.lean "
+                        "com)")]
+    commands = [_command(runs, "circle", kind="proposed")]
+    if runs.has("circle_trunk_lean"):
+        leaning.append(attitude(runs.row("circle_trunk_lean"),
+                                "by the trunk's tilt (trunk)"))
+        commands.append(_command(runs, "circle_trunk_lean"))
+    rows.append(["trunk attitude while rolling the circle (means after the "
+                 "settling time)", *PAPER["pitch"], "; ".join(leaning), "-",
+                 "-", "; ".join(commands)])
     return Table("paper", "The paper's results and this project's", header,
                  rows)
 
