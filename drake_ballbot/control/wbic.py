@@ -28,6 +28,12 @@ design", 4), in three more parts, each switched on its own (`parts`):
     A_b alpha_mpc = -J_b^T f_mpc, as far as the tasks above leave room, so
     that the planned tangential forces are applied; otherwise the ball's
     reaction follows from the body tasks alone.
+  * equivalent_mass without force_split (the paper's controller): A~ also
+    in the QP's floating-base rows and in the torques, as the paper writes
+    S_f (A~ qdd + b + g) = S_f J^T f.  With pinned feet, A~ = A +
+    J_c^T K J_c leaves the prioritized pass as it is (the contact task's
+    dynamically consistent inverse and the null space below it are the
+    same under A and A~: Woodbury), so this is where it acts.
   * force_split: f = P (f_mpc + d_f) + f_par, with P the projector onto
     null(J_b^T) (forces the ground takes through the ball) and f_par = -K
     (J_c qdd + Jdot_c v - Jdot_b w_b) what the ball pushes back with when the
@@ -243,12 +249,13 @@ class Wbic(LeafSystem):
             x, contact, forces, reference, swing, ball, self._gains,
             self._ball_parameters, self.ball is not None, self._ball_parts,
             p_WF, v_WF, J_feet, Jdv_feet, e_R)
+        A_task = wbic_priority_kernels.task_mass(A, J_c, K, with_mass)
+        A = wbic_kernels.dynamics_mass(A, A_task, with_mass, with_split)
         if status == wbic_kernels.DEGENERATE:
             # A degenerate level: the pass level by level, then the QP at
             # its equality-only optimum.
             qdd = wbic_priority_kernels.hierarchical_accelerations(
-                wbic_priority_kernels.task_mass(A, J_c, K, with_mass), J, b,
-                levels)
+                A_task, J, b, levels)
             command[:12], wbic_forces, bound_violated, _ = (
                 wbic_qp_kernels.relaxation(
                     A, nle, contact, qdd, J_c, a_c, P, K, with_split, f_mpc,

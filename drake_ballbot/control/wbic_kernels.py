@@ -27,6 +27,18 @@ from drake_ballbot.control import (
 SOLVED, BOUND_VIOLATED, DEGENERATE = 0, 1, 2
 
 
+@jit.kernel(jit.F8_2D, jit.F8_2D, jit.B1, jit.B1)
+def dynamics_mass(A, A_task, with_mass, with_split):
+    """The mass matrix of the QP's floating-base rows and of the torques:
+    A~ where the paper puts it (the equivalent mass without the force
+    split: S_f (A~ qdd + b + g) = S_f J^T f), else A (the force split
+    already adds the ball's reaction -K a_F to the forces, which with A is
+    the same equation)."""
+    if with_mass and not with_split:
+        return A_task
+    return A
+
+
 @jit.kernel(jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
             jit.F8_1D, jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.B1, jit.B1_1D,
             jit.F8, jit.F8, jit.F8, jit.F8, jit.F8_1D)
@@ -55,14 +67,15 @@ def wbic_tick(x, A, nle, contact, forces, reference, swing, ball, gains,
     command = np.zeros(36)
     for i in range(24):
         command[12 + i] = targets[i]
-    qdd, solved = wbic_priority_kernels.prioritized_pass(
-        wbic_priority_kernels.task_mass(A, J_c, K, with_mass), J, b,
-        levels)
+    A_task = wbic_priority_kernels.task_mass(A, J_c, K, with_mass)
+    qdd, solved = wbic_priority_kernels.prioritized_pass(A_task, J, b,
+                                                         levels)
     if not solved:
         return command, np.zeros(12), DEGENERATE, qdd
     tau, wbic_forces, violated, _ = wbic_qp_kernels.relaxation(
-        A, nle, contact, qdd, J_c, a_c, P, K, with_split, f_mpc, normals,
-        mu, f_max, w_fb, w_rf, limits)
+        dynamics_mass(A, A_task, with_mass, with_split), nle, contact, qdd,
+        J_c, a_c, P, K, with_split, f_mpc, normals, mu, f_max, w_fb, w_rf,
+        limits)
     for i in range(12):
         command[i] = tau[i]
     return (command, wbic_forces, BOUND_VIOLATED if violated else SOLVED,
