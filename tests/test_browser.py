@@ -10,7 +10,7 @@ import subprocess
 
 import pytest
 
-from drake_ballbot.experiments.report import ABLATION_PARTS, run_report
+from drake_ballbot.experiments.report import run_report
 
 from chromium import Chromium, chromium_path
 from conftest import BALLBOT, ROOT
@@ -36,7 +36,7 @@ class _Images(HTMLParser):
 def pages(tmp_path_factory):
     out = tmp_path_factory.mktemp("pages")
     report = run_report(out / "report", quick=True, duration=0.3, workers=2,
-                        progress=False, ablation_parts=ABLATION_PARTS[:1])
+                        progress=False)
     run = subprocess.run([str(BALLBOT), "run", "ball_hold", "--duration",
                           "0.5", "--output", str(out / "run"), "--quiet"],
                          capture_output=True, text=True, cwd=ROOT,

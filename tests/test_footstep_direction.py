@@ -43,7 +43,7 @@ def _planner():
     planner = FootholdPlanner(gait, SwingConfig(), period=0.002, ball=ball,
                               mpc_config=mpc,
                               foot_placement=FootPlacementConfig(),
-                              moving_support=True)
+                              surface_raibert=True, landing_velocity=True)
     context = planner.CreateDefaultContext()
     q = np.zeros(19)
     q[0] = 1.0

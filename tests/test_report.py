@@ -107,6 +107,19 @@ def test_rerun_would_resume_every_case(smoke):
             r["case"] for r in smoke.results[name].rows]
 
 
+def test_ablation_draws_are_the_first_draws_of_the_others():
+    reduced = {e.name: e for e in mc_experiments(ablation_draws=10)}
+    full = {e.name: e for e in mc_experiments()}
+    assert set(reduced) == set(full)
+    for name, e in reduced.items():
+        cases = e.cases(quick=False)
+        if name.startswith("mc_proposed_minus_") and not name.endswith(
+                "_light"):
+            assert cases == full[name].cases(quick=False)[:10]
+        else:
+            assert cases == full[name].cases(quick=False)
+
+
 def test_every_monte_carlo_experiment_is_a_valid_scenario(tmp_path):
     experiments = mc_experiments()
     assert len(experiments) == 66
@@ -143,6 +156,8 @@ def test_experiment_set_is_data():
     (["--scheduler", "tcp://127.0.0.1:9"], ["--scheduler", "cannot connect"]),
     (["--readme", "no_such_readme.md"], ["--readme", "no_such_readme.md"]),
     (["--quick", "--smoke-duration", "0"], ["--smoke-duration"]),
+    (["--ablation-draws", "0"], ["--ablation-draws", "between 1 and 20"]),
+    (["--ablation-draws", "21"], ["--ablation-draws", "between 1 and 20"]),
 ])
 def test_bad_report_input_exits_2_with_one_line(args, fragments, tmp_path,
                                                 capsys):
