@@ -466,13 +466,14 @@ MC_CELLS = {
     # The error draw is neither held nor fallen, nor paired.
     "paper": {HELD: wilson(0, 4), MEDIAN: "—",
               D_HELD: "-1.00 (-1.00 to -1.00)", D_RMSE: "—, 0 draws",
-              LIGHT: "error / fell at 0.25 s", READING: "holds fewer draws"},
+              LIGHT: "error / fell at 0.25 s",
+              READING: "holds fewer draws; holds 1 fewer light ball"},
     "baseline": {HELD: wilson(5, 5), MEDIAN: "0.080",
                  D_HELD: "+0.00 (+0.00 to +0.00)",
                  D_RMSE: f"+0.010 m ({BASELINE_LOW:+.3f} to "
                  f"{BASELINE_HIGH:+.3f}), 5 draws",
                  LIGHT: "fell at 0.50 s / fell at 0.75 s",
-                 READING: "no difference shown"},
+                 READING: "holds 1 fewer light ball"},
     # Δ on the ball: the mean of [0, -1, 0, -1, 0]; a resample holds all
     # five with probability 0.6^5 = 0.078 (> 2.5 %: the high end is 0) and
     # four or more of the falls with 0.087 (the low end -0.8).  Δ RMSE:
@@ -490,7 +491,8 @@ MC_CELLS = {
         D_HELD: "-0.60 (-1.00 to -0.20)",
         D_RMSE: "+0.035 m (+0.020 to +0.050), 2 draws",
         LIGHT: "fell at 0.40 s / fell at 0.60 s",
-        READING: "holds fewer draws; tracks worse"},
+        READING: "holds fewer draws; tracks worse; holds 1 fewer light "
+        "ball"},
 }
 LADDER_CELLS = {
     "paper + rolling_contact": {
@@ -506,7 +508,7 @@ LADDER_CELLS = {
         HELD: wilson(5, 6), MEDIAN: "0.050",
         D_HELD: "-0.20 (-0.60 to +0.00)",
         D_RMSE: "-0.010 m (-0.010 to -0.010), 4 draws", LIGHT: "held / held",
-        READING: "tracks better"},
+        READING: "tracks better; holds 1 more light ball"},
 }
 SAMPLES = ("--sample ball.mass=1:4 --sample ball.radius=0.7:1.2 "
            "--sample ball.friction=0.6:1 --sample initial.robot_offset.0="

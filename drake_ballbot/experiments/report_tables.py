@@ -366,14 +366,22 @@ def _light_text(rows):
     return " / ".join(cells)
 
 
-def _reading(held, rmse):
-    """What the two intervals show, against the proposed controller."""
+def _light_held(rows):
+    return sum(bool(stayed_up(r)) for r in rows)
+
+
+def _reading(held, rmse, light=0):
+    """What the two intervals show, against the proposed controller, and
+    `light`: light balls held less the proposed controller's."""
     said = []
     if held[0] is not None and (held[1] > 0 or held[2] < 0):
         said.append("holds more draws" if held[0] > 0
                     else "holds fewer draws")
     if rmse[0] is not None and (rmse[1] > 0 or rmse[2] < 0):
         said.append("tracks worse" if rmse[0] > 0 else "tracks better")
+    if light:
+        said.append(f"holds {abs(light)} {'more' if light > 0 else 'fewer'}"
+                    f" light ball{'s' if abs(light) > 1 else ''}")
     return "; ".join(said) or "no difference shown"
 
 
@@ -390,10 +398,11 @@ def _mc_command(variant, draws=MC_RUNS):
             + " --grid ball.radius=0.5 --duration 15")
 
 
-def mc_row(variant, rows, light, reference_rows, keys, draws=MC_RUNS):
+def mc_row(variant, rows, light, reference_rows, keys, draws=MC_RUNS,
+           reference_light=()):
     """One row of MC_HEADER: `rows` the variant's circle draws (the first
-    `draws`), `light` its light-ball holds, `reference_rows` the proposed
-    controller's draws."""
+    `draws`), `light` its light-ball holds, `reference_rows` and
+    `reference_light` the proposed controller's."""
     pairs = paired.paired(reference_rows, rows, keys)
     held = paired.on_ball_difference(pairs)
     rmse = paired.rmse_difference(pairs)
@@ -404,7 +413,10 @@ def mc_row(variant, rows, light, reference_rows, keys, draws=MC_RUNS):
             "—" if same else _interval_text(*held),
             "—" if same else (_interval_text(*rmse[:3], 3, " m")
                               + f", {rmse[3]} draws"),
-            _light_text(light), "—" if same else _reading(held, rmse[:3]),
+            _light_text(light), "—" if same else _reading(
+                held, rmse[:3], _light_held(light)
+                - _light_held(reference_light) if light and reference_light
+                else 0),
             _mc_command(variant, draws)]
 
 
@@ -424,7 +436,8 @@ def _monte_carlo_tables(runs):
         draws = runs.experiments[f"mc_{v.slug}"].sample_count or MC_RUNS
         out[v.group].append(mc_row(
             v, reference_rows if v is reference else rows,
-            runs.rows(f"mc_{v.slug}_light"), reference_rows, keys, draws))
+            runs.rows(f"mc_{v.slug}_light"), reference_rows, keys, draws,
+            runs.rows(f"mc_{reference.slug}_light")))
     draws = (f"{MC_RUNS} draws (seed {MC_SEED}): ball 1–4 kg, R 0.7–1.2 m, "
              "μ 0.6–1.0, the robot offset ±5 cm in x and y; the circle "
              "(r 0.7 m, 0.3 m/s) for 20 s")
@@ -436,8 +449,9 @@ def _monte_carlo_tables(runs):
             "row's RMSE less the proposed one's. Both intervals are "
             f"percentile bootstraps over the draws ({paired.RESAMPLES} "
             f"resamples, seed {paired.BOOTSTRAP_SEED}); \"no difference "
-            "shown\" means both intervals include zero, and their width "
-            "says how large a difference the draws could still hide.")
+            "shown\" means both intervals include zero and the same light "
+            "balls are held, and the intervals' width says how large a "
+            "difference the draws could still hide.")
     return [Table("monte_carlo", "Paired Monte Carlo: the three "
                   "controllers and the proposed one less one part",
                   MC_HEADER, out["controllers"] + out["ablation"], note),
