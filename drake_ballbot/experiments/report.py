@@ -121,6 +121,7 @@ def run_report(output="runs/report", *, quick=False, workers=None,
     wall = time.perf_counter() - start
     resumed = sum(r.skipped for r in results.values())
     meta = {"quick": quick, "smoke_duration": duration,
+            "ablation_draws": ablation_draws,
             "wall_time_s": round(wall, 1),
             "cases_run": sum(len(r.rows) for r in results.values()) - resumed,
             "cases_resumed": resumed, **provenance()}

@@ -105,7 +105,9 @@ def meta_text(meta):
         cases += f", {meta['cases_resumed']} finished earlier and resumed"
     v = meta["versions"]
     dirty = " (with uncommitted changes)" if meta["git_dirty"] else ""
-    command = "ballbot report" + (" --quick" if meta["quick"] else "")
+    command = "ballbot report" + (" --quick" if meta["quick"] else "") + (
+        f" --ablation-draws {meta['ablation_draws']}"
+        if meta.get("ablation_draws") else "")
     return html.escape(
         f"{kind} report of {meta['date']}, wall time "
         f"{meta['wall_time_s']:g} s ({cases}); drake-ballbot "
