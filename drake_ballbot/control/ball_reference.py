@@ -137,6 +137,7 @@ from drake_ballbot.control.ticks import (
     declare_staged_update,
     tick_time,
 )
+from drake_ballbot.scenario.controller import REFERENCE_PARTS
 
 ROBOT_MASS = robot.TOTAL_MASS
 GRAVITY = 9.81
@@ -187,9 +188,8 @@ class BallReference(LeafSystem):
         self.body_height = body_height
         parts = {} if parts is None else parts
         # Each part on unless `parts` says it is off.
-        self.parts = {name: bool(parts.get(name, True)) for name in (
-            "lean_feedforward", "relative_damping", "rocking_schedule",
-            "acceleration_feedforward", "weight_torque")}
+        self.parts = {name: bool(parts.get(name, True))
+                      for name in REFERENCE_PARTS}
         self.path = make_path(config, start_xy, start_yaw, waypoints,
                               duration=duration)
         self._period = period

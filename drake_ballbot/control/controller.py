@@ -141,12 +141,12 @@ def controller_parts(scenario):
 
 
 def planned_ball_contact(wbic_config, ball, parts):
-    """Whether the WBIC's ball task runs on this ball: the `ball_task` part,
-    then `controller.wbic.ball_contact` (auto: with the `wbic_mode_switch`
-    part, only on balls of effective mass m_b + I_b / R^2 of at least
-    planned_min_effective_mass; without it, on every ball)."""
-    if (ball is None or not parts["ball_task"]
-            or wbic_config.ball_contact == "reaction"):
+    """Whether this ball's mode has the WBIC's ball task (which also needs
+    the `ball_task` part, Wbic): `controller.wbic.ball_contact`, auto: with
+    the `wbic_mode_switch` part, only on balls of effective mass m_b + I_b /
+    R^2 of at least planned_min_effective_mass; without it, on every
+    ball."""
+    if ball is None or wbic_config.ball_contact == "reaction":
         return False
     if wbic_config.ball_contact == "planned" or not parts[
             "wbic_mode_switch"]:

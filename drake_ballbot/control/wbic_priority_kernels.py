@@ -165,6 +165,17 @@ def prioritized_pass(A, J, b, levels):
     return solve_triangular_vector(L, M_T_y, True), True
 
 
+@jit.kernel(jit.F8_2D, jit.I8, jit.F8_2D, jit.I8)
+def reflect(V, j, X, c):
+    """Column c of X (rows j on) times H_j = I - 2 v_j v_j^T, in place; v_j
+    is row j of V, zero before its j-th entry."""
+    dot = 0.0
+    for i in range(j, X.shape[0]):
+        dot += V[j, i] * X[i, c]
+    for i in range(j, X.shape[0]):
+        X[i, c] -= 2.0 * dot * V[j, i]
+
+
 @jit.kernel(jit.F8_2D)
 def householder_qr(M):
     """Reduced QR of M (n x m): Q (n x k) with orthonormal columns, R
@@ -186,21 +197,13 @@ def householder_qr(M):
         for i in range(j, n):
             V[j, i] /= length
         for c in range(j, m):
-            dot = 0.0
-            for i in range(j, n):
-                dot += V[j, i] * R[i, c]
-            for i in range(j, n):
-                R[i, c] -= 2.0 * dot * V[j, i]
+            reflect(V, j, R, c)
     Q = np.zeros((n, k))
     for c in range(k):
         # Q e_c = H_0 H_1 ... H_(k-1) e_c.
         Q[c, c] = 1.0
         for j in range(k - 1, -1, -1):
-            dot = 0.0
-            for i in range(j, n):
-                dot += V[j, i] * Q[i, c]
-            for i in range(j, n):
-                Q[i, c] -= 2.0 * dot * V[j, i]
+            reflect(V, j, Q, c)
     R_k = np.zeros((k, m))
     for i in range(k):
         for c in range(i, m):

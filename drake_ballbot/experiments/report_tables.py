@@ -4,6 +4,8 @@ Each table is a `Table` that the page and results.md both render."""
 
 import dataclasses as dc
 
+import numpy as np
+
 from drake_ballbot.experiments import paired
 from drake_ballbot.experiments.report_set import (
     CONTROLLERS,
@@ -15,8 +17,8 @@ from drake_ballbot.experiments.report_set import (
     PAPER,
     mc_variants,
 )
+from drake_ballbot.experiments.sweep_results import success_figures
 from drake_ballbot.experiments.sweep_results import succeeded as stayed_up
-from drake_ballbot.experiments.sweep_results import wilson_interval
 from drake_ballbot.scenario.loading import load_scenario
 
 
@@ -341,12 +343,11 @@ def _interval_text(estimate, low, high, digits=2, unit=""):
 
 
 def _held_text(rows):
-    outcomes = [bool(stayed_up(r)) for r in rows if r["status"] == "ok"]
-    n, k = len(outcomes), sum(outcomes)
-    if not n:
+    held = success_figures(rows)
+    if not held["success_runs"]:
         return "no run"
-    low, high = wilson_interval(k, n)
-    return f"{k}/{n} ({low:.2f}–{high:.2f})"
+    low, high = held["success_interval"]
+    return f"{held['successes']}/{held['success_runs']} ({low:.2f}–{high:.2f})"
 
 
 def _median_rmse(rows):
@@ -354,7 +355,7 @@ def _median_rmse(rows):
                     and r.get(paired.RMSE_KEY) is not None)
     if not values:
         return None
-    return float(paired.np.median(values))
+    return float(np.median(values))
 
 
 def _light_text(rows):
