@@ -138,8 +138,10 @@ def test_readme_lists_every_mechanism_where_the_code_has_it():
         "\n## ")[0]
     rows = [[cell.strip() for cell in line.strip("|").split("|")]
             for line in section.splitlines() if line.startswith("| `")]
-    assert [(r[0].strip("`"), r[1], r[3].strip("`")) for r in rows] == [
-        (p.name, "yes" if p.in_paper else "no", p.where) for p in PARTS]
+    assert [(r[0].strip("`"), r[1], r[2], r[4].strip("`"))
+            for r in rows] == [
+        (p.name, "yes" if p.in_paper else "no", "yes" if p.default else "no",
+         p.where) for p in PARTS]
     for part in PARTS:
         for place in part.where.split(", "):
             module, _, function = place.partition(".")

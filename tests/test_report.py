@@ -113,8 +113,9 @@ def test_ablation_draws_are_the_first_draws_of_the_others():
     assert set(reduced) == set(full)
     for name, e in reduced.items():
         cases = e.cases(quick=False)
-        if name.startswith("mc_proposed_minus_") and not name.endswith(
-                "_light"):
+        ablation = name.startswith(("mc_proposed_minus_",
+                                    "mc_proposed_plus_"))
+        if ablation and not name.endswith("_light"):
             assert cases == full[name].cases(quick=False)[:10]
         else:
             assert cases == full[name].cases(quick=False)

@@ -145,10 +145,10 @@ MC_ROWS = {
     "mc_baseline_light": light(fell(0.5), fell(0.75)),
     # Holds 3 of 5 (draws 0, 2, 4: RMSE differences +0.03, +0.06, +0.12),
     # its rows shuffled.
-    "mc_proposed_minus_foot_placement": draws(
+    "mc_proposed_plus_foot_placement": draws(
         "5a6b7c8d", [on(0.08), off(4.5), on(0.13), off(9.75), on(0.21)],
         order=(3, 0, 4, 1, 2)),
-    "mc_proposed_minus_foot_placement_light": light(UP, fell(2.0)),
+    "mc_proposed_plus_foot_placement_light": light(UP, fell(2.0)),
     # Holds 2 of 5 (draws 0 and 4: differences +0.02, +0.05).
     "mc_proposed_minus_force_split": draws(
         "9e8d7c6b", [on(0.07), off(1.5), off(2.5), off(3.5), on(0.14)]),
@@ -474,16 +474,6 @@ MC_CELLS = {
                  f"{BASELINE_HIGH:+.3f}), 5 draws",
                  LIGHT: "fell at 0.50 s / fell at 0.75 s",
                  READING: "holds 1 fewer light ball"},
-    # Δ on the ball: the mean of [0, -1, 0, -1, 0]; a resample holds all
-    # five with probability 0.6^5 = 0.078 (> 2.5 %: the high end is 0) and
-    # four or more of the falls with 0.087 (the low end -0.8).  Δ RMSE:
-    # the median of 3 of [0.03, 0.06, 0.12] is the lowest (highest) with
-    # probability 7/27 > 2.5 %.
-    "proposed - foot_placement": {
-        HELD: wilson(3, 5), MEDIAN: "0.130",
-        D_HELD: "-0.40 (-0.80 to +0.00)",
-        D_RMSE: "+0.060 m (+0.030 to +0.120), 3 draws",
-        LIGHT: "held / fell at 2.00 s", READING: "tracks worse"},
     # Three falls: a resample without one has probability 0.4^5 = 0.010
     # (< 2.5 %: the high end is -0.2, below zero).
     "proposed - force_split": {
@@ -493,6 +483,16 @@ MC_CELLS = {
         LIGHT: "fell at 0.40 s / fell at 0.60 s",
         READING: "holds fewer draws; tracks worse; holds 1 fewer light "
         "ball"},
+    # Δ on the ball: the mean of [0, -1, 0, -1, 0]; a resample holds all
+    # five with probability 0.6^5 = 0.078 (> 2.5 %: the high end is 0) and
+    # four or more of the falls with 0.087 (the low end -0.8).  Δ RMSE:
+    # the median of 3 of [0.03, 0.06, 0.12] is the lowest (highest) with
+    # probability 7/27 > 2.5 %.
+    "proposed + foot_placement": {
+        HELD: wilson(3, 5), MEDIAN: "0.130",
+        D_HELD: "-0.40 (-0.80 to +0.00)",
+        D_RMSE: "+0.060 m (+0.030 to +0.120), 3 draws",
+        LIGHT: "held / fell at 2.00 s", READING: "tracks worse"},
 }
 LADDER_CELLS = {
     "paper + rolling_contact": {
@@ -528,8 +528,8 @@ MC_COMMANDS = {
     "proposed": mc_command("controller.kind=proposed"),
     "paper": mc_command("controller.kind=paper"),
     "baseline": mc_command("controller.kind=baseline"),
-    "proposed - foot_placement": mc_command(
-        "controller.kind=proposed", "controller.ablate=[foot_placement]"),
+    "proposed + foot_placement": mc_command(
+        "controller.kind=proposed", "controller.add=[foot_placement]"),
     "proposed - force_split": mc_command(
         "controller.kind=proposed", "controller.ablate=[force_split]"),
     "paper + rolling_contact": mc_command(
@@ -552,13 +552,13 @@ def test_expected_cells_rest_on_the_known_intervals():
 
 def test_monte_carlo_table_cell_by_cell(tables):
     """The controllers (in CONTROLLERS' order), then the proposed one less
-    each part that ran (in mc_variants' order): held k/n with its Wilson
+    or plus each part that ran (in mc_variants' order): held k/n with its Wilson
     interval, the median RMSE of the held draws, the paired differences
     from the proposed controller with their bootstrap intervals, the
     light balls and what the intervals show."""
     mc = tables["monte_carlo"]
     assert mc.title == ("Paired Monte Carlo: the three controllers and the "
-                        "proposed one less one part")
+                        "proposed one less or plus one part")
     assert mc.header == MC_HEADER
     cells = table_cells(mc)
     assert list(cells) == list(MC_CELLS)
@@ -604,8 +604,8 @@ def test_draws_paired_by_row_order_or_case_id_would_show(runs, monkeypatch,
     the cell-by-cell test above catches either."""
     monkeypatch.setattr(paired_module, "paired", wrong)
     tables = {t.key: t for t in report_tables(runs)}
-    row = table_cells(tables["monte_carlo"])["proposed - foot_placement"]
-    expected = MC_CELLS["proposed - foot_placement"]
+    row = table_cells(tables["monte_carlo"])["proposed + foot_placement"]
+    expected = MC_CELLS["proposed + foot_placement"]
     assert row[D_RMSE] != expected[D_RMSE]
 
 
@@ -634,9 +634,9 @@ def test_runs_table(tables):
         "map", "controller.kind=proposed, ball.mass=0.3, ball.radius=0.6",
         "error", "—", "—", "—", "—", "runs/map/cases/005-synthetic/"]
     # A sampled case: its values are the sample's keys (MC_RANGES').
-    folder = "runs/mc_proposed_minus_foot_placement/cases/000-5a6b7c8d/"
+    folder = "runs/mc_proposed_plus_foot_placement/cases/000-5a6b7c8d/"
     assert by_folder[folder] == [
-        "mc_proposed_minus_foot_placement",
+        "mc_proposed_plus_foot_placement",
         "ball.mass=3.0, ball.radius=0.8, ball.friction=0.85, "
         "initial.robot_offset.0=0.0, initial.robot_offset.1=0.03",
         "fell at 9.75 s", "0.998", "—", "—", "—", folder]
@@ -729,7 +729,7 @@ def test_results_markdown_holds_every_table_but_the_runs(tables):
     assert markdown.index(tables["map"].title) < markdown.index(
         tables["monte_carlo"].title) < markdown.index(tables["ladder"].title)
     assert "| baseline | 2 kg / 0.4 m | 2 of 4 |" in markdown
-    assert ("| proposed - foot_placement | 3/5 (0.23–0.88) | 0.130 | "
+    assert ("| proposed + foot_placement | 3/5 (0.23–0.88) | 0.130 | "
             "-0.40 (-0.80 to +0.00) | +0.060 m (+0.030 to +0.120), 3 draws "
             "| held / fell at 2.00 s | tracks worse | `ballbot sweep "
             "ball_circle") in markdown

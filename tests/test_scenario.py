@@ -169,16 +169,37 @@ BAD_OVERRIDES = [
 
 def test_every_ablation_is_accepted_and_switches_its_part_off():
     from drake_ballbot.control.controller import controller_parts
-    from drake_ballbot.scenario import ABLATIONS, PART_GROUPS
-    everything = load_scenario(BALL_FILE)
+    from drake_ballbot.scenario import ABLATIONS, DEFAULT_PARTS, PART_GROUPS
+    default = controller_parts(load_scenario(BALL_FILE))
+    assert {name for name, on in default.items() if on} == set(DEFAULT_PARTS)
+    everything = load_scenario(BALL_FILE, [
+        f"controller.add=[{','.join(ABLATIONS)}]"])
     assert all(controller_parts(everything).values())
     for part in ABLATIONS:
-        scenario = load_scenario(BALL_FILE, [f"controller.ablate=[{part}]"])
+        scenario = load_scenario(BALL_FILE, [
+            f"controller.add=[{','.join(ABLATIONS)}]",
+            f"controller.ablate=[{part}]"])
         assert scenario.controller.ablate == [part]
         parts = controller_parts(scenario)
         off = PART_GROUPS.get(part, (part,))
         assert not any(parts[name] for name in off)
         assert all(on for name, on in parts.items() if name not in off)
+
+
+def test_the_parts_off_by_default_are_the_ones_the_monte_carlo_cleared():
+    # docs/results.md "Which parts are on": the paired Monte Carlo found
+    # these seven to change nothing or to harm; `add` restores each.
+    from drake_ballbot.control.controller import controller_parts
+    from drake_ballbot.scenario import DEFAULT_PARTS, PART_NAMES
+    off = set(PART_NAMES) - set(DEFAULT_PARTS)
+    assert off == {"equivalent_mass", "force_reference", "foot_placement",
+                   "rolling_contact", "ball_task", "rolling_lever_arms",
+                   "weight_torque"}
+    for part in off:
+        parts = controller_parts(load_scenario(
+            BALL_FILE, [f"controller.add=[{part}]"]))
+        assert {name for name, on in parts.items() if on} == (
+            set(DEFAULT_PARTS) | {part})
 
 
 def test_each_kind_has_its_parts_and_add_switches_one_on():
@@ -193,7 +214,7 @@ def test_each_kind_has_its_parts_and_add_switches_one_on():
     baseline = controller_parts(load_scenario(
         BALL_FILE, ["controller.kind=baseline"]))
     assert {name for name, on in baseline.items() if on} == set(
-        REFERENCE_PARTS)
+        REFERENCE_PARTS) - {"weight_torque"}
     assert baseline["lean_feedforward"] and baseline["relative_damping"]
     plus = controller_parts(load_scenario(BALL_FILE, [
         "controller.kind=paper", "controller.add=[moving_support]"]))

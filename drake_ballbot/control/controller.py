@@ -30,6 +30,7 @@ from drake_ballbot.control.wbic import Wbic
 from drake_ballbot.estimation.noise import stream_seed
 from drake_ballbot.jit import compile_kernels
 from drake_ballbot.scenario import (
+    DEFAULT_PARTS,
     PAPER_PARTS,
     PART_GROUPS,
     PART_NAMES,
@@ -120,15 +121,16 @@ def _make_reference(scenario, ball, parts):
 
 def controller_parts(scenario):
     """{part: on} for every name of PART_NAMES.  On the ball: the kind's
-    parts (proposed: all; paper: PAPER_PARTS; baseline: REFERENCE_PARTS, the
-    ball-tracking reference the paper gives both controllers), with
+    parts (proposed: DEFAULT_PARTS; paper: PAPER_PARTS; baseline: the
+    REFERENCE_PARTS among DEFAULT_PARTS, the ball-tracking reference the
+    paper gives both controllers), with
     `controller.moving_support` (when set) forcing its three parts, plus
     `controller.add`, less `controller.ablate`.  On flat ground: none."""
     c = scenario.controller
     if scenario.ball is None:
         return dict.fromkeys(PART_NAMES, False)
-    kind_parts = {"proposed": PART_NAMES, "paper": PAPER_PARTS}.get(
-        c.kind, REFERENCE_PARTS)
+    kind_parts = {"proposed": DEFAULT_PARTS, "paper": PAPER_PARTS}.get(
+        c.kind, tuple(p for p in REFERENCE_PARTS if p in DEFAULT_PARTS))
     parts = {name: name in kind_parts for name in PART_NAMES}
     if c.moving_support is not None:
         for name in PART_GROUPS["moving_support"]:

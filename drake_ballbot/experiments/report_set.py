@@ -10,7 +10,11 @@ them.
 import dataclasses as dc
 
 from drake_ballbot.experiments.sweep_cases import grid_cases, sample_cases
-from drake_ballbot.scenario.controller import PAPER_PARTS, PART_NAMES
+from drake_ballbot.scenario.controller import (
+    DEFAULT_PARTS,
+    PAPER_PARTS,
+    PART_NAMES,
+)
 
 CONTROLLERS = ("proposed", "paper", "baseline")
 MAP_MASSES = (0.3, 0.5, 1.0, 2.0, 4.0)          # kg
@@ -146,10 +150,12 @@ class Variant:
     """One row of the paired Monte Carlo: a controller, by its overrides.
 
     Args:
-        label: the row's name (proposed, "proposed - part", "paper + part").
+        label: the row's name (proposed, "proposed - part", "proposed +
+            part", "paper + part").
         overrides: `KEY=VALUE` strings.
-        group: controllers, ablation (the proposed controller less one
-            part) or ladder (the paper's method plus our additions).
+        group: controllers, ablation (the proposed controller less one of
+            its parts or plus one it leaves off) or ladder (the paper's
+            method plus our additions).
         part: the part removed or added (None for the controllers).
     """
     label: str
@@ -165,21 +171,34 @@ class Variant:
 
 
 # The order the ablation runs in (the report runs experiments in order, and
-# a report cut short has the first): the paper's parts that the old
-# single-run ablation found to change nothing, then the WBIC's, the
-# reference's and the moving support's parts.
-ABLATION_ORDER = ("force_reference", "foot_placement", "torque_tracking",
-                  "equivalent_mass", "rolling_contact", "force_split",
-                  "ball_task", "lean_feedforward", "relative_damping",
-                  "rolling_lever_arms", "surface_raibert",
-                  "landing_velocity", "wbic_mode_switch", "rocking_schedule",
-                  "acceleration_feedforward", "weight_torque")
+# a report cut short has the first): the parts the proposed controller has,
+# each removed, the two it cannot hold without first; then the parts the
+# paired Monte Carlo switched off by default (DEFAULT_PARTS), each restored.
+ABLATION_ORDER = ("force_split", "relative_damping", "lean_feedforward",
+                  "acceleration_feedforward", "rocking_schedule",
+                  "surface_raibert", "torque_tracking", "landing_velocity",
+                  "wbic_mode_switch", "force_reference", "foot_placement",
+                  "equivalent_mass", "rolling_contact", "ball_task",
+                  "rolling_lever_arms", "weight_torque")
+
+
+def ablation_variant(part):
+    """The proposed controller less `part` (one of DEFAULT_PARTS) or plus
+    it (one the defaults leave off)."""
+    if part in DEFAULT_PARTS:
+        return Variant(f"proposed - {part}", (
+            "controller.kind=proposed", f"controller.ablate=[{part}]"),
+            "ablation", part)
+    return Variant(f"proposed + {part}", (
+        "controller.kind=proposed", f"controller.add=[{part}]"),
+        "ablation", part)
 
 
 def mc_variants():
     """The Monte Carlo's rows: the three controllers, the paper's method
     plus each addition and plus the fewest additions with which it holds
-    (PAPER_HOLDS_WITH), and the proposed controller less each part."""
+    (PAPER_HOLDS_WITH), and the proposed controller less each of its parts
+    and plus each part it leaves off."""
     out = [Variant(kind, (f"controller.kind={kind}",), "controllers")
            for kind in CONTROLLERS]
     out += [Variant(f"paper + {part}", (
@@ -189,9 +208,7 @@ def mc_variants():
     out.append(Variant("paper + " + " + ".join(PAPER_HOLDS_WITH), (
         "controller.kind=paper", f"controller.add=[{both}]"), "ladder",
         "+".join(PAPER_HOLDS_WITH)))
-    out += [Variant(f"proposed - {part}", (
-        "controller.kind=proposed", f"controller.ablate=[{part}]"),
-        "ablation", part) for part in ABLATION_ORDER]
+    out += [ablation_variant(part) for part in ABLATION_ORDER]
     return out
 
 

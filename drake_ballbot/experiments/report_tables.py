@@ -423,8 +423,9 @@ def mc_row(variant, rows, light, reference_rows, keys, draws=MC_RUNS,
 
 def _monte_carlo_tables(runs):
     """The controllers and the ablation (the proposed controller less one
-    part), and the ladder (the paper's method plus our additions), on the
-    same draws; [] when the Monte Carlo did not run."""
+    of its parts or plus one it leaves off), and the ladder (the paper's
+    method plus our additions), on the same draws; [] when the Monte Carlo
+    did not run."""
     variants = [v for v in mc_variants() if runs.has(f"mc_{v.slug}")]
     reference = next((v for v in variants if v.label == "proposed"), None)
     if reference is None:
@@ -454,7 +455,7 @@ def _monte_carlo_tables(runs):
             "balls are held, and the intervals' width says how large a "
             "difference the draws could still hide.")
     return [Table("monte_carlo", "Paired Monte Carlo: the three "
-                  "controllers and the proposed one less one part",
+                  "controllers and the proposed one less or plus one part",
                   MC_HEADER, out["controllers"] + out["ablation"], note),
             Table("ladder", "The ladder: the paper's method plus our "
                   "additions, on the same draws", MC_HEADER, out["ladder"],

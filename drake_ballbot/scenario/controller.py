@@ -27,34 +27,44 @@ class Part:
             wbic).
         where: module and function that implement it.
         removes: what switching it off takes away.
+        default: on in the proposed controller unless the scenario says
+            otherwise; off where the paired Monte Carlo found that it does
+            nothing or harm (docs/results.md, "Which parts are on").
     """
     name: str
     in_paper: bool
     layer: str
     where: str
     removes: str
+    default: bool = True
 
 
 # Every mechanism, one per switch (docs/design.md "Mechanisms").  The
-# proposed controller has them all; `controller.kind: paper` only those
-# with in_paper; the baseline the reference's (the paper gives both
-# controllers the same ball-tracking PD).
+# proposed controller has those with `default` (`controller.add` restores
+# the rest); `controller.kind: paper` only those with in_paper; the
+# baseline the reference's that the proposed controller has (the paper
+# gives both controllers the same ball-tracking PD).
 PARTS = (
     Part("equivalent_mass", True, "wbic",
          "wbic_priority_kernels.task_mass",
-         "A~ in the WBIC's projections (the robot's own A instead)"),
+         "A~ in the WBIC's projections (the robot's own A instead)",
+         default=False),
     Part("force_reference", True, "mpc", "mpc_program.MpcProblem.solve",
-         "the ‖f − f_ref‖ term of the R-MPC"),
+         "the ‖f − f_ref‖ term of the R-MPC",
+         default=False),
     Part("foot_placement", True, "footholds", "footstep.foot_placement_qp",
-         "the foot placement QP (the Raibert footholds alone)"),
+         "the foot placement QP (the Raibert footholds alone)",
+         default=False),
     Part("rolling_contact", False, "wbic", "wbic_task_kernels.tick_tasks",
          "stance feet as points of the rolling ball (pinned in world "
-         "instead, as on flat ground)"),
+         "instead, as on flat ground)",
+         default=False),
     Part("force_split", False, "wbic", "wbic_qp_kernels.force_qp",
          "forces split into the part the ground takes through the ball and "
          "the ball's reaction (f = f_mpc + d_f instead)"),
     Part("ball_task", False, "wbic", "wbic_task_kernels.tick_tasks",
-         "the last task, the ball turning as the MPC's forces would turn it"),
+         "the last task, the ball turning as the MPC's forces would turn it",
+         default=False),
     Part("wbic_mode_switch", False, "wbic",
          "controller.planned_ball_contact",
          "the ball task only on balls of effective mass >= "
@@ -64,7 +74,8 @@ PARTS = (
     Part("rolling_lever_arms", False, "mpc",
          "mpc_horizon_kernels.horizon_data",
          "loaded feet carried by the rolling ball over the MPC horizon "
-         "(fixed in world instead)"),
+         "(fixed in world instead)",
+         default=False),
     Part("surface_raibert", False, "footholds",
          "footstep_kernels.heuristic_footholds",
          "the Raibert foothold relative to the rolling surface (to the "
@@ -92,10 +103,12 @@ PARTS = (
     Part("weight_torque", False, "reference",
          "ball_reference_kernels.reference_tick",
          "the robot's weight torque beyond the reference lean, "
-         "M g (d - lean), in tau_b_ref"),
+         "M g (d - lean), in tau_b_ref",
+         default=False),
 )
 PART_NAMES = tuple(part.name for part in PARTS)
 PAPER_PARTS = tuple(part.name for part in PARTS if part.in_paper)
+DEFAULT_PARTS = tuple(part.name for part in PARTS if part.default)
 REFERENCE_PARTS = tuple(part.name for part in PARTS
                         if part.layer == "reference")
 # Names that stand for several parts (what `ablate` took before the parts
@@ -250,10 +263,10 @@ class ControllerConfig:
     """Which controller runs, and its parameters.
 
     Args:
-        kind: proposed (every part of PARTS), paper (the paper's method
-            as published: the parts with in_paper, docs/design.md "The
-            paper's controller"), baseline (the flat-ground stack with the
-            ball-tracking reference) or stand.
+        kind: proposed (the parts of PARTS with `default`), paper (the
+            paper's method as published: the parts with in_paper,
+            docs/design.md "The paper's controller"), baseline (the
+            flat-ground stack with the ball-tracking reference) or stand.
         gait: stand, trot, bound, pronk or pace.
         gait_cycle: gait period (s).
         gait_start: time the gait starts; before it all four feet stand, so
@@ -298,9 +311,6 @@ BASELINE_DEFAULTS = {
     "controller.swing.velocity_gain": 0.0548,
     "controller.wbic.floating_base_weight": 2.30,
     "controller.gait_cycle": 0.259,
-    # Searched with a constant relative damping; the rocking schedule came
-    # later and is not part of the baseline's search.
-    "reference.kd_velocity_schedule": "constant",
 }
 
 
