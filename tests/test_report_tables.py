@@ -552,8 +552,8 @@ def test_expected_cells_rest_on_the_known_intervals():
 
 def test_monte_carlo_table_cell_by_cell(tables):
     """The controllers (in CONTROLLERS' order), then the proposed one less
-    or plus each part that ran (in mc_variants' order): held k/n with its Wilson
-    interval, the median RMSE of the held draws, the paired differences
+    or plus each part that ran (in mc_variants' order): held k/n with its
+    Wilson interval, the median RMSE of the held draws, the paired differences
     from the proposed controller with their bootstrap intervals, the
     light balls and what the intervals show."""
     mc = tables["monte_carlo"]

@@ -331,29 +331,56 @@ def test_bad_list_index_override(override, fragments):
 
 def test_the_baseline_has_its_own_default_gains():
     from drake_ballbot.scenario import BASELINE_DEFAULTS
-    proposed = load_scenario(BALL_FILE)
-    baseline = load_scenario(BALL_FILE, ["controller.kind=baseline"])
+    circle = DIAGRAMS / "ball_circle.yaml"
+    proposed = load_scenario(circle)
+    baseline = load_scenario(circle, ["controller.kind=baseline"])
     assert baseline.reference.gains.kd_velocity == BASELINE_DEFAULTS[
         "reference.gains.kd_velocity"]
     assert baseline.controller.gait_cycle == BASELINE_DEFAULTS[
         "controller.gait_cycle"]
     assert (proposed.reference.gains.kd_velocity
             != baseline.reference.gains.kd_velocity)
+    # Both controllers get the rocking schedule (issue 19: the reference's
+    # mechanisms are shared, their gains tuned for each).
     assert proposed.reference.kd_velocity_schedule == "rocking"
-    assert baseline.reference.kd_velocity_schedule == "constant"
+    assert baseline.reference.kd_velocity_schedule == "rocking"
     # A value the scenario sets wins over the baseline's default.
-    mine = load_scenario(BALL_FILE, ["controller.kind=baseline",
-                                     "reference.gains.kd_velocity=0.7"])
+    mine = load_scenario(circle, ["controller.kind=baseline",
+                                  "reference.gains.kd_velocity=0.7"])
     assert mine.reference.gains.kd_velocity == 0.7
     assert mine.controller.gait_cycle == BASELINE_DEFAULTS[
         "controller.gait_cycle"]
+
+
+@pytest.mark.parametrize("scenario, kind", [
+    ("ball_hold.yaml", "hold"), ("ball_ramp.yaml", "ramp"),
+    ("ball_circle.yaml", "circle"), ("ball_line.yaml", "line")])
+def test_the_baseline_is_tuned_for_its_task(scenario, kind):
+    from drake_ballbot.scenario import (
+        BASELINE_TASK_DEFAULTS,
+        baseline_defaults,
+    )
+    loaded = load_scenario(DIAGRAMS / scenario, ["controller.kind=baseline"])
+    assert loaded.reference.kind == kind
+    expected = baseline_defaults(kind)
+    assert loaded.reference.gains.kp_velocity == expected[
+        "reference.gains.kp_velocity"]
+    assert loaded.controller.wbic.floating_base_weight == expected[
+        "controller.wbic.floating_base_weight"]
+    assert (kind in BASELINE_TASK_DEFAULTS) == (
+        expected["controller.gait_cycle"]
+        != baseline_defaults("circle")["controller.gait_cycle"])
+    # The task follows an override of reference.kind.
+    moved = load_scenario(DIAGRAMS / "ball_hold.yaml", [
+        "controller.kind=baseline", f"reference.kind={kind}"])
+    assert moved.controller.gait_cycle == expected["controller.gait_cycle"]
 
 
 def test_flat_ground_keeps_the_plain_defaults():
     """The baseline's defaults were searched on the ball; the flat-ground
     stack (controller.kind baseline too) keeps the gains it was tuned
     with, and gets the ball's once the ball is set."""
-    from drake_ballbot.scenario import BASELINE_DEFAULTS, Scenario
+    from drake_ballbot.scenario import Scenario, baseline_defaults
     plain = Scenario()
     flat = load_scenario(DIAGRAMS / "flat_bound.yaml")
     assert flat.controller.kind == "baseline" and flat.ball is None
@@ -363,5 +390,5 @@ def test_flat_ground_keeps_the_plain_defaults():
     assert (flat.controller.wbic.floating_base_weight
             == plain.controller.wbic.floating_base_weight)
     on_ball = load_scenario(DIAGRAMS / "flat_bound.yaml", ["ball.radius=1.0"])
-    assert on_ball.controller.gait_cycle == BASELINE_DEFAULTS[
-        "controller.gait_cycle"]
+    assert on_ball.controller.gait_cycle == baseline_defaults(
+        on_ball.reference.kind)["controller.gait_cycle"]

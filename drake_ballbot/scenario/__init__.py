@@ -26,6 +26,7 @@ from drake_ballbot.scenario.controller import (
     ABLATIONS,
     BALL_CONTACT_MODES,
     BASELINE_DEFAULTS,
+    BASELINE_TASK_DEFAULTS,
     CONTROLLER_KINDS,
     DEFAULT_PARTS,
     GAITS,
@@ -40,6 +41,7 @@ from drake_ballbot.scenario.controller import (
     StandConfig,
     SwingConfig,
     WbicConfig,
+    baseline_defaults,
     expand_parts,
     with_baseline_defaults,
 )
@@ -88,6 +90,7 @@ from drake_ballbot.scenario.yaml_text import parse_yaml
 
 __all__ = [
     "ABLATIONS", "BALL_CONTACT_MODES", "BALL_REFERENCES", "BASELINE_DEFAULTS",
+    "BASELINE_TASK_DEFAULTS",
     "DEFAULT_PARTS", "PAPER_PARTS", "PART_GROUPS", "PART_NAMES", "PARTS",
     "REFERENCE_PARTS",
     "CONTACT_APPROXIMATIONS", "CONTROLLER_KINDS", "ESTIMATION_KINDS",
@@ -99,8 +102,8 @@ __all__ = [
     "JointSensorsConfig", "MetricsConfig", "MpcConfig", "OutputConfig",
     "PlantConfig", "Push", "ReferenceConfig", "Scenario", "ScenarioError",
     "SensorsConfig", "StandConfig", "SwingConfig", "WbicConfig",
-    "diagrams_dir", "dump_scenario", "expand_parts", "load_scenario",
-    "parse_yaml",
+    "baseline_defaults", "diagrams_dir", "dump_scenario", "expand_parts",
+    "load_scenario", "parse_yaml",
     "resolve_scenario_path", "scenario_files", "scenario_from_data",
     "validate", "waypoints_path", "with_baseline_defaults",
 ]

@@ -300,10 +300,10 @@ class ControllerConfig:
 
 # The baseline's own gains (docs/design.md, "The baseline's own gains"): the
 # defaults of these keys when controller.kind is baseline on the ball, found
-# by examples/baseline_search.py on the ball.  A value the scenario sets
-# wins.  Flat ground keeps the plain defaults: the flat-ground stack (also
-# controller.kind baseline) was tuned with them, and the ball's swing gain
-# and gait cycle slow a flat bound at 0.5 m/s to 0.2 m/s.
+# by examples/baseline_search.py on the hold and the circle.  A value the
+# scenario sets wins.  Flat ground keeps the plain defaults: the flat-ground
+# stack (also controller.kind baseline) was tuned with them, and the ball's
+# swing gain and gait cycle slow a flat bound at 0.5 m/s to 0.2 m/s.
 BASELINE_DEFAULTS = {
     "reference.gains.kp_velocity": 3.14,
     "reference.gains.kd_velocity": 2.52,
@@ -312,17 +312,43 @@ BASELINE_DEFAULTS = {
     "controller.wbic.floating_base_weight": 2.30,
     "controller.gait_cycle": 0.259,
 }
+# The baseline tuned for the tasks it is compared on (the paper tunes each
+# controller's ball-tracking PD separately): by reference.kind, the gains a
+# `ballbot sweep` search found for the stabilization map (hold) and the
+# speed ramp, over BASELINE_DEFAULTS (which hold the circle, where these
+# fall; docs/design.md "The baseline's own gains").
+BASELINE_TASK_DEFAULTS = {
+    "hold": {
+        "reference.gains.kp_velocity": 4.449,
+        "reference.gains.kd_velocity": 2.422,
+        "reference.gains.kp_path": 0.254,
+        "controller.swing.velocity_gain": 0.03247,
+        "controller.wbic.floating_base_weight": 2.237,
+        "controller.gait_cycle": 0.2217,
+    },
+}
+BASELINE_TASK_DEFAULTS["ramp"] = dict(BASELINE_TASK_DEFAULTS["hold"])
+
+
+def baseline_defaults(reference_kind):
+    """The baseline's default gains on the ball for this reference.kind
+    ("" is the hold)."""
+    return {**BASELINE_DEFAULTS,
+            **BASELINE_TASK_DEFAULTS.get(reference_kind or "hold", {})}
 
 
 def with_baseline_defaults(data):
-    """`data` with BASELINE_DEFAULTS filled in where a baseline scenario on
-    the ball leaves those keys unset."""
+    """`data` with the baseline's defaults for its reference.kind
+    (baseline_defaults) filled in where a baseline scenario on the ball
+    leaves those keys unset."""
     controller = data.get("controller")
     if (data.get("ball") is None or not isinstance(controller, dict)
             or controller.get("kind") != "baseline"):
         return data
+    reference = data.get("reference")
+    kind = reference.get("kind", "") if isinstance(reference, dict) else ""
     data = copy.deepcopy(data)
-    for key, value in BASELINE_DEFAULTS.items():
+    for key, value in baseline_defaults(kind).items():
         node = data
         *sections, leaf = key.split(".")
         for section in sections:
