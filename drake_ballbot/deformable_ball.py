@@ -1,0 +1,367 @@
+"""A deformable ball: a soft FEM solid (Drake's DeformableModel) on a box.
+
+Issue 20, part 2: the pieces a scene needs to put a deformable ball in the
+plant instead of the rigid one, as functions (the scene itself is not
+changed here):
+
+- `add_deformable_ball(plant, ...)` registers a sphere meshed by Drake as a
+  linear-tetrahedron FEM body, with the mass density that gives the stated
+  mass on *that* mesh (a coarse mesh holds much less than 4/3 pi R^3), and
+  returns a `DeformableBall` with what a caller needs (ids, the reference
+  nodes, their lumped masses);
+- `modulus_for_sag(load, radius, sag)` chooses Young's modulus so that the
+  solid sags as much as another ball model (the `inflated` one) under the
+  same load, from Hertz's sphere-on-plane contact;
+- `check_resolution(radius, hint)` and `check_contact_approximation(...)`
+  refuse, with one line naming the scenario key, a mesh too fine to run and
+  a plant SAP cannot serve (Drake throws at registration, naming no key);
+- `add_box_ground(plant, friction)`: a rigid HalfSpace does not touch
+  deformable bodies (Drake warns and reports no contact), so the ground is
+  a large box whose top face is z = 0;
+- `add_deformable_contact_properties(props, hint)`: what a rigid geometry's
+  proximity properties need so that it touches the FEM ball (friction and a
+  resolution hint), for the feet, legs and trunk.
+
+The ball's plant state in the rigid layout (13) comes from the
+`DeformableBallState` system (deformable_ball_state.py), fed by the plant's
+`deformable_body_configuration` output port.
+
+Mesh (Drake's `MakeSphereVolumeMesh`, dense interior vertices): an
+octahedron refined L times, L = max(0, ceil(log2(pi / asin(h / 2R))) - 2)
+for a resolution hint h, with (2n + 1)(2n^2 + 2n + 3)/3 vertices, n = 2^L:
+7, 25, 129, 833, 6017 for L = 0..4, and 8^(L+1) tetrahedra. Its volume is
+0.318, 0.703, 0.911, 0.977 of the sphere's for L = 0..3.
+
+Cost, the 0.325 m, 1 kg ball under a 9 kg rigid box on the box ground, 1 ms
+step, lagged, linear corotated, CPU time of one process (2-core machine,
+2026-12-17): 25 vertices 1.1 ms per step (0.9 x real time), 129 vertices
+5.2 ms (0.19 x), 833 vertices 135 ms (0.007 x); SAP costs the same as
+lagged. So `MAX_VERTICES` allows L <= 2.
+"""
+
+import dataclasses as dc
+import math
+
+import numpy as np
+from pydrake.geometry import (
+    AddContactMaterial,
+    AddRigidHydroelasticProperties,
+    Box,
+    GeometryInstance,
+    IllustrationProperties,
+    Rgba,
+    ProximityProperties,
+    SceneGraph,
+    Sphere,
+)
+from pydrake.math import RigidTransform
+from pydrake.multibody.fem import DeformableBodyConfig, MaterialModel
+from pydrake.multibody.plant import CoulombFriction
+
+from drake_ballbot.scenario.schema import ScenarioError
+
+MAX_VERTICES = 400   # L <= 2 (129 vertices); L = 3 has 833 and runs ~1/100 x
+MIN_VERTICES = 25    # L >= 1; L = 0 is an octahedron (7 vertices), no ball
+SAP_APPROXIMATIONS = ("sap", "lagged", "similar")
+DEFAULT_HINT_FRACTION = 0.5   # of R: L = 2, 129 vertices
+GROUND_SIZE = 60.0            # m, edge of the box ground (as scene's visual)
+GROUND_THICKNESS = 1.0        # m
+GROUND_COLOR = np.array([0.55, 0.6, 0.55, 1.0])
+BALL_COLOR = np.array([0.95, 0.55, 0.15, 1.0])
+
+
+@dc.dataclass(frozen=True)
+class DeformableBall:
+    """What `add_deformable_ball` registered.
+
+    Attributes:
+        body_id: DeformableBodyId (plant.deformable_model().GetBody(body_id)).
+        geometry_id: its GeometryId, the key of the ball's vertex positions
+            in the plant's `deformable_body_configuration` output.
+        radius, mass: as asked (m, kg); mass_density = mass / mesh_volume.
+        mesh_volume: volume of the tetrahedral mesh (m^3).
+        reference_positions: (N, 3) node positions at registration, world.
+        vertex_masses: (N,) lumped masses (kg): each tetrahedron's mass
+            split equally among its four nodes, which is what Drake's
+            one-point quadrature uses for the centre of mass.
+        tetrahedra: (8^(L+1), 4) node indices of the elements.
+    """
+    body_id: object
+    geometry_id: object
+    radius: float
+    mass: float
+    mass_density: float
+    mesh_volume: float
+    reference_positions: np.ndarray
+    vertex_masses: np.ndarray
+    tetrahedra: np.ndarray
+
+    @property
+    def num_vertices(self):
+        return len(self.vertex_masses)
+
+    def rotational_inertia(self):
+        """I about the reference centroid (3x3, kg m^2) of the lumped masses:
+        the inertia the rigid-ball consumers should use for this mesh:
+        about x and y 1.043 (129 vertices) or 1.131 (25) times a solid
+        sphere's 2/5 m R^2, about z 1.047 or 1.154 (Drake's refinement is
+        not symmetric in z)."""
+        m = self.vertex_masses
+        r = self.reference_positions - m @ self.reference_positions / m.sum()
+        return (np.eye(3) * np.sum(m * np.sum(r * r, axis=1))
+                - (m[:, None] * r).T @ r)
+
+
+def sphere_refinement_level(radius, resolution_hint):
+    """How many times Drake refines the octahedron for this hint (its
+    MakeSphereVolumeMesh: the equator's 4 * 2^L chords no longer than the
+    hint)."""
+    edge = min(resolution_hint, 2.0 * radius)
+    return max(0, math.ceil(math.log2(math.pi / math.asin(
+        edge / (2.0 * radius)))) - 2)
+
+
+def sphere_vertex_count(radius, resolution_hint):
+    """Vertices of Drake's sphere mesh: the points of |x|+|y|+|z| <= n on an
+    integer lattice, n = 2^L."""
+    n = 2 ** sphere_refinement_level(radius, resolution_hint)
+    return (2 * n + 1) * (2 * n * n + 2 * n + 3) // 3
+
+
+def resolution_hint_range(radius):
+    """(lowest, highest) hint allowed: 2R sin(pi/16) (129 vertices) up to,
+    not including, 2R sin(pi/4) (below it 25 vertices, at it 7)."""
+    return (2.0 * radius * math.sin(math.pi / 16),
+            2.0 * radius * math.sin(math.pi / 4))
+
+
+def default_resolution_hint(radius):
+    """0.5 R: the 129-vertex mesh, the finest the guard allows."""
+    return DEFAULT_HINT_FRACTION * radius
+
+
+def check_resolution(radius, resolution_hint, origin="scenario"):
+    """Refuses a hint whose mesh is too fine to run (more than MAX_VERTICES)
+    or too coarse to be a ball (fewer than MIN_VERTICES), naming the key
+    `ball.resolution_hint` and the allowed range; returns the vertex count.
+    The count is Drake's own (same formula), so nothing is meshed here."""
+    if not resolution_hint > 0.0:
+        raise ScenarioError(
+            f"{origin}: ball.resolution_hint must be > 0 for a deformable "
+            f"ball, got {resolution_hint}")
+    count = sphere_vertex_count(radius, resolution_hint)
+    if MIN_VERTICES <= count <= MAX_VERTICES:
+        return count
+    low, high = resolution_hint_range(radius)
+    what = ("more than the", "at most") if count > MAX_VERTICES else (
+        "fewer than the", "at least")
+    limit = MAX_VERTICES if count > MAX_VERTICES else MIN_VERTICES
+    raise ScenarioError(
+        f"{origin}: ball.resolution_hint {resolution_hint:g} m meshes the "
+        f"{radius:g} m deformable ball with {count} vertices, {what[0]} "
+        f"{limit} allowed; use {low:.4g} <= ball.resolution_hint < "
+        f"{high:.4g} m ({MIN_VERTICES}-{MAX_VERTICES} vertices)")
+
+
+def check_contact_approximation(discrete_contact_approximation, time_step,
+                                origin="scenario"):
+    """Refuses a plant a DeformableModel cannot run in: it needs a discrete
+    plant (time_step > 0) whose contact approximation is one SAP solves
+    (sap, lagged, similar; Drake 1.58 has no other, but a scenario may
+    name one). Drake refuses a continuous plant at registration with a
+    message that does not name the scenario key."""
+    if not time_step > 0.0:
+        raise ScenarioError(
+            f"{origin}: plant.time_step must be > 0 (a discrete plant) for a "
+            f"deformable ball, got {time_step}")
+    if discrete_contact_approximation not in SAP_APPROXIMATIONS:
+        raise ScenarioError(
+            f"{origin}: plant.discrete_contact_approximation "
+            f"{discrete_contact_approximation!r} cannot run a deformable "
+            f"ball; use one of {', '.join(SAP_APPROXIMATIONS)}")
+
+
+def plant_contact_approximation(plant):
+    """The plant's discrete contact approximation as the scenario spells it
+    ('lagged', ...); '' when the plant has none of SAP's."""
+    name = plant.get_discrete_contact_approximation().name   # kLagged, ...
+    return name[1:].lower() if name.startswith("k") else ""
+
+
+def modulus_for_sag(load_n, radius, sag_m, poissons_ratio=0.45):
+    """Young's modulus E (Pa) of a solid ball of radius R that sags by
+    `sag_m` under `load_n` on a rigid plane.
+
+    Hertz, sphere on a rigid half-space: F = (4/3) E* sqrt(R) d^(3/2) with
+    E* = E / (1 - nu^2) and d the approach of the centre to the plane, so
+    E = 3 F (1 - nu^2) / (4 sqrt(R) d^(3/2)). The sag is the drop of the
+    ball's centre under the load F at its ground contact.
+
+    Hertz assumes a small contact on a continuum; the FEM ball's sag is
+    its coarse mesh's (stiffer than the continuum) plus the contact's own
+    penetration (Drake's deformable contact is a penalty of 1e8 Pa/m over
+    the contact polygons' area, and the mesh touches down on a vertex).
+    Measured centre sag under 98.1 N (1 kg ball, 9 kg on top, R 0.325 m,
+    nu 0.45) against Hertz's:
+
+        vertices  E (Pa)  FEM sag   Hertz    of which contact penetration
+        129       3e4     22.2 mm   22.8 mm  4.4 mm
+        129       1e5     11.5 mm   10.2 mm  6.2 mm
+        129       3e5      8.6 mm    4.9 mm  6.9 mm
+        25        3e4     20.5 mm   22.8 mm  10.2 mm
+        25        1e5     14.1 mm   10.2 mm  11.0 mm
+        833       1e5     10.1 mm   10.2 mm  2.3 mm
+
+    So at 129 vertices Hertz's modulus gives the asked sag within about
+    15 % for sags of 1 cm or more; below that the penetration (about 7 mm
+    at this load) is a floor no modulus removes.
+    """
+    if not (load_n > 0 and radius > 0 and sag_m > 0):
+        raise ValueError("load, radius and sag must be positive")
+    return (3.0 * load_n * (1.0 - poissons_ratio**2)
+            / (4.0 * math.sqrt(radius) * sag_m**1.5))
+
+
+def hertz_sag(load_n, radius, youngs_modulus, poissons_ratio=0.45):
+    """The inverse of `modulus_for_sag`: d = (3 F / (4 E* sqrt(R)))^(2/3)."""
+    e_star = youngs_modulus / (1.0 - poissons_ratio**2)
+    return (3.0 * load_n / (4.0 * e_star * math.sqrt(radius)))**(2.0 / 3.0)
+
+
+def sphere_mesh(radius, resolution_hint):
+    """The VolumeMesh Drake makes for Sphere(radius) at this hint, centred
+    at the origin: meshed in a scratch SceneGraph with Drake's own mesher,
+    so that the mass density can be chosen for this mesh's volume before
+    the body is registered (the density is fixed at registration)."""
+    scene_graph = SceneGraph()
+    source = scene_graph.RegisterSource("deformable_ball_mesh")
+    instance = GeometryInstance(RigidTransform(), Sphere(radius), "ball")
+    instance.set_proximity_properties(ProximityProperties())
+    geometry = scene_graph.RegisterDeformableGeometry(
+        source, scene_graph.world_frame_id(), instance, resolution_hint)
+    return scene_graph.model_inspector().GetReferenceMesh(geometry)
+
+
+def mesh_arrays(mesh):
+    """(vertices (N, 3), tetrahedra (M, 4), tetrahedron volumes (M,))."""
+    vertices = np.array([mesh.vertex(i) for i in range(mesh.num_vertices())])
+    tets = np.array([[mesh.element(e).vertex(k) for k in range(4)]
+                     for e in range(mesh.num_elements())], dtype=int)
+    volumes = np.array([mesh.CalcTetrahedronVolume(e)
+                        for e in range(mesh.num_elements())])
+    return vertices, tets, volumes
+
+
+def lumped_masses(num_vertices, tetrahedra, volumes, density):
+    """Each tetrahedron's mass rho V_e split equally among its four nodes."""
+    masses = np.zeros(num_vertices)
+    np.add.at(masses, tetrahedra.ravel(), np.repeat(density * volumes / 4, 4))
+    return masses
+
+
+def body_config(youngs_modulus, poissons_ratio, mass_density,
+                stiffness_damping=0.05, mass_damping=0.0,
+                material=MaterialModel.kLinearCorotated):
+    """The FEM material. Linear corotated: linear elasticity in a frame
+    that turns with each element, so right under the large rotations of a
+    rolling ball and for the small strains of a few centimetres' sag, and
+    about 4 times cheaper per step than Drake's default corotated model
+    (5 vs 21 ms CPU per 1 ms step at 129 vertices under a 9 kg load),
+    whose stiffness is re-linearized in every Newton iteration. The
+    stiffness damping (s) damps the mesh's ringing (Rayleigh: about
+    E stiffness_damping of viscosity)."""
+    config = DeformableBodyConfig()
+    config.set_youngs_modulus(youngs_modulus)
+    config.set_poissons_ratio(poissons_ratio)
+    config.set_mass_density(mass_density)
+    config.set_stiffness_damping_coefficient(stiffness_damping)
+    config.set_mass_damping_coefficient(mass_damping)
+    config.set_material_model(material)
+    return config
+
+
+def add_deformable_ball(plant, radius, mass, youngs_modulus, poissons_ratio,
+                        resolution_hint, friction, initial_position, *,
+                        stiffness_damping=0.05, mass_damping=0.0,
+                        material=MaterialModel.kLinearCorotated, name="ball",
+                        origin="scenario"):
+    """Registers a deformable sphere in `plant` (not yet finalized); returns
+    a DeformableBall.
+
+    `initial_position` is the centre (x, y, z) in world (on the ground:
+    z = radius). The mass density is mass / (the mesh's volume), so the
+    FEM body holds exactly `mass`. The guards run first, so a bad hint or
+    plant is refused with the scenario key before Drake sees it.
+    """
+    check_resolution(radius, resolution_hint, origin)
+    check_contact_approximation(plant_contact_approximation(plant),
+                                plant.time_step(), origin)
+    vertices, tets, volumes = mesh_arrays(sphere_mesh(radius,
+                                                      resolution_hint))
+    mesh_volume = float(volumes.sum())
+    density = mass / mesh_volume
+    X_WG = RigidTransform(np.asarray(initial_position, dtype=float))
+    instance = GeometryInstance(X_WG, Sphere(radius), name)
+    props = ProximityProperties()
+    AddContactMaterial(friction=CoulombFriction(friction, friction),
+                       properties=props)
+    instance.set_proximity_properties(props)
+    illustration = IllustrationProperties()
+    illustration.AddProperty("phong", "diffuse", Rgba(*BALL_COLOR))
+    instance.set_illustration_properties(illustration)
+    config = body_config(youngs_modulus, poissons_ratio, density,
+                         stiffness_damping, mass_damping, material)
+    model = plant.mutable_deformable_model()
+    body_id = model.RegisterDeformableBody(instance, config, resolution_hint)
+    reference = model.GetReferencePositions(body_id).reshape(-1, 3)
+    expected = vertices + X_WG.translation()
+    if reference.shape != expected.shape or not np.allclose(
+            reference, expected, atol=1e-9):
+        raise RuntimeError("Drake's mesh of the ball differs from the one "
+                           "its mass density was computed for")
+    return DeformableBall(
+        body_id=body_id, geometry_id=model.GetGeometryId(body_id),
+        radius=radius, mass=mass, mass_density=density,
+        mesh_volume=mesh_volume, reference_positions=reference,
+        vertex_masses=lumped_masses(len(reference), tets, volumes, density),
+        tetrahedra=tets)
+
+
+def add_deformable_contact_properties(props, resolution_hint):
+    """Adds to a rigid geometry's ProximityProperties what it needs to touch
+    a deformable body besides friction (AddContactMaterial): a resolution
+    hint in the hydroelastic group, the edge length with which Drake
+    tessellates the rigid shape for deformable contact (a Box ignores it;
+    spheres and capsules use it). Only the hint: no compliance type, so the
+    geometry's rigid contacts stay what they were (point contact unless it
+    already was hydroelastic)."""
+    if not props.HasProperty("hydroelastic", "resolution_hint"):
+        props.AddProperty("hydroelastic", "resolution_hint",
+                          float(resolution_hint))
+    return props
+
+
+def add_box_ground(plant, friction, *, size=GROUND_SIZE,
+                   thickness=GROUND_THICKNESS, dissipation=5.0,
+                   point_stiffness=1e6, resolution_hint=0.1):
+    """The ground as a rigid box on the world body, top face at z = 0, with
+    collision and visual geometry; returns its collision GeometryId.
+
+    A HalfSpace does not touch deformable bodies, a box does; it carries the
+    same contact material as the scene's half-space ground (friction,
+    dissipation, point stiffness, rigid hydroelastic) with the resolution
+    hint deformable contact needs, so the robot's contacts see it as before.
+    """
+    props = ProximityProperties()
+    AddContactMaterial(dissipation=dissipation,
+                       point_stiffness=point_stiffness,
+                       friction=CoulombFriction(friction, friction),
+                       properties=props)
+    AddRigidHydroelasticProperties(resolution_hint, props)
+    X_WG = RigidTransform([0.0, 0.0, -thickness / 2])
+    box = Box(size, size, thickness)
+    geometry = plant.RegisterCollisionGeometry(
+        plant.world_body(), X_WG, box, "ground_collision", props)
+    plant.RegisterVisualGeometry(plant.world_body(), X_WG, box,
+                                 "ground_visual", GROUND_COLOR)
+    return geometry
