@@ -68,23 +68,26 @@ def centroid(positions, masses):
 
 def best_fit_rotation(reference, current, masses):
     """The rotation R minimising sum m_i |R r0_i - r_i|^2 (Kabsch), r0 and
-    r the (N, 3) nodes about their own centroids."""
-    H = (masses[:, None] * reference).T @ current
-    U, _, Vt = np.linalg.svd(H)
-    d = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
-    return Vt.T @ np.diag([1.0, 1.0, d]) @ U.T
+    r the (N, 3) nodes about their own centroids: from the SVD
+    H = sum m_i r0_i r_i^T = U S V^T, R = V U^T, or with V's last column
+    negated when that is a reflection (det -1)."""
+    U, _, Vt = np.linalg.svd((masses[:, None] * reference).T @ current)
+    R = Vt.T @ U.T
+    if np.linalg.det(R) < 0.0:
+        R = (Vt.T * [1.0, 1.0, -1.0]) @ U.T
+    return R
 
 
 def least_squares_spin(relative_positions, relative_velocities, masses):
     """w minimising sum m_i |v_i - w x r_i|^2 (r_i, v_i about the centroid):
     the lumped inertia I = sum m_i (|r_i|^2 1 - r_i r_i^T) times w equals
     the angular momentum sum m_i r_i x v_i."""
-    r = relative_positions
-    m = masses
-    inertia = (np.eye(3) * np.sum(m * np.sum(r * r, axis=1))
-               - (m[:, None] * r).T @ r)
-    momentum = np.sum(m[:, None] * np.cross(r, relative_velocities), axis=0)
-    return np.linalg.solve(inertia, momentum)
+    weighted = masses[:, None] * relative_positions
+    S = weighted.T @ relative_positions
+    M = weighted.T @ relative_velocities        # sum m_i r_i v_i^T
+    momentum = np.array([M[1, 2] - M[2, 1], M[2, 0] - M[0, 2],
+                         M[0, 1] - M[1, 0]])
+    return np.linalg.solve(np.trace(S) * np.eye(3) - S, momentum)
 
 
 def step_velocities(previous, positions, masses, time_step):
@@ -101,12 +104,11 @@ def step_velocities(previous, positions, masses, time_step):
 
 def ball_state_from_nodes(positions, previous, reference, masses, time_step):
     """The 13-vector from current and previous (N, 3) node positions
-    (previous None: at rest)."""
+    (previous None: at rest); `reference` about its own centroid."""
     c = centroid(positions, masses)
-    R = best_fit_rotation(reference - centroid(reference, masses),
-                          positions - c, masses)
     x = np.zeros(BALL_STATE_SIZE)
-    x[:4] = rotation_to_quaternion(R)
+    x[:4] = rotation_to_quaternion(best_fit_rotation(reference,
+                                                     positions - c, masses))
     x[4:7] = c
     if previous is not None:
         x[7:13] = step_velocities(previous, positions, masses, time_step)
@@ -123,6 +125,8 @@ class DeformableBallState(LeafSystem):
         self._geometry_id = geometry_id
         self._reference = np.asarray(reference_positions, dtype=float)
         self._masses = np.asarray(vertex_masses, dtype=float)
+        self._reference_centred = self._reference - centroid(
+            self._reference, self._masses)
         self._h = float(time_step)
         self._n = self._reference.size
         self._nodes = self.DeclareAbstractInputPort(
@@ -153,11 +157,14 @@ class DeformableBallState(LeafSystem):
 
     def _calc_ball_state(self, context, output: BasicVector):
         memory = context.get_discrete_state(self._memory).value()
-        x = ball_state_from_nodes(
-            self._positions(context).reshape(-1, 3), None, self._reference,
-            self._masses, self._h)
+        previous = None
         if memory[0] >= 2.0:
-            x[7:13] = step_velocities(memory[1:1 + self._n].reshape(-1, 3),
-                                      memory[1 + self._n:].reshape(-1, 3),
-                                      self._masses, self._h)
+            previous = memory[1:1 + self._n].reshape(-1, 3)
+            positions = memory[1 + self._n:].reshape(-1, 3)
+        x = ball_state_from_nodes(
+            self._positions(context).reshape(-1, 3), None,
+            self._reference_centred, self._masses, self._h)
+        if previous is not None:
+            x[7:13] = step_velocities(previous, positions, self._masses,
+                                      self._h)
         output.SetFromVector(x)
