@@ -34,9 +34,12 @@ for a resolution hint h, with (2n + 1)(2n^2 + 2n + 3)/3 vertices, n = 2^L:
 
 Cost, the 0.325 m, 1 kg ball under a 9 kg rigid box on the box ground, 1 ms
 step, lagged, linear corotated, CPU time of one process (2-core machine,
-2026-12-17): 25 vertices 1.1 ms per step (0.9 x real time), 129 vertices
-5.2 ms (0.19 x), 833 vertices 135 ms (0.007 x); SAP costs the same as
-lagged. So `MAX_VERTICES` allows L <= 2.
+load average about 4, 2026-12-17): 25 vertices 1.1 ms per step (0.9 x real
+time), 129 vertices 5.2 ms (0.19 x), 833 vertices 135 ms (0.007 x); SAP
+costs the same as lagged. So `MAX_VERTICES` allows L <= 2. Measured with
+
+    python benchmarks/deformable_ball_timing.py --hint 0.26 0.1625
+    python benchmarks/deformable_ball_timing.py --hint 0.1 --allow-fine
 """
 
 import dataclasses as dc

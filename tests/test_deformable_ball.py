@@ -6,7 +6,9 @@ and a plant SAP cannot serve, naming the scenario key; Hertz's modulus for
 a sag inverts; DeformableBallState, driven through its ports by a rigidly
 moving node set, returns that motion's quaternion, position, velocity and
 spin, and on a real FEM ball spinning in zero gravity the plant's own
-centre of mass, velocity and effective spin; and the coarsest ball dropped
+centre of mass, velocity and effective spin; in free fall its velocity
+lags the state by the half step (or, without the plant's sampled output
+ports, the step and a half) its docstring says; and the coarsest ball dropped
 on the box ground settles below R with the contact carrying m g."""
 
 import math
@@ -37,11 +39,12 @@ FINE = 0.5 * R   # 129 vertices, the finest allowed
 COARSE = 0.8 * R  # 25 vertices, the coarsest allowed
 
 
-def _plant(time_step=H, approximation="lagged"):
+def _plant(time_step=H, approximation="lagged", sampled=True):
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(
         MultibodyPlantConfig(time_step=time_step,
-                             discrete_contact_approximation=approximation),
+                             discrete_contact_approximation=approximation,
+                             use_sampled_output_ports=sampled),
         builder)
     return builder, plant, scene_graph
 
@@ -262,6 +265,28 @@ def test_spinning_fem_ball_in_zero_gravity():
     turned = quaternion_to_rotation(x[:4])
     error = log_so3(turned.T @ exp_so3(spin * steps * H))
     assert np.linalg.norm(error) < 1e-5
+
+
+@pytest.mark.parametrize("sampled, lag", [(True, 0.5), (False, 1.5)])
+def test_velocity_lags_the_state_as_documented(sampled, lag):
+    """In free fall the nodes' mean velocity over a step is exact, so the
+    state's v pins which step it is: with the plant's sampled output ports
+    (Drake's default) the last one, v = -g (t - h/2); without them the one
+    before, -g (t - 3h/2)."""
+    builder, plant, _ = _plant(sampled=sampled)
+    ball = _ball(plant, hint=COARSE, center=(0.0, 0.0, 1.0))
+    diagram, state = _build_diagram(builder, plant, ball)
+    context = diagram.CreateDefaultContext()
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    for steps in (5, 10):
+        simulator.AdvanceTo(steps * H)
+        x = state.get_output_port(0).Eval(
+            state.GetMyContextFromRoot(context))
+        assert x[12] == pytest.approx(-9.81 * (steps - lag) * H, abs=1e-9)
+        body = plant.deformable_model().GetBody(ball.body_id)
+        assert np.allclose(x[4:7], body.CalcCenterOfMassPositionInWorld(
+            plant.GetMyContextFromRoot(context)), atol=1e-12)
 
 
 def test_dropped_on_the_box_ground_settles():
