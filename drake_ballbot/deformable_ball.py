@@ -18,9 +18,9 @@ changed here):
 - `add_box_ground(plant, friction)`: a rigid HalfSpace does not touch
   deformable bodies (Drake warns and reports no contact), so the ground is
   a large box whose top face is z = 0;
-- `add_deformable_contact_properties(props, hint)`: what a rigid geometry's
-  proximity properties need so that it touches the FEM ball (friction and a
-  resolution hint), for the feet, legs and trunk.
+- `add_deformable_contact_properties(props, hint)`: the resolution hint
+  Drake's examples give rigid geometries that touch deformables (feet,
+  legs, trunk; 1.58 was measured not to need it).
 
 The ball's plant state in the rigid layout (13) comes from the
 `DeformableBallState` system (deformable_ball_state.py), fed by the plant's
@@ -331,13 +331,16 @@ def add_deformable_ball(plant, radius, mass, youngs_modulus, poissons_ratio,
 
 
 def add_deformable_contact_properties(props, resolution_hint):
-    """Adds to a rigid geometry's ProximityProperties what it needs to touch
-    a deformable body besides friction (AddContactMaterial): a resolution
-    hint in the hydroelastic group, the edge length with which Drake
-    tessellates the rigid shape for deformable contact (a Box ignores it;
-    spheres and capsules use it). Only the hint: no compliance type, so the
-    geometry's rigid contacts stay what they were (point contact unless it
-    already was hydroelastic)."""
+    """Adds to a rigid geometry's ProximityProperties the resolution hint
+    (hydroelastic group) with which Drake's examples tessellate rigid
+    shapes for deformable contact; friction must be there already
+    (AddContactMaterial). In pydrake 1.58 a Sphere, a Capsule and a Box
+    were measured to touch the FEM ball with or without it (the same
+    forces), so this is for Drake versions that need it. Only the hint: no
+    compliance type, so the geometry's rigid contacts stay what they were.
+    A rigid geometry that starts deep inside the ball is not pushed out
+    (a capsule placed 5 cm into it fell through): start feet on or above
+    the mesh, whose facets lie inside the sphere."""
     if not props.HasProperty("hydroelastic", "resolution_hint"):
         props.AddProperty("hydroelastic", "resolution_hint",
                           float(resolution_hint))
