@@ -8,7 +8,8 @@ moving node set, returns that motion's quaternion, position, velocity and
 spin, and on a real FEM ball spinning in zero gravity the plant's own
 centre of mass, velocity and effective spin; in free fall its velocity
 lags the state by the half step (or, without the plant's sampled output
-ports, the step and a half) its docstring says; and the coarsest ball dropped
+ports, the step and a half) its docstring says; a ball set rolling on the
+box ground reads as rolling without slip; and the coarsest ball dropped
 on the box ground settles below R with the contact carrying m g."""
 
 import math
@@ -287,6 +288,40 @@ def test_velocity_lags_the_state_as_documented(sampled, lag):
         body = plant.deformable_model().GetBody(ball.body_id)
         assert np.allclose(x[4:7], body.CalcCenterOfMassPositionInWorld(
             plant.GetMyContextFromRoot(context)), atol=1e-12)
+
+
+def test_rolling_ball_state_is_rolling_without_slip():
+    """The 129-vertex ball set rolling at 0.5 m/s on the box ground: over
+    0.3 s its state's spin and velocity agree with rolling without slip
+    (w_y R / v_x within 1.00-1.02 measured, 0.98-1.04 allowed: the facets
+    make it bump, 3.5 mm in height), the spin is Drake's effective one and
+    the centre moves about 0.15 m."""
+    builder, plant, _ = _plant()
+    db.add_box_ground(plant, 1.0)
+    ball = _ball(plant, hint=FINE, center=(0.0, 0.0, R))
+    diagram, state = _build_diagram(builder, plant, ball)
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    speed = 0.5
+    spin = np.array([0.0, speed / R, 0.0])
+    r = ball.reference_positions - ball.vertex_masses @ (
+        ball.reference_positions) / MASS
+    model = plant.deformable_model()
+    model.SetPositionsAndVelocities(
+        plant_context, ball.body_id, ball.reference_positions.T,
+        (np.cross(spin, r) + [speed, 0.0, 0.0]).T)
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    body = model.GetBody(ball.body_id)
+    ratios = []
+    for t in (0.1, 0.2, 0.3):
+        simulator.AdvanceTo(t)
+        x = state.get_output_port(0).Eval(state.GetMyContextFromRoot(context))
+        ratios.append(x[8] * R / x[10])
+        effective = body.CalcEffectiveAngularVelocity(plant_context)
+        assert np.linalg.norm(x[7:10] - effective) < 0.02
+    assert 0.98 < np.mean(ratios) < 1.04, ratios
+    assert x[4] == pytest.approx(speed * 0.3, abs=0.02)
 
 
 def test_dropped_on_the_box_ground_settles():
