@@ -52,8 +52,8 @@ from pydrake.geometry import (
     Box,
     GeometryInstance,
     IllustrationProperties,
-    Rgba,
     ProximityProperties,
+    Rgba,
     SceneGraph,
     Sphere,
 )
@@ -63,7 +63,7 @@ from pydrake.multibody.plant import CoulombFriction
 
 from drake_ballbot.scenario.schema import ScenarioError
 
-MAX_VERTICES = 400   # L <= 2 (129 vertices); L = 3 has 833 and runs ~1/100 x
+MAX_VERTICES = 400   # L <= 2 (129 vertices); L = 3 has 833, runs 0.007 x
 MIN_VERTICES = 25    # L >= 1; L = 0 is an octahedron (7 vertices), no ball
 SAP_APPROXIMATIONS = ("sap", "lagged", "similar")
 DEFAULT_HINT_FRACTION = 0.5   # of R: L = 2, 129 vertices
@@ -88,6 +88,7 @@ class DeformableBall:
             split equally among its four nodes, which is what Drake's
             one-point quadrature uses for the centre of mass.
         tetrahedra: (8^(L+1), 4) node indices of the elements.
+        element_masses: (8^(L+1),) rho V_e (kg).
     """
     body_id: object
     geometry_id: object
@@ -98,19 +99,25 @@ class DeformableBall:
     reference_positions: np.ndarray
     vertex_masses: np.ndarray
     tetrahedra: np.ndarray
+    element_masses: np.ndarray
 
     @property
     def num_vertices(self):
         return len(self.vertex_masses)
 
     def rotational_inertia(self):
-        """I about the reference centroid (3x3, kg m^2) of the lumped masses:
-        the inertia the rigid-ball consumers should use for this mesh:
-        about x and y 1.043 (129 vertices) or 1.131 (25) times a solid
-        sphere's 2/5 m R^2, about z 1.047 or 1.154 (Drake's refinement is
-        not symmetric in z)."""
-        m = self.vertex_masses
-        r = self.reference_positions - m @ self.reference_positions / m.sum()
+        """I about the centre of mass (3x3, kg m^2) as Drake's FEM dynamics
+        see a rigid rotation of the ball, for the rigid-ball consumers (the
+        controller's I_b): Drake's one-point quadrature puts each element's
+        mass at its centroid (its mass matrix, VolumetricElement::
+        PrecomputeMassMatrix, and its CalcEffectiveAngularVelocity), so I
+        is that of point masses rho V_e at the tetrahedra's centroids:
+        0.915 (129 vertices) or 0.713 (25) times a solid sphere's
+        2/5 m R^2 about x and y, 0.914 or 0.708 about z (Drake's refinement
+        is not symmetric in z); 0.978 at 833."""
+        m = self.element_masses
+        centroids = self.reference_positions[self.tetrahedra].mean(axis=1)
+        r = centroids - m @ centroids / m.sum()
         return (np.eye(3) * np.sum(m * np.sum(r * r, axis=1))
                 - (m[:, None] * r).T @ r)
 
@@ -327,7 +334,7 @@ def add_deformable_ball(plant, radius, mass, youngs_modulus, poissons_ratio,
         radius=radius, mass=mass, mass_density=density,
         mesh_volume=mesh_volume, reference_positions=reference,
         vertex_masses=lumped_masses(len(reference), tets, volumes, density),
-        tetrahedra=tets)
+        tetrahedra=tets, element_masses=density * volumes)
 
 
 def add_deformable_contact_properties(props, resolution_hint):

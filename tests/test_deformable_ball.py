@@ -89,16 +89,17 @@ def test_mass_and_volume(hint, vertices, volume_fraction):
     sphere = 4.0 / 3.0 * math.pi * R**3
     assert mesh.CalcVolume() / sphere == pytest.approx(volume_fraction,
                                                        abs=1e-3)
-    # The lumped inertia (what DeformableBallState's spin fit weighs with)
-    # is diagonal, the same about x and y, 0.4 % (129 vertices) or 2 % (25)
-    # more about z, and 4 % (129) or 13-15 % (25) above a solid sphere's
-    # 2/5 m R^2: lumping puts the mass on the nodes, many on the surface.
+    # The inertia Drake's FEM gives a rigid rotation (point masses at the
+    # tetrahedra's centroids) is diagonal, the same about x and y, a little
+    # less about z, and 0.915 (129 vertices) or 0.713 (25) of a solid
+    # sphere's 2/5 m R^2: the mesh holds less mass near the surface.
     inertia = ball.rotational_inertia()
     diagonal = np.diag(inertia) / (0.4 * MASS * R**2)
     assert np.allclose(inertia, np.diag(np.diag(inertia)), atol=1e-15)
     assert diagonal[0] == pytest.approx(diagonal[1], rel=1e-12)
-    expected = {129: (1.0433, 1.0470), 25: (1.1313, 1.1542)}[vertices]
+    expected = {129: (0.9149, 0.9140), 25: (0.7133, 0.7076)}[vertices]
     assert diagonal[[0, 2]] == pytest.approx(expected, abs=1e-3)
+    assert ball.element_masses.sum() == pytest.approx(MASS, rel=1e-12)
 
 
 def test_guards_name_the_key():
@@ -227,6 +228,34 @@ def test_state_at_rest_is_the_registration_pose():
     body = plant.deformable_model().GetBody(ball.body_id)
     assert np.allclose(x[4:7], body.CalcCenterOfMassPositionInWorld(
         plant.GetMyContextFromRoot(context)), atol=1e-12)
+
+
+def test_rotational_inertia_is_drakes():
+    """Drake's effective angular velocity of an arbitrary node velocity
+    field is I^-1 H with its own inertia and momentum; with
+    `rotational_inertia()` and the momentum of the element masses at the
+    tetrahedra's centroids it is the same: Drake's FEM sees this inertia."""
+    builder, plant, _ = _plant()
+    ball = _ball(plant, center=(0.0, 0.0, 1.0))
+    diagram, _ = _build_diagram(builder, plant, ball)
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    velocities = np.random.default_rng(2).normal(
+        size=ball.reference_positions.shape)
+    model = plant.deformable_model()
+    model.SetPositionsAndVelocities(plant_context, ball.body_id,
+                                    ball.reference_positions.T, velocities.T)
+    m = ball.element_masses
+    centroids = ball.reference_positions[ball.tetrahedra].mean(axis=1)
+    centroid_velocities = velocities[ball.tetrahedra].mean(axis=1)
+    c = m @ centroids / MASS
+    v = m @ centroid_velocities / MASS
+    momentum = np.sum(m[:, None] * np.cross(centroids - c,
+                                            centroid_velocities - v), axis=0)
+    expected = np.linalg.solve(ball.rotational_inertia(), momentum)
+    effective = model.GetBody(ball.body_id).CalcEffectiveAngularVelocity(
+        plant_context)
+    assert np.allclose(effective, expected, rtol=1e-9, atol=1e-12)
 
 
 def test_spinning_fem_ball_in_zero_gravity():
