@@ -131,18 +131,37 @@ def sphere_refinement_level(radius, resolution_hint):
         edge / (2.0 * radius)))) - 2)
 
 
-def sphere_vertex_count(radius, resolution_hint):
-    """Vertices of Drake's sphere mesh: the points of |x|+|y|+|z| <= n on an
-    integer lattice, n = 2^L."""
-    n = 2 ** sphere_refinement_level(radius, resolution_hint)
+def level_vertex_count(level):
+    """Vertices of Drake's sphere mesh at refinement level L: the points of
+    |x|+|y|+|z| <= n on an integer lattice, n = 2^L."""
+    n = 2 ** level
     return (2 * n + 1) * (2 * n * n + 2 * n + 3) // 3
 
 
+def sphere_vertex_count(radius, resolution_hint):
+    """Vertices of the mesh Drake makes of Sphere(radius) at this hint."""
+    return level_vertex_count(sphere_refinement_level(radius,
+                                                      resolution_hint))
+
+
+def allowed_levels():
+    """The refinement levels whose vertex count the guard allows (1, 2)."""
+    return [level for level in range(9)
+            if MIN_VERTICES <= level_vertex_count(level) <= MAX_VERTICES]
+
+
+def level_hint_bound(radius, level):
+    """The smallest hint that meshes at `level` or coarser: 2R sin(pi /
+    2^(L+2)) (the level's chord at the equator)."""
+    return 2.0 * radius * math.sin(math.pi / 2 ** (level + 2))
+
+
 def resolution_hint_range(radius):
-    """(lowest, highest) hint allowed: 2R sin(pi/16) (129 vertices) up to,
-    not including, 2R sin(pi/4) (below it 25 vertices, at it 7)."""
-    return (2.0 * radius * math.sin(math.pi / 16),
-            2.0 * radius * math.sin(math.pi / 4))
+    """(lowest, highest) hint allowed, the highest not included: for levels
+    1-2, 2R sin(pi/16) (129 vertices) up to 2R sin(pi/4) (at it, 7)."""
+    levels = allowed_levels()
+    return (level_hint_bound(radius, levels[-1]),
+            level_hint_bound(radius, levels[0] - 1))
 
 
 def default_resolution_hint(radius):
@@ -166,11 +185,14 @@ def check_resolution(radius, resolution_hint, origin="scenario"):
     what = ("more than the", "at most") if count > MAX_VERTICES else (
         "fewer than the", "at least")
     limit = MAX_VERTICES if count > MAX_VERTICES else MIN_VERTICES
+    steps = ", ".join(
+        f"{level_vertex_count(L)} from {level_hint_bound(radius, L):.4g}"
+        for L in reversed(allowed_levels()))
     raise ScenarioError(
         f"{origin}: ball.resolution_hint {resolution_hint:g} m meshes the "
         f"{radius:g} m deformable ball with {count} vertices, {what[0]} "
         f"{limit} allowed; use {low:.4g} <= ball.resolution_hint < "
-        f"{high:.4g} m ({MIN_VERTICES}-{MAX_VERTICES} vertices)")
+        f"{high:.4g} m (vertices: {steps} m)")
 
 
 def check_contact_approximation(discrete_contact_approximation, time_step,

@@ -105,7 +105,8 @@ def test_mass_and_volume(hint, vertices, volume_fraction):
 def test_guards_name_the_key():
     with pytest.raises(ScenarioError, match=(
             r"ball\.resolution_hint 0\.1 m .* 833 vertices.*0\.1268 <= "
-            r"ball\.resolution_hint < 0\.4596 m \(25-400 vertices\)")):
+            r"ball\.resolution_hint < 0\.4596 m \(vertices: 129 from "
+            r"0\.1268, 25 from 0\.2487 m\)")):
         db.check_resolution(R, 0.1)
     with pytest.raises(ScenarioError, match=r"7 vertices, fewer than"):
         db.check_resolution(R, 0.5)
