@@ -31,12 +31,13 @@ Drake advances deformables with the midpoint rule, q(t) = q(t - h) +
 h (v(t - h) + v(t)) / 2, so v and w are the nodes' mean velocity over a
 step. Which step depends on the plant's sampled output ports
 (`MultibodyPlantConfig.use_sampled_output_ports`): with them (Drake's
-default, and scene.py's) the plant's step is an unrestricted update that
-runs before this system's discrete update, so the newer memory is the
-configuration the state holds now and v, w are the mean over the last
-step (half a step, 0.5 ms, behind the state; tests/test_deformable_ball.py
-pins this against the plant's own velocities); without them they are one
-step older still. Before two updates have happened they read zero.
+default, and scene.py's) the port already shows the step's result when
+this system updates at the same instant (measured in pydrake 1.58: the
+plant's step is handled first), so the newer memory is the configuration
+the state holds now and v, w are the mean over the last step, half a step
+(0.5 ms) behind the state; without them one step older still
+(tests/test_deformable_ball.py pins both in free fall, v = -g (t - h/2)
+and -g (t - 3h/2)). Before two updates have happened they read zero.
 
 Input ports:
     deformable_body_configuration (abstract GeometryConfigurationVector):
