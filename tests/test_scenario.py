@@ -202,6 +202,18 @@ def test_the_parts_off_by_default_are_the_ones_the_monte_carlo_cleared():
             set(DEFAULT_PARTS) | {part})
 
 
+def test_a_tilting_trunk_gets_the_rolling_lever_arms():
+    from drake_ballbot.control.controller import controller_parts
+    trunk = controller_parts(load_scenario(BALL_FILE,
+                                           ["reference.lean=trunk"]))
+    assert trunk["rolling_lever_arms"]
+    assert not controller_parts(load_scenario(BALL_FILE))[
+        "rolling_lever_arms"]
+    assert not controller_parts(load_scenario(BALL_FILE, [
+        "reference.lean=trunk", "controller.ablate=[rolling_lever_arms]"]))[
+        "rolling_lever_arms"]
+
+
 def test_each_kind_has_its_parts_and_add_switches_one_on():
     from drake_ballbot.control.controller import controller_parts
     from drake_ballbot.scenario import PAPER_PARTS, REFERENCE_PARTS

@@ -123,7 +123,8 @@ def controller_parts(scenario):
     """{part: on} for every name of PART_NAMES.  On the ball: the kind's
     parts (proposed: DEFAULT_PARTS; paper: PAPER_PARTS; baseline: the
     REFERENCE_PARTS among DEFAULT_PARTS, the ball-tracking reference the
-    paper gives both controllers), with
+    paper gives both controllers; the proposed one with `reference.lean:
+    trunk` also rolling_lever_arms), with
     `controller.moving_support` (when set) forcing its three parts, plus
     `controller.add`, less `controller.ablate`.  On flat ground: none."""
     c = scenario.controller
@@ -132,6 +133,11 @@ def controller_parts(scenario):
     kind_parts = {"proposed": DEFAULT_PARTS, "paper": PAPER_PARTS}.get(
         c.kind, tuple(p for p in REFERENCE_PARTS if p in DEFAULT_PARTS))
     parts = {name: name in kind_parts for name in PART_NAMES}
+    if c.kind == "proposed" and scenario.reference.lean == "trunk":
+        # A tilting trunk needs the loaded feet carried by the rolling ball
+        # over the MPC's horizon: without it the circle falls at 1.56 s
+        # (docs/results.md, "Which parts are on").
+        parts["rolling_lever_arms"] = True
     if c.moving_support is not None:
         for name in PART_GROUPS["moving_support"]:
             parts[name] = c.moving_support
