@@ -274,9 +274,11 @@ class ControllerConfig:
         moving_support: on the ball, account for the rolling surface under
             the stance feet (MPC lever arms carried by the surface, Raibert
             foothold relative to the surface, swing feet leaving and landing
-            with it).  null (default): on for the proposed controller, off
-            for the baseline (the flat-ground stack, as the paper's baseline);
-            true/false force its three parts (PART_GROUPS) either way.
+            with it).  null (default): the kind's parts (the proposed
+            controller has the last two, the lever arms being off by
+            default; the baseline none, the flat-ground stack, as the
+            paper's baseline); true/false force its three parts
+            (PART_GROUPS) either way.
         ablate: parts switched off (PARTS by name; moving_support stands
             for its three parts), docs/design.md "Mechanisms".
         add: parts switched on that the kind lacks (the paper's method
