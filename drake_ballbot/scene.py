@@ -5,12 +5,15 @@ to a DiagramBuilder and returns a `Scene` describing what it built;
 `set_initial_state(scene, plant_context)` puts the robot in its nominal
 stance, feet touching the sphere (or the ground), everything at rest.
 
-Contact (docs/model.md): the ball is compliant hydroelastic on a rigid
-hydroelastic ground.  Feet are point contact by default (no hydroelastic
-properties, so Drake falls back to point contact against the ball and the
-ground); with `plant.feet_contact: hydroelastic` the feet are rigid
-hydroelastic spheres pressing into the compliant ball (on flat ground,
-compliant spheres on the rigid ground).
+Contact (docs/model.md): the rigid ball is compliant hydroelastic on a rigid
+hydroelastic ground; the inflated ball is point contact (no hydroelastic
+properties), its stiffness and dissipation, and the feet's, chosen so that
+each pair gets inflated.py's (drake_ballbot/inflated.py).  Feet are point
+contact by default (no hydroelastic properties, so Drake falls back to
+point contact against the ball and the ground); with
+`plant.feet_contact: hydroelastic` the feet are rigid hydroelastic spheres
+pressing into the compliant rigid ball (on flat ground, compliant spheres
+on the rigid ground).
 """
 
 import dataclasses as dc
@@ -37,13 +40,16 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import SpatialInertia
 
-from drake_ballbot import robot
+from drake_ballbot import inflated, robot
 
 GROUND_SIZE = 60.0  # visual box edge (m); Meshcat does not draw half-spaces.
 BALL_COLOR = np.array([0.95, 0.55, 0.15, 1.0])         # orange
 BALL_STRIPE_COLOR = np.array([0.12, 0.25, 0.75, 1.0])  # blue
 BALL_STRIPE_RADIUS = 1.004   # of the ball's radius: the rim stands out
 BALL_STRIPE_WIDTH = 0.08     # of the ball's radius
+# The ground's point-contact parameters (pairs in series with them).
+GROUND_STIFFNESS = 1e6   # N/m
+GROUND_DISSIPATION = 5.0  # s/m
 
 
 @dc.dataclass
@@ -89,9 +95,11 @@ def add_scene(builder, scenario, before_finalize=None):
             for leg in robot.LEGS for link in ("thigh", "shank")]
     ball_instance = ball_body = None
     if scenario.ball is not None:
-        ball_instance, ball_body = _add_ball(plant, scenario.ball)
-    _add_ground(plant, scenario.ground.friction)
+        ball_instance, ball_body = add_ball(plant, scenario)
+    add_ground(plant, scenario.ground.friction)
     _set_robot_contact(plant, scene_graph, trunk, legs, feet, scenario)
+    if is_inflated(scenario):
+        _let_shanks_into_dimples(plant, scene_graph, legs, ball_body)
     if before_finalize is not None:
         before_finalize(plant, robot_instance)
     plant.Finalize()
@@ -111,20 +119,52 @@ def ball_resolution_hint(ball):
     return ball.resolution_hint or 0.1 * ball.radius
 
 
-def _add_ball(plant, ball):
+def is_inflated(scenario):
+    return scenario.ball is not None and scenario.ball.kind == "inflated"
+
+
+def inflated_contact(scenario, stance_feet=inflated.STANDING_FEET):
+    """inflated.InflatedContact of the scenario's inflated ball under the
+    Mini Cheetah, its feet's sag on `stance_feet` feet."""
+    return inflated.inflated_contact(
+        scenario.ball, robot_mass=robot.TOTAL_MASS, stance_feet=stance_feet,
+        foot_radius=robot.FOOT_RADIUS,
+        ground_stiffness_own=GROUND_STIFFNESS,
+        ground_dissipation_own=GROUND_DISSIPATION)
+
+
+def _ball_properties(scenario):
+    ball = scenario.ball
+    props = ProximityProperties()
+    friction = CoulombFriction(ball.friction, ball.friction)
+    if is_inflated(scenario):
+        # Point contact: no hydroelastic properties, so that the fallback
+        # pairs the ball with ground and feet at a stiffness linear in the
+        # penetration, as a membrane gives.
+        contact = inflated_contact(scenario)
+        AddContactMaterial(dissipation=contact.ball_dissipation,
+                           point_stiffness=contact.ball_stiffness,
+                           friction=friction, properties=props)
+        return props
+    AddContactMaterial(dissipation=ball.dissipation,
+                       point_stiffness=1e6, friction=friction,
+                       properties=props)
+    AddCompliantHydroelasticProperties(ball_resolution_hint(ball),
+                                       ball.hydroelastic_modulus, props)
+    return props
+
+
+def add_ball(plant, scenario):
+    """The ball of `scenario` as a free body in its own model instance;
+    returns (instance, body)."""
+    ball = scenario.ball
     instance = plant.AddModelInstance("ball")
     if ball.shell:
         inertia = SpatialInertia.HollowSphereWithMass(ball.mass, ball.radius)
     else:
         inertia = SpatialInertia.SolidSphereWithMass(ball.mass, ball.radius)
     body = plant.AddRigidBody("ball", instance, inertia)
-    props = ProximityProperties()
-    AddContactMaterial(dissipation=ball.dissipation,
-                       point_stiffness=1e6,
-                       friction=CoulombFriction(ball.friction, ball.friction),
-                       properties=props)
-    AddCompliantHydroelasticProperties(ball_resolution_hint(ball),
-                                       ball.hydroelastic_modulus, props)
+    props = _ball_properties(scenario)
     plant.RegisterCollisionGeometry(body, RigidTransform(),
                                     Sphere(ball.radius), "ball_collision",
                                     props)
@@ -143,9 +183,10 @@ def _add_ball(plant, ball):
     return instance, body
 
 
-def _add_ground(plant, friction):
+def add_ground(plant, friction):
     props = ProximityProperties()
-    AddContactMaterial(dissipation=5.0, point_stiffness=1e6,
+    AddContactMaterial(dissipation=GROUND_DISSIPATION,
+                       point_stiffness=GROUND_STIFFNESS,
                        friction=CoulombFriction(friction, friction),
                        properties=props)
     AddRigidHydroelasticProperties(props)
@@ -157,13 +198,21 @@ def _add_ground(plant, friction):
         np.array([0.55, 0.6, 0.55, 1.0]))
 
 
-def _foot_properties(scenario):
+def foot_properties(scenario):
+    """The feet's proximity properties; on the inflated ball their point
+    stiffness and dissipation are those that give the foot-ball pair
+    inflated.py's (plant.foot_stiffness and foot_dissipation unused)."""
     p = scenario.plant
     friction = (scenario.ball.friction if scenario.ball is not None
                 else scenario.ground.friction)
+    stiffness, dissipation = p.foot_stiffness, p.foot_dissipation
+    if is_inflated(scenario):
+        contact = inflated_contact(scenario)
+        stiffness = contact.feet_stiffness
+        dissipation = contact.feet_dissipation
     props = ProximityProperties()
-    AddContactMaterial(dissipation=p.foot_dissipation,
-                       point_stiffness=p.foot_stiffness,
+    AddContactMaterial(dissipation=dissipation,
+                       point_stiffness=stiffness,
                        friction=CoulombFriction(friction, friction),
                        properties=props)
     if p.feet_contact == "hydroelastic":
@@ -189,7 +238,7 @@ def _set_robot_contact(plant, scene_graph, trunk, legs, feet, scenario):
                 scene_graph.AssignRole(source, geometry, props,
                                        RoleAssign.kReplace)
 
-    assign(feet, _foot_properties(scenario))
+    assign(feet, foot_properties(scenario))
     body_props = ProximityProperties()
     AddContactMaterial(dissipation=5.0, point_stiffness=1e5,
                        friction=CoulombFriction(0.5, 0.5),
@@ -203,8 +252,37 @@ def _set_robot_contact(plant, scene_graph, trunk, legs, feet, scenario):
         CollisionFilterDeclaration().ExcludeWithin(robot_geometries))
 
 
+def _let_shanks_into_dimples(plant, scene_graph, legs, ball_body):
+    """No shank-ball contact on the inflated ball.  A foot sinks delta_f
+    (3.7 cm standing, 7.5 cm on two feet) into a dimple the rigid sphere
+    does not have; the shank's lower end, 2.3 cm above the foot's centre,
+    enters it without touching the wall (depth delta_f ln(b/r) / ln(b/r_f)
+    at r from the foot's axis), where it would touch the undeformed
+    sphere.  Knees and thighs still touch the ball."""
+    shanks = GeometrySet()
+    for body in legs:
+        if body.name().endswith("_shank"):
+            shanks.Add(plant.GetCollisionGeometriesForBody(body))
+    scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeBetween(
+            shanks, GeometrySet(plant.GetCollisionGeometriesForBody(
+                ball_body))))
+
+
 # --------------------------------------------------------------------------
 # Initial state.
+
+
+def loaded_radii(scenario, stance_feet=inflated.STANDING_FEET):
+    """(rolling radius, feet's surface radius): the ball centre's height
+    above the ground and the feet's distance from the centre less
+    FOOT_RADIUS, under the robot on `stance_feet` feet; (R, R) for a rigid
+    ball."""
+    R = scenario.ball.radius
+    if not is_inflated(scenario):
+        return R, R
+    contact = inflated_contact(scenario, stance_feet)
+    return R - contact.ground_sag, R - contact.foot_sag
 
 
 def nominal_stance(scenario):
@@ -212,8 +290,12 @@ def nominal_stance(scenario):
 
     On the ball the trunk is level above the apex (shifted by
     `initial.robot_offset`), and each foot sits under its hip on the sphere of
-    radius R + FOOT_RADIUS, so that the foot sphere touches the ball.  On
-    flat ground the feet stand on z = 0.
+    radius r_f + FOOT_RADIUS about the centre at r_g (loaded_radii: R and R
+    on a rigid ball, so that the foot sphere touches it; on the inflated
+    ball where the standing robot's weight puts feet and ball).  The trunk
+    is `initial.stance_height` above the feet on the unloaded sphere
+    (R + FOOT_RADIUS), as the controller holds it (ball_model.py).  On flat
+    ground the feet stand on z = 0.
     """
     init = scenario.initial
     yaw = init.yaw
@@ -226,16 +308,19 @@ def nominal_stance(scenario):
         p_WF[i, :2] = xy + R_WB.matrix()[:2, :2] @ robot.p_BF_nominal_xy[i]
     if scenario.ball is None:
         p_WF[:, 2] = robot.FOOT_RADIUS
+        support = p_WF[:, 2].mean()
     else:
-        R = scenario.ball.radius
-        centre = np.array([*scenario.ball.initial_position, R])
-        reach = R + robot.FOOT_RADIUS
+        r_g, r_f = loaded_radii(scenario)
+        centre = np.array([*scenario.ball.initial_position, r_g])
+        reach = r_f + robot.FOOT_RADIUS
         d_sq = np.sum((p_WF[:, :2] - centre[:2])**2, axis=1)
         if np.any(d_sq >= reach**2):
             raise ValueError("initial.robot_offset puts a foot beyond the "
                              "ball's edge")
         p_WF[:, 2] = centre[2] + np.sqrt(reach**2 - d_sq)
-    z = p_WF[:, 2].mean() + init.stance_height
+        unloaded = scenario.ball.radius + robot.FOOT_RADIUS
+        support = np.mean(centre[2] + np.sqrt(unloaded**2 - d_sq))
+    z = support + init.stance_height
     X_WB = RigidTransform(R_WB, [xy[0], xy[1], z])
     p_BF = np.array([X_WB.inverse() @ p for p in p_WF])
     return X_WB, robot.stance_joint_angles(p_BF)
@@ -254,9 +339,10 @@ def set_initial_state(scene, plant_context):
                         np.zeros(plant.num_velocities(scene.robot)))
     if scene.has_ball:
         ball = scene.scenario.ball
+        r_g, _ = loaded_radii(scene.scenario)
         plant.SetFreeBodyPose(
             plant_context, scene.ball_body,
-            RigidTransform([*ball.initial_position, ball.radius]))
+            RigidTransform([*ball.initial_position, r_g]))
         plant.SetVelocities(plant_context, scene.ball, np.zeros(6))
 
 

@@ -21,6 +21,7 @@ PUSH_BODIES = ("trunk", "ball")
 ESTIMATION_KINDS = ("true_state", "estimator")
 KD_VELOCITY_SCHEDULES = ("rocking", "constant")
 LEAN_MODES = ("com", "trunk")
+BALL_KINDS = ("rigid", "inflated")
 
 
 class ScenarioError(ValueError):
@@ -29,10 +30,15 @@ class ScenarioError(ValueError):
 
 @dc.dataclass
 class BallConfig:
-    """The ball: a free rigid sphere with compliant hydroelastic contact.
+    """The ball: a free rigid body, its contact by `kind`.
 
     Args:
-        radius: sphere radius R (m).
+        kind: rigid (compliant hydroelastic, stiff: hydroelastic_modulus,
+            resolution_hint, dissipation) or inflated (an air-filled thin
+            shell of gauge `pressure`: point contact whose stiffness and
+            dissipation follow from pressure, radius and damping_ratio,
+            drake_ballbot/inflated.py, docs/model.md "The inflated ball").
+        radius: sphere radius R (m); half the diameter.
         mass: ball mass (kg).
         friction: Coulomb friction of the ball surface.  The feet are given
             the same coefficient on a ball scene, so foot-ball contact has
@@ -45,7 +51,12 @@ class BallConfig:
             (m); 0 means 0.1 R.
         dissipation: Hunt-Crossley dissipation (s/m) of the ball's contacts.
         initial_position: [x, y] of the ball centre at the start (m).
+        pressure: inflated: the gauge pressure inside (Pa).
+        damping_ratio: inflated: the damping ratio of each contact pair's
+            load on its stiffness (0.2: a bounce keeps about half its
+            speed, our assumption for a vinyl wall).
     """
+    kind: str = "rigid"
     radius: float = 1.0
     mass: float = 2.0
     friction: float = 0.9
@@ -55,6 +66,8 @@ class BallConfig:
     dissipation: float = 5.0
     initial_position: list[float] = dc.field(
         default_factory=lambda: [0.0, 0.0])
+    pressure: float = 0.0
+    damping_ratio: float = 0.2
 
 
 @dc.dataclass

@@ -19,6 +19,7 @@ from drake_ballbot.scenario.controller import (
 )
 from drake_ballbot.scenario.names import waypoints_path
 from drake_ballbot.scenario.schema import (
+    BALL_KINDS,
     BALL_REFERENCES,
     CONTACT_APPROXIMATIONS,
     ESTIMATION_KINDS,
@@ -130,6 +131,9 @@ def validate(s, origin="<scenario>"):
         _non_negative(b.resolution_hint, origin, "ball.resolution_hint")
         _non_negative(b.dissipation, origin, "ball.dissipation")
         _length(b.initial_position, 2, origin, "ball.initial_position")
+        _one_of(b.kind, BALL_KINDS, origin, "ball.kind")
+        if b.kind == "inflated":
+            _validate_inflated(s, origin)
     _non_negative(s.ground.friction, origin, "ground.friction")
     p = s.plant
     _positive(p.time_step, origin, "plant.time_step")
@@ -217,6 +221,25 @@ def _validate_robustness(s, origin):
         "estimator")
     if f.nan_time is not None:
         _non_negative(f.nan_time, origin, "faults.nan_time")
+
+
+def _validate_inflated(s, origin):
+    """The inflated ball: a pressure, a thin wall, point-contact feet, and
+    a contact that geometry properties can give (scene.inflated_contact)."""
+    b = s.ball
+    _positive(b.pressure, origin, "ball.pressure")
+    _non_negative(b.damping_ratio, origin, "ball.damping_ratio")
+    _require(b.shell, origin, "ball.shell", b.shell,
+             "an inflated ball is a thin shell: must be true")
+    _require(s.plant.feet_contact == "point", origin, "plant.feet_contact",
+             s.plant.feet_contact, "the inflated ball is point contact: "
+             "allowed: point")
+    from drake_ballbot.scene import inflated_contact
+    try:
+        inflated_contact(s)
+    except ValueError as e:
+        raise ScenarioError(f"{origin}: ball.pressure = {b.pressure!r}: "
+                            f"{e}") from None
 
 
 def _validate_initial_stance(s, origin):
