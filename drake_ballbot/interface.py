@@ -53,11 +53,11 @@ def _guess_states(scenario):
         ball_state = np.zeros(13)
         ball_state[0] = 1.0
         ball_state[4:7] = [*scenario.ball.initial_position,
-                           scenario.ball.radius]
+                           scene_module.loaded_radii(scenario)[0]]
     return robot_state, ball_state
 
 
-def _add_estimator(builder, scenario, scene, gait, period):
+def _add_estimator(builder, scenario, scene, gait, period, ball):
     plant = scene.plant
     sensors = scenario.sensors
     systems = {}
@@ -75,7 +75,7 @@ def _add_estimator(builder, scenario, scene, gait, period):
     guess_robot, guess_ball = _guess_states(scenario)
     estimator = StateEstimator(
         scenario.estimation, period=period, gait=gait,
-        ball_radius=scenario.ball.radius if scene.has_ball else None,
+        ball_radius=ball.surface_radius if ball is not None else None,
         ball_position_variance=sensors.ball.position_noise**2,
         ball_orientation_variance=sensors.ball.orientation_noise**2,
         initial_yaw=scenario.initial.yaw, guess_robot_state=guess_robot,
@@ -99,7 +99,7 @@ def _add_estimator(builder, scenario, scene, gait, period):
 
 
 def connect_controller(builder, scenario, scene, controller, *, gait,
-                       joint_gains):
+                       joint_gains, ball=None):
     """Connects `controller` (the controller Diagram added to `builder`)
     to the plant of `scene`; returns an Interface.
 
@@ -107,6 +107,8 @@ def connect_controller(builder, scenario, scene, controller, *, gait,
         gait: the controller's Gait (the estimator's contact schedule), or
             None.
         joint_gains: (kp, kd), 12 each, of the joint PD.
+        ball: the controller's BallParameters (the estimator stands the
+            feet on its surface radius), or None.
     """
     plant = scene.plant
     period = scenario.controller.wbic.period
@@ -115,7 +117,8 @@ def connect_controller(builder, scenario, scene, controller, *, gait,
     if scene.has_ball:
         interface.ball_state = plant.get_state_output_port(scene.ball)
     if scenario.estimation.kind == "estimator":
-        systems = _add_estimator(builder, scenario, scene, gait, period)
+        systems = _add_estimator(builder, scenario, scene, gait, period,
+                                 ball)
         estimator = systems["estimator"]
         interface.systems.update(systems)
         interface.robot_state = estimator.GetOutputPort("robot_state")

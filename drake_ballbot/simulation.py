@@ -37,6 +37,7 @@ from drake_ballbot.control.controller import (
     joint_pd_gains,
     make_controller,
 )
+from drake_ballbot.control.gait import GAIT_TABLES
 from drake_ballbot.disturbances import PushGenerator
 from drake_ballbot.interface import connect_controller
 from drake_ballbot.monitor import FALL_REASONS, FallMonitor
@@ -72,11 +73,22 @@ class RunResult:
 
 
 def ball_parameters(scenario):
+    """The ball the controller plans with: with controller.ball_model
+    loaded, the rolling radius and the feet's surface radius under the
+    robot's weight on the gait's mean number of stance feet
+    (scene.loaded_radii; R and R on a rigid ball); with rigid, R and R.
+    The stance height is measured from R either way (BallParameters)."""
     if scenario.ball is None:
         return None
+    radius = surface_radius = scenario.ball.radius
+    if scenario.controller.ball_model == "loaded":
+        radius, surface_radius = scene_module.loaded_radii(
+            scenario, stance_feet=sum(GAIT_TABLES[
+                scenario.controller.gait][1]))
     return BallParameters(
-        radius=scenario.ball.radius, mass=scenario.ball.mass,
-        inertia=scene_module.ball_rotational_inertia(scenario.ball))
+        radius=radius, mass=scenario.ball.mass,
+        inertia=scene_module.ball_rotational_inertia(scenario.ball),
+        surface_radius=surface_radius, stance_radius=scenario.ball.radius)
 
 
 def _set_joint_pd(plant, robot_instance, kp, kd):
@@ -111,7 +123,8 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
     robot_state = plant.get_state_output_port(scene.robot)
     # Directly, or through sensors, estimator, latency and motor model.
     interface = connect_controller(builder, scenario, scene, controller,
-                                   gait=parts.gait, joint_gains=(kp, kd))
+                                   gait=parts.gait, joint_gains=(kp, kd),
+                                   ball=ball)
 
     reporter = builder.AddNamedSystem("contact_forces", ContactForceReporter(
         plant, scene.foot_bodies, scene.ball_body,

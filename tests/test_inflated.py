@@ -200,6 +200,8 @@ def test_foot_sinks_under_a_known_load_as_the_formula():
     (["ball.shell=false"], ["ball.shell", "thin shell"]),
     (["plant.feet_contact=hydroelastic"], ["plant.feet_contact", "point"]),
     (["ball.pressure=1e7"], ["ball.pressure", "partner"]),
+    (["controller.ball_model=squishy"], ["controller.ball_model", "loaded",
+                                         "rigid"]),
 ])
 def test_bad_inflated_input_is_one_line(overrides, fragments):
     with pytest.raises(ScenarioError) as error:
@@ -217,3 +219,25 @@ def test_cli_refuses_a_pressure_at_or_below_zero(capsys):
     err = capsys.readouterr().err.strip()
     assert "ball.pressure" in err and "Traceback" not in err
     assert len(err.splitlines()) == 1
+
+
+def test_the_controller_plans_with_the_loaded_ball():
+    """controller.ball_model loaded: the rolling radius R - delta_g, the
+    feet's surface R - delta_f on the trot's two stance feet, the stance
+    height measured from R; rigid: R throughout, as on a rigid ball (where
+    loaded is the same, exactly)."""
+    from drake_ballbot.simulation import ball_parameters
+    s = _yoga()
+    ball = ball_parameters(s)
+    trot = scene.inflated_contact(s, stance_feet=2)
+    assert ball.radius == R - trot.ground_sag
+    assert ball.surface_radius == R - trot.foot_sag
+    assert trot.foot_sag == pytest.approx(
+        robot.TOTAL_MASS * G / 2 / inflated.foot_stiffness(
+            R, P, robot.FOOT_RADIUS))
+    assert ball.stance_radius == R
+    assert ball.inertia == pytest.approx(2 / 3 * 1.0 * R**2)
+    for overrides in (["controller.ball_model=rigid"], ["ball.kind=rigid"]):
+        rigid = ball_parameters(_yoga(overrides))
+        assert (rigid.radius, rigid.surface_radius, rigid.stance_radius) == (
+            R, R, R)

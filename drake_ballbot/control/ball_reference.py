@@ -200,7 +200,9 @@ class BallReference(LeafSystem):
         self.kd_velocity = relative_damping_gain(
             config.gains.kd_velocity, self.rho, schedule)
         # H: the centre of mass above the ground point.
-        self.com_height = 2 * ball.radius + body_height + self._p_BCm[2]
+        # (the centre above the ground, the feet above the centre.)
+        self.com_height = (ball.radius + ball.stance_radius + body_height
+                           + self._p_BCm[2])
         self.lean_per_acceleration = (
             (self.rho + self.com_height * ROBOT_MASS) / (ROBOT_MASS * GRAVITY))
         self._settings = self._kernel_settings()
@@ -239,7 +241,8 @@ class BallReference(LeafSystem):
             com_height=self.com_height,
             lean_per_acceleration=self.lean_per_acceleration,
             robot_mass=ROBOT_MASS, gravity=GRAVITY,
-            body_height=self.body_height, ball_radius=self.ball.radius,
+            body_height=self.body_height,
+            stance_radius=self.ball.stance_radius,
             p_BCm_x=self._p_BCm[0], p_BCm_y=self._p_BCm[1],
             p_BCm_z=self._p_BCm[2],
             trunk_lean=float(self.config.lean == "trunk"),

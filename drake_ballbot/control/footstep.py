@@ -141,6 +141,8 @@ class FootholdPlanner(LeafSystem):
                       if ball is not None else None)
         # The kernels' ball numbers (a dummy ball state off the ball).
         self._radius = ball.radius if ball is not None else 0.0
+        self._surface_radius = (ball.surface_radius if ball is not None
+                                else 0.0)
         self._no_ball = np.zeros(BALL_STATE_SIZE)
         self._dp = self.DeclareDiscreteState(12)
         self._fp_diag = self.DeclareDiscreteState(
@@ -195,8 +197,8 @@ class FootholdPlanner(LeafSystem):
         footholds = kernels.heuristic_footholds(
             x_robot, reference, x_ball, contact, phase, time_to_touchdown,
             self._stance_time, self._swing_time, self._on_ball,
-            self.surface_raibert, self._radius, self.swing.velocity_gain,
-            self.swing.max_offset)
+            self.surface_raibert, self._radius, self._surface_radius,
+            self.swing.velocity_gain, self.swing.max_offset)
         return footholds, contact, time_to_touchdown
 
     @counted
@@ -208,7 +210,8 @@ class FootholdPlanner(LeafSystem):
             t, *self._gait_arrays, *self._inputs(context),
             context.get_discrete_state(self._dp).value(), self._on_ball,
             self.surface_raibert, self.landing_velocity, self._radius,
-            self.swing.velocity_gain, self.swing.max_offset)
+            self._surface_radius, self.swing.velocity_gain,
+            self.swing.max_offset)
         discrete_state.set_value(self._footholds, footholds)
         discrete_state.set_value(self._velocities, velocities)
 
@@ -227,7 +230,7 @@ class FootholdPlanner(LeafSystem):
         # The swing legs loaded in the plan, their forces and geometry.
         legs, forces, r, r_b, p_b, p_WG = kernels.foot_placement_problem(
             x_robot, plan, contact, heuristic, x_ball, time_to_touchdown,
-            self._radius, self._p_BCm)
+            self._radius, self._surface_radius, self._p_BCm)
         diag = context.get_discrete_state(self._fp_diag).value().copy()
         displacements = np.zeros(12)
         if legs.size:
@@ -237,7 +240,7 @@ class FootholdPlanner(LeafSystem):
             displacements, heuristic_error, adjusted_error = (
                 kernels.foot_placement_result(
                     heuristic, legs, dp, x_ball, time_to_touchdown,
-                    self._radius, forces, p_WG, tau_ref))
+                    self._surface_radius, forces, p_WG, tau_ref))
             diag[_HEURISTIC_ERROR] = heuristic_error
             diag[_ADJUSTED_ERROR] = adjusted_error
             diag[_SOLVES] += 1

@@ -77,8 +77,8 @@ def ball_at_touchdown(x_ball, time_to_touchdown):
 @jit.kernel(jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.B1, jit.F8)
 def land(footholds, x_ball, time_to_touchdown, on_ball, radius):
     """The footholds (4 x 3) put on the support, TOUCHDOWN_DEPTH into it:
-    on flat ground at that height, on the ball dropped onto it where it
-    will be at each leg's touch-down."""
+    on flat ground at that height, on the ball (the feet's surface radius)
+    dropped onto it where it will be at each leg's touch-down."""
     if not on_ball:
         landed = footholds.copy()
         landed[:, 2] = _FOOT_RADIUS - TOUCHDOWN_DEPTH
@@ -90,15 +90,18 @@ def land(footholds, x_ball, time_to_touchdown, on_ball, radius):
 
 @jit.kernel(jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
             jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.B1, jit.B1, jit.F8, jit.F8,
-            jit.F8)
+            jit.F8, jit.F8)
 def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
                         time_to_touchdown, stance_time, swing_time, on_ball,
-                        moving_support, radius, velocity_gain, max_offset):
+                        moving_support, radius, surface_radius, velocity_gain,
+                        max_offset):
     """Footholds (4 x 3) of the moving-support Raibert heuristic.
 
     x_robot (37), reference (12, BodyReference), x_ball (13; ignored off
     the ball); the schedule (contact, phase, time to touch-down, 4 each)
-    and the gait's stance and swing durations (4 each)."""
+    and the gait's stance and swing durations (4 each); the ball's rolling
+    radius (its centre above the ground) and the feet's surface radius
+    (the sphere the feet stand on less FOOT_RADIUS, ball_model.py)."""
     R_WB = trunk_rotation(x_robot)
     yaw = math.atan2(R_WB[1, 0], R_WB[0, 0])
     p_WB = x_robot[4:7]
@@ -143,8 +146,8 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
         # The surface velocity at the point under each hip.
         centres = ball_at_touchdown(x_ball, t_td)
         v_support = surface_velocity(
-            drop_onto_sphere(p_hip, centres, radius + _FOOT_RADIUS), centres,
-            x_ball[7:10], radius)
+            drop_onto_sphere(p_hip, centres, surface_radius + _FOOT_RADIUS),
+            centres, x_ball[7:10], radius)
     footholds = p_hip
     for i in range(4):
         half_stance = stance_time[i] / 2
@@ -159,11 +162,11 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
 
 @jit.kernel(jit.F8, jit.F8, jit.F8, jit.F8_1D, jit.F8_1D, jit.F8_1D,
             jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.B1,
-            jit.B1, jit.B1, jit.F8, jit.F8, jit.F8)
+            jit.B1, jit.B1, jit.F8, jit.F8, jit.F8, jit.F8)
 def footholds_tick(t, gait_start, gait_cycle, offsets, durations,
                    swing_fractions, swing_time, x_robot, reference, x_ball,
                    displacements, on_ball, surface_raibert, landing_velocity,
-                   radius, velocity_gain, max_offset):
+                   radius, surface_radius, velocity_gain, max_offset):
     """(footholds, foothold velocities) (12 each, W) at the tick t: the
     gait's schedule (gait_kernels.schedule, from the gait's arrays), the
     heuristic footholds (relative to the surface with surface_raibert) plus
@@ -176,11 +179,12 @@ def footholds_tick(t, gait_start, gait_cycle, offsets, durations,
     footholds = heuristic_footholds(
         x_robot, reference, x_ball, contact, phase, time_to_touchdown,
         stance_time, swing_time, on_ball, surface_raibert, radius,
-        velocity_gain, max_offset)
+        surface_radius, velocity_gain, max_offset)
     for i in range(4):
         for k in range(3):
             footholds[i, k] += displacements[3 * i + k]
-    landed = land(footholds, x_ball, time_to_touchdown, on_ball, radius)
+    landed = land(footholds, x_ball, time_to_touchdown, on_ball,
+                  surface_radius)
     velocities = np.zeros((4, 3))
     if on_ball and landing_velocity:
         velocities = surface_velocity(
@@ -258,9 +262,9 @@ def foot_placement_qp_data(f, r, r_b, p_b, tau_ref, robot_torque_weight,
 
 
 @jit.kernel(jit.F8_1D, jit.F8_3D, jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.F8_1D,
-            jit.F8, jit.F8_1D)
+            jit.F8, jit.F8, jit.F8_1D)
 def foot_placement_problem(x_robot, plan, contact, heuristic, x_ball,
-                           time_to_touchdown, radius, p_BCm):
+                           time_to_touchdown, radius, surface_radius, p_BCm):
     """The foot placement QP's legs and data (footstep.py docstring).
 
     The legs: those in swing (contact 0) with a loaded step in the force
@@ -268,8 +272,9 @@ def foot_placement_problem(x_robot, plan, contact, heuristic, x_ball,
     force at its first loaded step.  For them, at their heuristic
     footholds (4 x 3) landed on the ball where it will be at their
     touch-down: (legs (n, int), forces f, r (from the robot's centre of
-    mass p_WB + R_WB p_BCm), r_b (from the ball's ground point), p_b
-    (from the ball's centre), the ground points p_WG; n x 3 each)."""
+    mass p_WB + R_WB p_BCm), r_b (from the ball's ground point, `radius`
+    under the centre), p_b (from the ball's centre), the ground points
+    p_WG; n x 3 each)."""
     horizon = plan.shape[0]
     first = np.full(4, -1)
     for i in range(4):
@@ -282,7 +287,7 @@ def foot_placement_problem(x_robot, plan, contact, heuristic, x_ball,
                 break
     legs = np.flatnonzero(first >= 0)
     n = legs.shape[0]
-    landed = land(heuristic, x_ball, time_to_touchdown, True, radius)
+    landed = land(heuristic, x_ball, time_to_touchdown, True, surface_radius)
     centres = ball_at_touchdown(x_ball, time_to_touchdown)
     R_WB = trunk_rotation(x_robot)
     p_WCm = x_robot[4:7].copy()
@@ -311,7 +316,7 @@ def foot_placement_result(heuristic, legs, dp, x_ball, time_to_touchdown,
     """(displacements of all four legs (12, zero for legs without),
     |tau_b - tau_b_ref| (xy) of the touch-down forces at the heuristic
     footholds and at the adjusted ones) after the QP's displacements dp
-    (n x 3) of `legs`."""
+    (n x 3) of `legs`; `radius` the feet's surface radius."""
     displacements = np.zeros((4, 3))
     for j in range(legs.shape[0]):
         displacements[legs[j]] = dp[j]

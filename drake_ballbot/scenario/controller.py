@@ -14,6 +14,7 @@ from typing import Optional
 GAITS = ("stand", "trot", "bound", "pronk", "pace")
 CONTROLLER_KINDS = ("proposed", "paper", "baseline", "stand")
 BALL_CONTACT_MODES = ("auto", "planned", "reaction")
+BALL_MODELS = ("loaded", "rigid")
 
 
 @dc.dataclass(frozen=True)
@@ -281,6 +282,11 @@ class ControllerConfig:
             for its three parts), docs/design.md "Mechanisms".
         add: parts switched on that the kind lacks (the paper's method
             plus one of ours, for example).
+        ball_model: the ball the controller plans with (reference, MPC,
+            footholds, WBIC, estimator): loaded (the rolling radius and the
+            feet's surface under the load, drake_ballbot/simulation.py
+            ball_parameters; on a rigid ball the same as rigid) or rigid
+            (the unloaded sphere of radius R, for comparison).
         mpc, swing, wbic, foot_placement, stand: the parts' parameters.
     """
     kind: str = "proposed"
@@ -290,6 +296,7 @@ class ControllerConfig:
     moving_support: Optional[bool] = None
     ablate: list[str] = dc.field(default_factory=list)
     add: list[str] = dc.field(default_factory=list)
+    ball_model: str = "loaded"
     mpc: MpcConfig = dc.field(default_factory=MpcConfig)
     swing: SwingConfig = dc.field(default_factory=SwingConfig)
     wbic: WbicConfig = dc.field(default_factory=WbicConfig)

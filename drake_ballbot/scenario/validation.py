@@ -14,6 +14,7 @@ import typing
 from drake_ballbot.scenario.controller import (
     ABLATIONS,
     BALL_CONTACT_MODES,
+    BALL_MODELS,
     CONTROLLER_KINDS,
     GAITS,
 )
@@ -259,6 +260,7 @@ def _validate_controller(c, origin):
     _one_of(c.gait, GAITS, origin, "controller.gait")
     _positive(c.gait_cycle, origin, "controller.gait_cycle")
     _non_negative(c.gait_start, origin, "controller.gait_start")
+    _one_of(c.ball_model, BALL_MODELS, origin, "controller.ball_model")
     for key in ("ablate", "add"):
         for i, part in enumerate(getattr(c, key)):
             _one_of(part, ABLATIONS, origin, f"controller.{key}[{i}]")
