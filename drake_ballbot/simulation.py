@@ -77,7 +77,8 @@ def ball_parameters(scenario):
     loaded, the rolling radius and the feet's surface radius under the
     robot's weight on the gait's mean number of stance feet
     (scene.loaded_radii; R and R on a rigid ball); with rigid, R and R.
-    The stance height is measured from R either way (BallParameters)."""
+    Footholds land on R and the stance height is measured from R either
+    way (BallParameters)."""
     if scenario.ball is None:
         return None
     radius = surface_radius = scenario.ball.radius
@@ -88,7 +89,7 @@ def ball_parameters(scenario):
     return BallParameters(
         radius=radius, mass=scenario.ball.mass,
         inertia=scene_module.ball_rotational_inertia(scenario.ball),
-        surface_radius=surface_radius, stance_radius=scenario.ball.radius)
+        surface_radius=surface_radius, unloaded_radius=scenario.ball.radius)
 
 
 def _set_joint_pd(plant, robot_instance, kp, kd):

@@ -22,9 +22,11 @@ from drake_ballbot.control.gait import Gait
 from drake_ballbot.control.robot_model import RobotModel, rpy_to_rotation
 
 RADIUS = 0.9
-# The feet's surface radius, apart from the rolling radius RADIUS (a loaded
-# inflated ball, ball_model.BallParameters) so that each use is checked.
+# The feet's surface radius and the landing radius, apart from the rolling
+# radius RADIUS (a loaded inflated ball, ball_model.BallParameters) so that
+# each use is checked.
 SURFACE = 0.84
+LANDING = 0.87
 
 
 @pytest.fixture(scope="module")
@@ -154,11 +156,12 @@ def test_heuristic_and_tick_are_the_formula(model, on_ball, moving):
         dp = rng.normal(scale=0.02, size=12)
         footholds, velocities = kernels.footholds_tick(
             t, *gait.kernel_arguments(), x, reference, ball, dp, on_ball,
-            moving, moving, RADIUS, SURFACE, 0.03, 0.2)
+            moving, moving, RADIUS, SURFACE, LANDING, 0.03,
+            0.2)
         moved = expected + dp.reshape(4, 3)
         centres = ball[4:7] + touchdown[:, None] * ball[10:13]
         if on_ball:
-            landed = _drop(moved, centres, SURFACE + robot.FOOT_RADIUS
+            landed = _drop(moved, centres, LANDING + robot.FOOT_RADIUS
                            - kernels.TOUCHDOWN_DEPTH)
         else:
             landed = moved.copy()
@@ -222,12 +225,12 @@ def test_foot_placement_problem_and_result_are_the_plain_ones():
         heuristic = x[4:7] + rng.normal(scale=0.15, size=(4, 3))
         ttd = rng.uniform(0.0, 0.2, size=4) * (1 - contact)
         legs, f, r, r_b, p_b, p_WG = kernels.foot_placement_problem(
-            x, plan, contact, heuristic, ball, ttd, RADIUS, SURFACE, p_BCm)
+            x, plan, contact, heuristic, ball, ttd, RADIUS, LANDING, p_BCm)
         loaded = np.abs(plan).sum(axis=2) > 0
         expected_legs = np.flatnonzero((contact == 0) & loaded.any(axis=0))
         np.testing.assert_array_equal(legs, expected_legs)
         centres = ball[4:7] + ttd[:, None] * ball[10:13]
-        landed = _drop(heuristic, centres, SURFACE + robot.FOOT_RADIUS
+        landed = _drop(heuristic, centres, LANDING + robot.FOOT_RADIUS
                        - kernels.TOUCHDOWN_DEPTH)
         ground = centres - [0.0, 0.0, RADIUS]
         p_WCm = x[4:7] + R @ p_BCm
@@ -242,11 +245,11 @@ def test_foot_placement_problem_and_result_are_the_plain_ones():
         dp = rng.normal(scale=0.02, size=(len(legs), 3))
         tau_ref = rng.normal(size=3)
         displacements, before, after = kernels.foot_placement_result(
-            heuristic, legs, dp, ball, ttd, SURFACE, f, p_WG, tau_ref)
+            heuristic, legs, dp, ball, ttd, LANDING, f, p_WG, tau_ref)
         expected_dp = np.zeros((4, 3))
         expected_dp[legs] = dp
         np.testing.assert_array_equal(displacements, expected_dp.ravel())
-        adjusted = _drop(heuristic + expected_dp, centres, SURFACE
+        adjusted = _drop(heuristic + expected_dp, centres, LANDING
                          + robot.FOOT_RADIUS - kernels.TOUCHDOWN_DEPTH)
         for footholds, error in ((landed, before), (adjusted, after)):
             tau = np.cross(footholds[legs] - p_WG, -f).sum(axis=0)

@@ -223,9 +223,9 @@ def test_cli_refuses_a_pressure_at_or_below_zero(capsys):
 
 def test_the_controller_plans_with_the_loaded_ball():
     """controller.ball_model loaded: the rolling radius R - delta_g, the
-    feet's surface R - delta_f on the trot's two stance feet, the stance
-    height measured from R; rigid: R throughout, as on a rigid ball (where
-    loaded is the same, exactly)."""
+    feet's surface R - delta_f on the trot's two stance feet, footholds
+    landed and the stance height measured from R; rigid: R throughout, as
+    on a rigid ball (where loaded is the same, exactly)."""
     from drake_ballbot.simulation import ball_parameters
     s = _yoga()
     ball = ball_parameters(s)
@@ -235,9 +235,9 @@ def test_the_controller_plans_with_the_loaded_ball():
     assert trot.foot_sag == pytest.approx(
         robot.TOTAL_MASS * G / 2 / inflated.foot_stiffness(
             R, P, robot.FOOT_RADIUS))
-    assert ball.stance_radius == R
+    assert ball.unloaded_radius == R
     assert ball.inertia == pytest.approx(2 / 3 * 1.0 * R**2)
     for overrides in (["controller.ball_model=rigid"], ["ball.kind=rigid"]):
         rigid = ball_parameters(_yoga(overrides))
-        assert (rigid.radius, rigid.surface_radius, rigid.stance_radius) == (
-            R, R, R)
+        assert (rigid.radius, rigid.surface_radius,
+                rigid.unloaded_radius) == (R, R, R)

@@ -34,24 +34,25 @@ class BallParameters:
 
     radius is the rolling radius r_g, the centre's height above the ground
     point p_G (rolling, A_b, rho); surface_radius r_f the sphere about the
-    centre that the stance feet sink to, less FOOT_RADIUS (footholds, the
-    estimator's feet); stance_radius the sphere the trunk's stance height
-    is measured from, less FOOT_RADIUS (the support's height, the centre of
-    mass's), the unloaded R so that the knees, far above a foot's dimple,
-    keep the clearance they have on a rigid ball.  All three are R on a
-    rigid ball; on the loaded inflated ball r_g = R - delta_g and
+    centre that the stance feet sink to, less FOOT_RADIUS (the estimator's
+    stance feet, the Raibert foothold's surface point); unloaded_radius R,
+    where a swing foot first touches the ball (footholds landed) and what
+    the trunk's stance height is measured from (the support's height, the
+    centre of mass's), so that the knees, far above a foot's dimple, keep
+    the clearance they have on a rigid ball.  All three are R on a rigid
+    ball; on the loaded inflated ball r_g = R - delta_g and
     r_f = R - delta_f (simulation.ball_parameters)."""
     radius: float
     mass: float
     inertia: float  # I_b about the centre (isotropic), kg m^2
     surface_radius: float = None  # None: radius
-    stance_radius: float = None   # None: radius
+    unloaded_radius: float = None  # None: radius
 
     def __post_init__(self):
         if self.surface_radius is None:
             self.surface_radius = self.radius
-        if self.stance_radius is None:
-            self.stance_radius = self.radius
+        if self.unloaded_radius is None:
+            self.unloaded_radius = self.radius
 
 
 def ball_generalized_mass(ball):

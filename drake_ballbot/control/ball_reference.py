@@ -201,7 +201,7 @@ class BallReference(LeafSystem):
             config.gains.kd_velocity, self.rho, schedule)
         # H: the centre of mass above the ground point.
         # (the centre above the ground, the feet above the centre.)
-        self.com_height = (ball.radius + ball.stance_radius + body_height
+        self.com_height = (ball.radius + ball.unloaded_radius + body_height
                            + self._p_BCm[2])
         self.lean_per_acceleration = (
             (self.rho + self.com_height * ROBOT_MASS) / (ROBOT_MASS * GRAVITY))
@@ -242,7 +242,7 @@ class BallReference(LeafSystem):
             lean_per_acceleration=self.lean_per_acceleration,
             robot_mass=ROBOT_MASS, gravity=GRAVITY,
             body_height=self.body_height,
-            stance_radius=self.ball.stance_radius,
+            unloaded_radius=self.ball.unloaded_radius,
             p_BCm_x=self._p_BCm[0], p_BCm_y=self._p_BCm[1],
             p_BCm_z=self._p_BCm[2],
             trunk_lean=float(self.config.lean == "trunk"),

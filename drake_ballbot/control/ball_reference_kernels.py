@@ -27,12 +27,12 @@ SETTINGS = ("start_time", "ramp_time", "kp_path", "kd_path", "kp_torque",
             "relative_damping", "lean_feedforward",
             "acceleration_feedforward", "weight_torque", "rho", "com_height",
             "lean_per_acceleration", "robot_mass", "gravity", "body_height",
-            "stance_radius", "p_BCm_x", "p_BCm_y", "p_BCm_z", "trunk_lean",
+            "unloaded_radius", "p_BCm_x", "p_BCm_y", "p_BCm_z", "trunk_lean",
             "tilt_height")
 (START_TIME, RAMP_TIME, KP_PATH, KD_PATH, KP_TORQUE, KD_TORQUE, MAX_PD,
  KP_VELOCITY, KD_VELOCITY, RELATIVE_DAMPING, LEAN_FEEDFORWARD,
  ACCELERATION_FEEDFORWARD, WEIGHT_TORQUE, RHO, COM_HEIGHT,
- LEAN_PER_ACCELERATION, ROBOT_MASS, GRAVITY, BODY_HEIGHT, STANCE_RADIUS,
+ LEAN_PER_ACCELERATION, ROBOT_MASS, GRAVITY, BODY_HEIGHT, UNLOADED_RADIUS,
  P_BCM_X, P_BCM_Y, P_BCM_Z, TRUNK_LEAN, TILT_HEIGHT) = range(len(SETTINGS))
 
 # The tick's outputs, one vector: BodyReference (12), BallPath (4),
@@ -173,7 +173,7 @@ def reference_tick(t, step, xy, x_robot, x_ball, kind, path_parameters,
         support_xy[0] -= S[BODY_HEIGHT] * tilt_x / h
         support_xy[1] -= S[BODY_HEIGHT] * tilt_y / h
     z = support_height(support_xy, point[4], x_ball[4:7],
-                       S[STANCE_RADIUS]) + S[BODY_HEIGHT]
+                       S[UNLOADED_RADIUS]) + S[BODY_HEIGHT]
     out[_X], out[_Y], out[_Z], out[_YAW] = x, y, z, point[4]
     out[_VX], out[_VY], out[_WZ] = vx, vy, point[5]
     out[12:16] = point[0:4]

@@ -143,6 +143,8 @@ class FootholdPlanner(LeafSystem):
         self._radius = ball.radius if ball is not None else 0.0
         self._surface_radius = (ball.surface_radius if ball is not None
                                 else 0.0)
+        self._landing_radius = (ball.unloaded_radius if ball is not None
+                                else 0.0)
         self._no_ball = np.zeros(BALL_STATE_SIZE)
         self._dp = self.DeclareDiscreteState(12)
         self._fp_diag = self.DeclareDiscreteState(
@@ -210,8 +212,8 @@ class FootholdPlanner(LeafSystem):
             t, *self._gait_arrays, *self._inputs(context),
             context.get_discrete_state(self._dp).value(), self._on_ball,
             self.surface_raibert, self.landing_velocity, self._radius,
-            self._surface_radius, self.swing.velocity_gain,
-            self.swing.max_offset)
+            self._surface_radius, self._landing_radius,
+            self.swing.velocity_gain, self.swing.max_offset)
         discrete_state.set_value(self._footholds, footholds)
         discrete_state.set_value(self._velocities, velocities)
 
@@ -230,7 +232,7 @@ class FootholdPlanner(LeafSystem):
         # The swing legs loaded in the plan, their forces and geometry.
         legs, forces, r, r_b, p_b, p_WG = kernels.foot_placement_problem(
             x_robot, plan, contact, heuristic, x_ball, time_to_touchdown,
-            self._radius, self._surface_radius, self._p_BCm)
+            self._radius, self._landing_radius, self._p_BCm)
         diag = context.get_discrete_state(self._fp_diag).value().copy()
         displacements = np.zeros(12)
         if legs.size:
@@ -240,7 +242,7 @@ class FootholdPlanner(LeafSystem):
             displacements, heuristic_error, adjusted_error = (
                 kernels.foot_placement_result(
                     heuristic, legs, dp, x_ball, time_to_touchdown,
-                    self._surface_radius, forces, p_WG, tau_ref))
+                    self._landing_radius, forces, p_WG, tau_ref))
             diag[_HEURISTIC_ERROR] = heuristic_error
             diag[_ADJUSTED_ERROR] = adjusted_error
             diag[_SOLVES] += 1

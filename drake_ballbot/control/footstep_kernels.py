@@ -77,8 +77,9 @@ def ball_at_touchdown(x_ball, time_to_touchdown):
 @jit.kernel(jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.B1, jit.F8)
 def land(footholds, x_ball, time_to_touchdown, on_ball, radius):
     """The footholds (4 x 3) put on the support, TOUCHDOWN_DEPTH into it:
-    on flat ground at that height, on the ball (the feet's surface radius)
-    dropped onto it where it will be at each leg's touch-down."""
+    on flat ground at that height, on the ball (the sphere of `radius`
+    + FOOT_RADIUS) dropped onto it where it will be at each leg's
+    touch-down."""
     if not on_ball:
         landed = footholds.copy()
         landed[:, 2] = _FOOT_RADIUS - TOUCHDOWN_DEPTH
@@ -162,16 +163,19 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
 
 @jit.kernel(jit.F8, jit.F8, jit.F8, jit.F8_1D, jit.F8_1D, jit.F8_1D,
             jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.B1,
-            jit.B1, jit.B1, jit.F8, jit.F8, jit.F8, jit.F8)
+            jit.B1, jit.B1, jit.F8, jit.F8, jit.F8, jit.F8, jit.F8)
 def footholds_tick(t, gait_start, gait_cycle, offsets, durations,
                    swing_fractions, swing_time, x_robot, reference, x_ball,
                    displacements, on_ball, surface_raibert, landing_velocity,
-                   radius, surface_radius, velocity_gain, max_offset):
+                   radius, surface_radius, landing_radius, velocity_gain,
+                   max_offset):
     """(footholds, foothold velocities) (12 each, W) at the tick t: the
     gait's schedule (gait_kernels.schedule, from the gait's arrays), the
     heuristic footholds (relative to the surface with surface_raibert) plus
     the QP's displacements (12), landed on the support, and the support's
-    velocity there at touch-down (zero without landing_velocity)."""
+    velocity there at touch-down (zero without landing_velocity); landed
+    on the sphere of landing_radius (+ FOOT_RADIUS), where a foot first
+    touches the ball."""
     contact, phase, time_to_touchdown = schedule(
         t, gait_start, gait_cycle, offsets, durations, swing_fractions,
         swing_time)
@@ -184,7 +188,7 @@ def footholds_tick(t, gait_start, gait_cycle, offsets, durations,
         for k in range(3):
             footholds[i, k] += displacements[3 * i + k]
     landed = land(footholds, x_ball, time_to_touchdown, on_ball,
-                  surface_radius)
+                  landing_radius)
     velocities = np.zeros((4, 3))
     if on_ball and landing_velocity:
         velocities = surface_velocity(
@@ -264,7 +268,7 @@ def foot_placement_qp_data(f, r, r_b, p_b, tau_ref, robot_torque_weight,
 @jit.kernel(jit.F8_1D, jit.F8_3D, jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.F8_1D,
             jit.F8, jit.F8, jit.F8_1D)
 def foot_placement_problem(x_robot, plan, contact, heuristic, x_ball,
-                           time_to_touchdown, radius, surface_radius, p_BCm):
+                           time_to_touchdown, radius, landing_radius, p_BCm):
     """The foot placement QP's legs and data (footstep.py docstring).
 
     The legs: those in swing (contact 0) with a loaded step in the force
@@ -287,7 +291,7 @@ def foot_placement_problem(x_robot, plan, contact, heuristic, x_ball,
                 break
     legs = np.flatnonzero(first >= 0)
     n = legs.shape[0]
-    landed = land(heuristic, x_ball, time_to_touchdown, True, surface_radius)
+    landed = land(heuristic, x_ball, time_to_touchdown, True, landing_radius)
     centres = ball_at_touchdown(x_ball, time_to_touchdown)
     R_WB = trunk_rotation(x_robot)
     p_WCm = x_robot[4:7].copy()
@@ -316,7 +320,7 @@ def foot_placement_result(heuristic, legs, dp, x_ball, time_to_touchdown,
     """(displacements of all four legs (12, zero for legs without),
     |tau_b - tau_b_ref| (xy) of the touch-down forces at the heuristic
     footholds and at the adjusted ones) after the QP's displacements dp
-    (n x 3) of `legs`; `radius` the feet's surface radius."""
+    (n x 3) of `legs`; `radius` the landing radius."""
     displacements = np.zeros((4, 3))
     for j in range(legs.shape[0]):
         displacements[legs[j]] = dp[j]
