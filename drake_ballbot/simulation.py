@@ -82,14 +82,18 @@ def ball_parameters(scenario):
     if scenario.ball is None:
         return None
     radius = surface_radius = scenario.ball.radius
+    centre_height = None
     if scenario.controller.ball_model == "loaded":
         radius, surface_radius = scene_module.loaded_radii(
             scenario, stance_feet=sum(GAIT_TABLES[
                 scenario.controller.gait][1]))
+        if scene_module.is_inflated(scenario):
+            centre_height = radius
     return BallParameters(
         radius=radius, mass=scenario.ball.mass,
         inertia=scene_module.ball_rotational_inertia(scenario.ball),
-        surface_radius=surface_radius, unloaded_radius=scenario.ball.radius)
+        surface_radius=surface_radius, unloaded_radius=scenario.ball.radius,
+        centre_height=centre_height)
 
 
 def _set_joint_pd(plant, robot_instance, kp, kd):

@@ -157,3 +157,30 @@ def test_support_height_beyond_the_sphere_is_on_the_equator():
     p_WC = np.array([0.3, 0.2, 0.15])
     assert kernels.support_height(np.array([2.0, 2.0]), 0.3, p_WC,
                                   0.1) == pytest.approx(0.15, abs=1e-15)
+
+
+def test_a_ball_that_gives_holds_the_support_at_its_rest_height():
+    """With centre_height (the loaded inflated ball's r_g), the tick is
+    the tick of the ball's centre at that height, wherever the ball's
+    centre bounces (every output)."""
+    config = dc.replace(ReferenceConfig(), kind="circle", radius=0.7,
+                        speed=0.3)
+    given = dc.replace(BALL, centre_height=0.77)
+    system = BallReference(config, ball=given, body_height=BODY_HEIGHT,
+                           period=0.002, start_xy=START)
+    plain = BallReference(config, ball=BALL, body_height=BODY_HEIGHT,
+                          period=0.002, start_xy=START)
+    rng = np.random.default_rng(43)
+    for _ in range(10):
+        x, ball = _random_states(rng)
+        t = float(rng.uniform(0.0, 12.0))
+        xy = x[4:6]
+        got = kernels.reference_tick(t, 0.002, xy, x, ball,
+                                     *system.path.arrays(), system._settings)
+        at_rest = ball.copy()
+        at_rest[6] = 0.77
+        expected = kernels.reference_tick(t, 0.002, xy, x, at_rest,
+                                          *plain.path.arrays(),
+                                          plain._settings)
+        assert ball[6] != 0.77
+        np.testing.assert_array_equal(got, expected)

@@ -145,8 +145,9 @@ def _plant():
 
 def test_ball_sags_under_a_known_load_as_the_formula():
     """The ball with a 9 kg mass welded at its centre, alone on the
-    ground: after 2 s its centre is W / k_g below R (within 2% of the
-    sag; the pair is linear, so only the settling is left)."""
+    ground (lagged, the default): after 2 s its centre is W / k_g below R
+    (within 2% of the sag; the pair is linear, so only the settling is
+    left), and its first overshoot is the damping ratio's."""
     s = _yoga()
     load_mass = 9.0
     builder, plant = _plant()
@@ -158,10 +159,23 @@ def test_ball_sags_under_a_known_load_as_the_formula():
     plant.WeldFrames(ball.body_frame(), weight.body_frame())
     plant.Finalize()
     sag = (load_mass + s.ball.mass) * G / inflated.ground_stiffness(R, P)
-    context = _settle(builder, plant, context_setup=lambda c: (
-        plant.SetFreeBodyPose(c, ball, RigidTransform([0, 0, R]))))
-    z = plant.EvalBodyPoseInWorld(context, ball).translation()[2]
-    assert R - z == pytest.approx(sag, rel=0.02)
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(
+        simulator.get_mutable_context())
+    plant.SetFreeBodyPose(context, ball, RigidTransform([0, 0, R]))
+    sags = []
+    for t in np.arange(0.005, 2.0 + 1e-9, 0.005):
+        simulator.AdvanceTo(t)
+        sags.append(R - plant.EvalBodyPoseInWorld(
+            context, ball).translation()[2])
+    assert sags[-1] == pytest.approx(sag, rel=0.02)
+    # Dropped from touching, the load overshoots as the damping ratio says
+    # (a linear oscillator's exp(-pi zeta / sqrt(1 - zeta^2)), 0.53 at
+    # 0.2; Hunt-Crossley's damping grows with the penetration: 0.56).
+    zeta = s.ball.damping_ratio
+    overshoot = max(sags) / sag - 1
+    assert overshoot == pytest.approx(
+        math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), abs=0.05)
 
 
 def test_foot_sinks_under_a_known_load_as_the_formula():

@@ -41,12 +41,16 @@ class BallParameters:
     centre of mass's), so that the knees, far above a foot's dimple, keep
     the clearance they have on a rigid ball.  All three are R on a rigid
     ball; on the loaded inflated ball r_g = R - delta_g and
-    r_f = R - delta_f (simulation.ball_parameters)."""
+    r_f = R - delta_f (simulation.ball_parameters).  centre_height, when
+    given, is the height the support's height is taken from instead of
+    the measured centre's (the loaded ball's r_g: the trunk holds its
+    height while the ball bounces on the ground under it)."""
     radius: float
     mass: float
     inertia: float  # I_b about the centre (isotropic), kg m^2
     surface_radius: float = None  # None: radius
     unloaded_radius: float = None  # None: radius
+    centre_height: float = None    # None: the measured centre's
 
     def __post_init__(self):
         if self.surface_radius is None:

@@ -246,7 +246,8 @@ class BallReference(LeafSystem):
             p_BCm_x=self._p_BCm[0], p_BCm_y=self._p_BCm[1],
             p_BCm_z=self._p_BCm[2],
             trunk_lean=float(self.config.lean == "trunk"),
-            tilt_height=self.body_height + self._p_BCm[2])
+            tilt_height=self.body_height + self._p_BCm[2],
+            centre_height=self.ball.centre_height or 0.0)
         return np.array([settings[name] for name in kernels.SETTINGS],
                         dtype=float)
 

@@ -28,12 +28,13 @@ SETTINGS = ("start_time", "ramp_time", "kp_path", "kd_path", "kp_torque",
             "acceleration_feedforward", "weight_torque", "rho", "com_height",
             "lean_per_acceleration", "robot_mass", "gravity", "body_height",
             "unloaded_radius", "p_BCm_x", "p_BCm_y", "p_BCm_z", "trunk_lean",
-            "tilt_height")
+            "tilt_height", "centre_height")
 (START_TIME, RAMP_TIME, KP_PATH, KD_PATH, KP_TORQUE, KD_TORQUE, MAX_PD,
  KP_VELOCITY, KD_VELOCITY, RELATIVE_DAMPING, LEAN_FEEDFORWARD,
  ACCELERATION_FEEDFORWARD, WEIGHT_TORQUE, RHO, COM_HEIGHT,
  LEAN_PER_ACCELERATION, ROBOT_MASS, GRAVITY, BODY_HEIGHT, UNLOADED_RADIUS,
- P_BCM_X, P_BCM_Y, P_BCM_Z, TRUNK_LEAN, TILT_HEIGHT) = range(len(SETTINGS))
+ P_BCM_X, P_BCM_Y, P_BCM_Z, TRUNK_LEAN, TILT_HEIGHT,
+ CENTRE_HEIGHT) = range(len(SETTINGS))
 
 # The tick's outputs, one vector: BodyReference (12), BallPath (4),
 # force_reference (3), ball_torque_reference (3), the desired trunk xy (2).
@@ -172,7 +173,13 @@ def reference_tick(t, step, xy, x_robot, x_ball, kind, path_parameters,
         out[_ROLL] = -math.atan2(left, math.hypot(forward, h))
         support_xy[0] -= S[BODY_HEIGHT] * tilt_x / h
         support_xy[1] -= S[BODY_HEIGHT] * tilt_y / h
-    z = support_height(support_xy, point[4], x_ball[4:7],
+    # The support under the ball's centre as it is, or (centre_height > 0,
+    # a ball that gives) at its loaded rest height, so that the trunk does
+    # not follow the ball bouncing on the ground.
+    p_WC = x_ball[4:7].copy()
+    if S[CENTRE_HEIGHT] > 0:
+        p_WC[2] = S[CENTRE_HEIGHT]
+    z = support_height(support_xy, point[4], p_WC,
                        S[UNLOADED_RADIUS]) + S[BODY_HEIGHT]
     out[_X], out[_Y], out[_Z], out[_YAW] = x, y, z, point[4]
     out[_VX], out[_VY], out[_WZ] = vx, vy, point[5]
