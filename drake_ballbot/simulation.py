@@ -78,22 +78,26 @@ def ball_parameters(scenario):
     robot's weight on the gait's mean number of stance feet
     (scene.loaded_radii; R and R on a rigid ball); with rigid, R and R.
     Footholds land on R and the stance height is measured from R either
-    way (BallParameters)."""
+    way (BallParameters); on the loaded inflated ball the support's centre
+    is held at r_g and the footholds are pulled toward the ball's axis."""
     if scenario.ball is None:
         return None
     radius = surface_radius = scenario.ball.radius
     centre_height = None
+    foothold_scale = 1.0
     if scenario.controller.ball_model == "loaded":
         radius, surface_radius = scene_module.loaded_radii(
             scenario, stance_feet=sum(GAIT_TABLES[
                 scenario.controller.gait][1]))
         if scene_module.is_inflated(scenario):
             centre_height = radius
+            foothold_scale = ((surface_radius + robot.FOOT_RADIUS)
+                              / (scenario.ball.radius + robot.FOOT_RADIUS))
     return BallParameters(
         radius=radius, mass=scenario.ball.mass,
         inertia=scene_module.ball_rotational_inertia(scenario.ball),
         surface_radius=surface_radius, unloaded_radius=scenario.ball.radius,
-        centre_height=centre_height)
+        centre_height=centre_height, foothold_scale=foothold_scale)
 
 
 def _set_joint_pd(plant, robot_instance, kp, kd):

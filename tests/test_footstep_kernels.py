@@ -27,6 +27,7 @@ RADIUS = 0.9
 # each use is checked.
 SURFACE = 0.84
 LANDING = 0.87
+SCALE = 0.8   # the footholds pulled toward the ball's axis (a ball that gives)
 
 
 @pytest.fixture(scope="module")
@@ -156,11 +157,12 @@ def test_heuristic_and_tick_are_the_formula(model, on_ball, moving):
         dp = rng.normal(scale=0.02, size=12)
         footholds, velocities = kernels.footholds_tick(
             t, *gait.kernel_arguments(), x, reference, ball, dp, on_ball,
-            moving, moving, RADIUS, SURFACE, LANDING, 0.03,
-            0.2)
+            moving, moving, RADIUS, SURFACE, LANDING, SCALE, 0.03, 0.2)
         moved = expected + dp.reshape(4, 3)
         centres = ball[4:7] + touchdown[:, None] * ball[10:13]
         if on_ball:
+            moved[:, :2] = centres[:, :2] + SCALE * (moved[:, :2]
+                                                     - centres[:, :2])
             landed = _drop(moved, centres, LANDING + robot.FOOT_RADIUS
                            - kernels.TOUCHDOWN_DEPTH)
         else:

@@ -238,8 +238,9 @@ def test_cli_refuses_a_pressure_at_or_below_zero(capsys):
 def test_the_controller_plans_with_the_loaded_ball():
     """controller.ball_model loaded: the rolling radius R - delta_g, the
     feet's surface R - delta_f on the trot's two stance feet, footholds
-    landed and the stance height measured from R; rigid: R throughout, as
-    on a rigid ball (where loaded is the same, exactly)."""
+    landed and the stance height measured from R, the support's centre at
+    r_g, the footholds pulled in; rigid: R throughout, as on a rigid ball
+    (where loaded is the same, exactly)."""
     from drake_ballbot.simulation import ball_parameters
     s = _yoga()
     ball = ball_parameters(s)
@@ -250,8 +251,17 @@ def test_the_controller_plans_with_the_loaded_ball():
         robot.TOTAL_MASS * G / 2 / inflated.foot_stiffness(
             R, P, robot.FOOT_RADIUS))
     assert ball.unloaded_radius == R
+    assert ball.centre_height == ball.radius
+    # A foot under a foothold pulled in by the scale meets the sunk wall at
+    # the angle it meets the rigid ball under the unscaled one.
+    r_foot = robot.FOOT_RADIUS
+    d = np.linalg.norm(robot.p_BF_nominal_xy[0])
+    assert math.asin(ball.foothold_scale * d / (
+        ball.surface_radius + r_foot)) == pytest.approx(
+            math.asin(d / (R + r_foot)))
     assert ball.inertia == pytest.approx(2 / 3 * 1.0 * R**2)
     for overrides in (["controller.ball_model=rigid"], ["ball.kind=rigid"]):
         rigid = ball_parameters(_yoga(overrides))
-        assert (rigid.radius, rigid.surface_radius,
-                rigid.unloaded_radius) == (R, R, R)
+        assert (rigid.radius, rigid.surface_radius, rigid.unloaded_radius,
+                rigid.centre_height, rigid.foothold_scale) == (
+                    R, R, R, None, 1.0)

@@ -44,13 +44,18 @@ class BallParameters:
     r_f = R - delta_f (simulation.ball_parameters).  centre_height, when
     given, is the height the support's height is taken from instead of
     the measured centre's (the loaded ball's r_g: the trunk holds its
-    height while the ball bounces on the ground under it)."""
+    height while the ball bounces on the ground under it).  foothold_scale
+    pulls the footholds toward the ball's axis (xy): on the loaded ball
+    (r_f + r_foot) / (R + r_foot), so that a foot sunk to r_f meets the
+    wall at the angle from the vertical, and so within the friction cone,
+    that it has on the rigid ball."""
     radius: float
     mass: float
     inertia: float  # I_b about the centre (isotropic), kg m^2
     surface_radius: float = None  # None: radius
     unloaded_radius: float = None  # None: radius
     centre_height: float = None    # None: the measured centre's
+    foothold_scale: float = 1.0
 
     def __post_init__(self):
         if self.surface_radius is None:

@@ -145,6 +145,8 @@ class FootholdPlanner(LeafSystem):
                                 else 0.0)
         self._landing_radius = (ball.unloaded_radius if ball is not None
                                 else 0.0)
+        self._foothold_scale = (ball.foothold_scale if ball is not None
+                                else 1.0)
         self._no_ball = np.zeros(BALL_STATE_SIZE)
         self._dp = self.DeclareDiscreteState(12)
         self._fp_diag = self.DeclareDiscreteState(
@@ -212,7 +214,7 @@ class FootholdPlanner(LeafSystem):
             t, *self._gait_arrays, *self._inputs(context),
             context.get_discrete_state(self._dp).value(), self._on_ball,
             self.surface_raibert, self.landing_velocity, self._radius,
-            self._surface_radius, self._landing_radius,
+            self._surface_radius, self._landing_radius, self._foothold_scale,
             self.swing.velocity_gain, self.swing.max_offset)
         discrete_state.set_value(self._footholds, footholds)
         discrete_state.set_value(self._velocities, velocities)

@@ -163,19 +163,21 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
 
 @jit.kernel(jit.F8, jit.F8, jit.F8, jit.F8_1D, jit.F8_1D, jit.F8_1D,
             jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.B1,
-            jit.B1, jit.B1, jit.F8, jit.F8, jit.F8, jit.F8, jit.F8)
+            jit.B1, jit.B1, jit.F8, jit.F8, jit.F8, jit.F8, jit.F8, jit.F8)
 def footholds_tick(t, gait_start, gait_cycle, offsets, durations,
                    swing_fractions, swing_time, x_robot, reference, x_ball,
                    displacements, on_ball, surface_raibert, landing_velocity,
-                   radius, surface_radius, landing_radius, velocity_gain,
-                   max_offset):
+                   radius, surface_radius, landing_radius, foothold_scale,
+                   velocity_gain, max_offset):
     """(footholds, foothold velocities) (12 each, W) at the tick t: the
     gait's schedule (gait_kernels.schedule, from the gait's arrays), the
     heuristic footholds (relative to the surface with surface_raibert) plus
     the QP's displacements (12), landed on the support, and the support's
-    velocity there at touch-down (zero without landing_velocity); landed
-    on the sphere of landing_radius (+ FOOT_RADIUS), where a foot first
-    touches the ball."""
+    velocity there at touch-down (zero without landing_velocity); on the
+    ball pulled toward the ball's axis by foothold_scale (xy, about the
+    ball's centre at touch-down; 1 on a rigid ball) and landed on the
+    sphere of landing_radius (+ FOOT_RADIUS), where a foot first touches
+    the ball."""
     contact, phase, time_to_touchdown = schedule(
         t, gait_start, gait_cycle, offsets, durations, swing_fractions,
         swing_time)
@@ -187,6 +189,12 @@ def footholds_tick(t, gait_start, gait_cycle, offsets, durations,
     for i in range(4):
         for k in range(3):
             footholds[i, k] += displacements[3 * i + k]
+    if on_ball and foothold_scale != 1.0:
+        centres = ball_at_touchdown(x_ball, time_to_touchdown)
+        for i in range(4):
+            for k in range(2):
+                footholds[i, k] = centres[i, k] + foothold_scale * (
+                    footholds[i, k] - centres[i, k])
     landed = land(footholds, x_ball, time_to_touchdown, on_ball,
                   landing_radius)
     velocities = np.zeros((4, 3))
