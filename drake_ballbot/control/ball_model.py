@@ -30,9 +30,38 @@ PINV_RCOND = 1e-6
 
 @dc.dataclass
 class BallParameters:
+    """The ball the controller plans with.
+
+    radius is the rolling radius r_g, the centre's height above the ground
+    point p_G (rolling, A_b, rho); surface_radius r_f the sphere about the
+    centre that the stance feet sink to, less FOOT_RADIUS (the estimator's
+    stance feet, the Raibert foothold's surface point); unloaded_radius R,
+    where a swing foot first touches the ball (footholds landed) and what
+    the trunk's stance height is measured from (the support's height, the
+    centre of mass's), so that the knees, far above a foot's dimple, keep
+    the clearance they have on a rigid ball.  All three are R on a rigid
+    ball; on the loaded inflated ball r_g = R - delta_g and
+    r_f = R - delta_f (simulation.ball_parameters).  centre_height, when
+    given, is the height the support's height is taken from instead of
+    the measured centre's (the loaded ball's r_g: the trunk holds its
+    height while the ball bounces on the ground under it).  foothold_scale
+    pulls the footholds toward the ball's axis (xy): on the loaded ball
+    (r_f + r_foot) / (R + r_foot), so that a foot sunk to r_f meets the
+    wall at the angle from the vertical, and so within the friction cone,
+    that it has on the rigid ball."""
     radius: float
     mass: float
     inertia: float  # I_b about the centre (isotropic), kg m^2
+    surface_radius: float = None  # None: radius
+    unloaded_radius: float = None  # None: radius
+    centre_height: float = None    # None: the measured centre's
+    foothold_scale: float = 1.0
+
+    def __post_init__(self):
+        if self.surface_radius is None:
+            self.surface_radius = self.radius
+        if self.unloaded_radius is None:
+            self.unloaded_radius = self.radius
 
 
 def ball_generalized_mass(ball):

@@ -14,11 +14,13 @@ import typing
 from drake_ballbot.scenario.controller import (
     ABLATIONS,
     BALL_CONTACT_MODES,
+    BALL_MODELS,
     CONTROLLER_KINDS,
     GAITS,
 )
 from drake_ballbot.scenario.names import waypoints_path
 from drake_ballbot.scenario.schema import (
+    BALL_KINDS,
     BALL_REFERENCES,
     CONTACT_APPROXIMATIONS,
     ESTIMATION_KINDS,
@@ -130,6 +132,9 @@ def validate(s, origin="<scenario>"):
         _non_negative(b.resolution_hint, origin, "ball.resolution_hint")
         _non_negative(b.dissipation, origin, "ball.dissipation")
         _length(b.initial_position, 2, origin, "ball.initial_position")
+        _one_of(b.kind, BALL_KINDS, origin, "ball.kind")
+        if b.kind == "inflated":
+            _validate_inflated(s, origin)
     _non_negative(s.ground.friction, origin, "ground.friction")
     p = s.plant
     _positive(p.time_step, origin, "plant.time_step")
@@ -219,6 +224,25 @@ def _validate_robustness(s, origin):
         _non_negative(f.nan_time, origin, "faults.nan_time")
 
 
+def _validate_inflated(s, origin):
+    """The inflated ball: a pressure, a thin wall, point-contact feet, and
+    a contact that geometry properties can give (scene.inflated_contact)."""
+    b = s.ball
+    _positive(b.pressure, origin, "ball.pressure")
+    _non_negative(b.damping_ratio, origin, "ball.damping_ratio")
+    _require(b.shell, origin, "ball.shell", b.shell,
+             "an inflated ball is a thin shell: must be true")
+    _require(s.plant.feet_contact == "point", origin, "plant.feet_contact",
+             s.plant.feet_contact, "the inflated ball is point contact: "
+             "allowed: point")
+    from drake_ballbot.scene import inflated_contact
+    try:
+        inflated_contact(s)
+    except ValueError as e:
+        raise ScenarioError(f"{origin}: ball.pressure = {b.pressure!r}: "
+                            f"{e}") from None
+
+
 def _validate_initial_stance(s, origin):
     """The starting stance must exist: feet on the ball, legs in reach."""
     from drake_ballbot.scene import nominal_stance
@@ -236,6 +260,7 @@ def _validate_controller(c, origin):
     _one_of(c.gait, GAITS, origin, "controller.gait")
     _positive(c.gait_cycle, origin, "controller.gait_cycle")
     _non_negative(c.gait_start, origin, "controller.gait_start")
+    _one_of(c.ball_model, BALL_MODELS, origin, "controller.ball_model")
     for key in ("ablate", "add"):
         for i, part in enumerate(getattr(c, key)):
             _one_of(part, ABLATIONS, origin, f"controller.{key}[{i}]")
