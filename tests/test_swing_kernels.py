@@ -114,3 +114,22 @@ def test_tick_latches_and_swings(match_support):
             np.testing.assert_allclose(
                 reference[0, i], _plain(knots, phase[i], T, 0.06),
                 atol=1e-12)
+
+
+def test_a_leg_without_swing_time_stays_where_it_stands():
+    """The stand gait has no swing (swing_time 0): a leg the schedule reads
+    unloaded is held at its foot, not divided by its zero duration."""
+    model = RobotModel()
+    x = np.zeros(37)
+    x[0] = 1.0
+    x[6] = 0.3
+    x[7:19] = np.tile(robot.STAND_JOINT_ANGLES, 4)
+    latched, reference = swing_tick(
+        x, np.zeros(4), np.full(4, 0.5), np.ones(12), np.zeros(12),
+        np.zeros(24), np.zeros(4), 0.06, True)
+    model.update(x[:19], x[19:])
+    np.testing.assert_allclose(reference.reshape(3, 4, 3)[0],
+                               model.foot_positions(), atol=1e-12)
+    np.testing.assert_array_equal(reference.reshape(3, 4, 3)[1:], 0.0)
+    np.testing.assert_allclose(latched.reshape(2, 4, 3)[0],
+                               model.foot_positions(), atol=1e-12)

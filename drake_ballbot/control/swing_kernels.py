@@ -75,7 +75,9 @@ def swing_tick(x_robot, contact, phase, footholds, foothold_velocities,
     p_WF, v_WF = feet_in_world(x_robot)
     knots = np.zeros((4, 3))
     for i in range(4):
-        if contact[i] > 0.5:
+        # A leg whose gait has no swing (the stand gait) is held where it
+        # stands even when the contact schedule briefly reads it unloaded.
+        if contact[i] > 0.5 or swing_time[i] <= 0.0:
             for k in range(3):
                 latched[0, i, k] = p_WF[i, k]
             if match_support:
