@@ -352,10 +352,14 @@ def test_the_baseline_has_its_own_default_gains():
         "controller.gait_cycle"]
     assert (proposed.reference.gains.kd_velocity
             != baseline.reference.gains.kd_velocity)
-    # Both controllers get the rocking schedule (issue 19: the reference's
-    # mechanisms are shared, their gains tuned for each).
+    # The baseline's circle gains were searched with a constant damping;
+    # its hold and ramp gains with the rocking schedule, as the proposed
+    # controller has it.
     assert proposed.reference.kd_velocity_schedule == "rocking"
-    assert baseline.reference.kd_velocity_schedule == "rocking"
+    assert baseline.reference.kd_velocity_schedule == "constant"
+    assert load_scenario(BALL_FILE, [
+        "controller.kind=baseline"]).reference.kd_velocity_schedule == (
+        "rocking")
     # A value the scenario sets wins over the baseline's default.
     mine = load_scenario(circle, ["controller.kind=baseline",
                                   "reference.gains.kd_velocity=0.7"])

@@ -320,6 +320,10 @@ BASELINE_DEFAULTS = {
     "controller.swing.velocity_gain": 0.0548,
     "controller.wbic.floating_base_weight": 2.30,
     "controller.gait_cycle": 0.259,
+    # Searched with a constant relative damping: with the rocking schedule
+    # these gains hold 11 of the Monte Carlo's 20 circles, with it constant
+    # 19 (docs/design.md "The baseline's own gains").
+    "reference.kd_velocity_schedule": "constant",
 }
 # The baseline tuned for the tasks it is compared on (the paper tunes each
 # controller's ball-tracking PD separately): by reference.kind, the gains a
@@ -334,6 +338,8 @@ BASELINE_TASK_DEFAULTS = {
         "controller.swing.velocity_gain": 0.03247,
         "controller.wbic.floating_base_weight": 2.237,
         "controller.gait_cycle": 0.2217,
+        # Searched with the rocking schedule, as the proposed controller's.
+        "reference.kd_velocity_schedule": "rocking",
     },
 }
 BASELINE_TASK_DEFAULTS["ramp"] = dict(BASELINE_TASK_DEFAULTS["hold"])
