@@ -43,6 +43,7 @@ costs the same as lagged. So `MAX_VERTICES` allows L <= 2. Measured with
 """
 
 import dataclasses as dc
+import functools
 import math
 
 import numpy as np
@@ -115,11 +116,26 @@ class DeformableBall:
         0.915 (129 vertices) or 0.713 (25) times a solid sphere's
         2/5 m R^2 about x and y, 0.914 or 0.708 about z (Drake's refinement
         is not symmetric in z); 0.978 at 833."""
-        m = self.element_masses
-        centroids = self.reference_positions[self.tetrahedra].mean(axis=1)
-        r = centroids - m @ centroids / m.sum()
-        return (np.eye(3) * np.sum(m * np.sum(r * r, axis=1))
-                - (m[:, None] * r).T @ r)
+        return element_inertia(self.reference_positions, self.tetrahedra,
+                               self.element_masses)
+
+
+def element_inertia(vertices, tetrahedra, element_masses):
+    """I about the centre of mass (3x3) of point masses at the tetrahedra's
+    centroids (DeformableBall.rotational_inertia)."""
+    m = element_masses
+    centroids = vertices[tetrahedra].mean(axis=1)
+    r = centroids - m @ centroids / m.sum()
+    return (np.eye(3) * np.sum(m * np.sum(r * r, axis=1))
+            - (m[:, None] * r).T @ r)
+
+
+def mesh_rotational_inertia(radius, mass, resolution_hint):
+    """DeformableBall.rotational_inertia() of the ball `add_deformable_ball`
+    would register, without a plant (for the controller's I_b)."""
+    vertices, tets, volumes = mesh_arrays(sphere_mesh(radius,
+                                                      resolution_hint))
+    return element_inertia(vertices, tets, mass * volumes / volumes.sum())
 
 
 def sphere_refinement_level(radius, resolution_hint):
@@ -400,3 +416,52 @@ def add_box_ground(plant, friction, *, size=GROUND_SIZE,
     plant.RegisterVisualGeometry(plant.world_body(), X_WG, box,
                                  "ground_visual", GROUND_COLOR)
     return geometry
+
+
+def surface_facets(tetrahedra):
+    """(F, 3) vertex indices of the mesh's boundary triangles: the faces
+    that belong to one tetrahedron only (an interior face has two)."""
+    faces = np.concatenate([tetrahedra[:, [1, 2, 3]], tetrahedra[:, [0, 3, 2]],
+                            tetrahedra[:, [0, 1, 3]], tetrahedra[:, [0, 2, 1]]])
+    keys, index, counts = np.unique(np.sort(faces, axis=1), axis=0,
+                                    return_index=True, return_counts=True)
+    return faces[index[counts == 1]]
+
+
+@functools.lru_cache(maxsize=8)
+def reference_surface(radius, resolution_hint):
+    """(vertices (N, 3) about the centre, boundary facets (F, 3)) of the
+    mesh Drake makes of Sphere(radius) at this hint (cached: validation
+    and the scene ask for the same mesh)."""
+    vertices, tets, _ = mesh_arrays(sphere_mesh(radius, resolution_hint))
+    return vertices, surface_facets(tets)
+
+
+def surface_under(vertices, facets, xy):
+    """(z, n): the height of the mesh's upper surface above the point xy
+    (about the mesh's frame) and that facet's unit normal; the facets'
+    planes, not the sphere, are what a foot touches (they lie inside it).
+    Raises ValueError when no upward facet lies above xy."""
+    a, b, c = (vertices[facets[:, k]] for k in range(3))
+    n = np.cross(b - a, c - a)
+    best = None
+    for i in np.flatnonzero(n[:, 2] > 1e-12):
+        # Barycentric coordinates of xy in the facet's projection.
+        T = np.column_stack([b[i, :2] - a[i, :2], c[i, :2] - a[i, :2]])
+        s, t = np.linalg.solve(T, np.asarray(xy, dtype=float) - a[i, :2])
+        if s >= -1e-12 and t >= -1e-12 and s + t <= 1.0 + 1e-12:
+            z = a[i, 2] + s * (b[i, 2] - a[i, 2]) + t * (c[i, 2] - a[i, 2])
+            if best is None or z > best[0]:
+                best = (z, n[i] / np.linalg.norm(n[i]))
+    if best is None:
+        raise ValueError(f"no facet of the ball's mesh above {list(xy)}")
+    return best
+
+
+def sphere_on_surface(vertices, facets, xy, sphere_radius, clearance=0.0):
+    """Height of the centre of a sphere above xy that rests on the mesh's
+    facet there (tangent to its plane: z_s + r / n_z), plus `clearance`.
+    The mesh is convex, so a sphere tangent to one facet's plane does not
+    enter the others."""
+    z, n = surface_under(vertices, facets, xy)
+    return z + sphere_radius / n[2] + clearance
