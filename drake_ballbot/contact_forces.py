@@ -5,7 +5,8 @@ Turns the plant's abstract ContactResults into vectors that can be logged
 and read by the fall monitor: the total force on each foot (on the robot, in
 W), and flags for each kind of contact between the robot's parts (feet;
 legs: thighs, knees, shanks; trunk) and the environment (ball, ground).
-Point-pair and hydroelastic contacts are both attributed by geometry (by
+Point-pair, hydroelastic and deformable (the FEM ball's) contacts are all
+attributed by geometry (by
 the geometries' integer ids; a contact without a robot geometry, the ball
 on the ground, is skipped without reading its force).
 """
@@ -45,7 +46,9 @@ class ContactForceReporter(LeafSystem):
     """
 
     def __init__(self, plant, foot_bodies, ball_body=None, *, leg_bodies=(),
-                 trunk_body=None):
+                 trunk_body=None, deformable_ball=None):
+        """`deformable_ball`: the FEM ball's GeometryId (instead of
+        ball_body): its contacts are ContactResults' deformable ones."""
         super().__init__()
         # geometry id -> (part, foot index or None) for the robot;
         # geometry id -> ball/ground for the environment.
@@ -63,6 +66,8 @@ class ContactForceReporter(LeafSystem):
             self._environment.update({
                 g.get_value(): _BALL for g in
                 plant.GetCollisionGeometriesForBody(ball_body)})
+        if deformable_ball is not None:
+            self._environment[deformable_ball.get_value()] = _BALL
         # (robot geometry id, environment geometry id or None) -> the
         # contact's flag index (None: no flag), and the foot index or None.
         self._flag = {}
@@ -118,6 +123,13 @@ class ContactForceReporter(LeafSystem):
                 # F_Ac_W is the force on the body of geometry M; on N -F.
                 self._attribute(summary, id_N, id_M,
                                 info.F_Ac_W().translational())
+        for k in range(results.num_deformable_contacts()):
+            info = results.deformable_contact_info(k)
+            id_A, id_B = info.id_A().get_value(), info.id_B().get_value()
+            if id_B in robot:
+                # F_Ac_W is the force on the deformable A; on B -F.
+                self._attribute(summary, id_A, id_B,
+                                -info.F_Ac_W().translational())
         return summary
 
     def _attribute(self, summary, id_A, id_B, f_on_B):

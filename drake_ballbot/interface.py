@@ -90,8 +90,7 @@ def _add_estimator(builder, scenario, scene, gait, period, ball):
         tracker = builder.AddNamedSystem("ball_sensor", BallSensor(
             sensors.ball, dropout_rate=scenario.faults.sensor_dropout_rate,
             seed=scenario.seed))
-        builder.Connect(plant.get_state_output_port(scene.ball),
-                        tracker.GetInputPort("ball_state"))
+        builder.Connect(scene.ball_state, tracker.GetInputPort("ball_state"))
         builder.Connect(tracker.get_output_port(),
                         estimator.GetInputPort("ball_measurement"))
         systems["ball_sensor"] = tracker
@@ -115,7 +114,7 @@ def connect_controller(builder, scenario, scene, controller, *, gait,
     interface = Interface(robot_state=plant.get_state_output_port(
         scene.robot))
     if scene.has_ball:
-        interface.ball_state = plant.get_state_output_port(scene.ball)
+        interface.ball_state = scene.ball_state
     if scenario.estimation.kind == "estimator":
         systems = _add_estimator(builder, scenario, scene, gait, period,
                                  ball)
@@ -130,7 +129,7 @@ def connect_controller(builder, scenario, scene, controller, *, gait,
         if scene.has_ball:
             interface.ball_state = estimator.GetOutputPort("ball_state")
             interface.logged["estimated_ball_state"] = (
-                interface.ball_state, plant.GetStateNames(scene.ball, False))
+                interface.ball_state, scene.ball_state_names)
         interface.watch_inputs = True
     if scenario.faults.nan_time is not None:
         injector = builder.AddNamedSystem("nan_fault", NonFiniteInjector(

@@ -14,6 +14,12 @@ point contact against the ball and the ground); with
 `plant.feet_contact: hydroelastic` the feet are rigid hydroelastic spheres
 pressing into the compliant rigid ball (on flat ground, compliant spheres
 on the rigid ground).
+
+The deformable ball (`ball.kind: deformable`) is Drake's FEM sphere
+(deformable_ball.py) on a box ground (a half-space does not touch
+deformables); the robot's geometries touch it through Drake's deformable
+contact whatever their own contact model, and its rigid-layout state comes
+from a DeformableBallState system (`Scene.ball_state`).
 """
 
 import dataclasses as dc
@@ -40,7 +46,8 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import SpatialInertia
 
-from drake_ballbot import inflated, robot
+from drake_ballbot import deformable_ball, inflated, robot
+from drake_ballbot.deformable_ball_state import DeformableBallState
 
 GROUND_SIZE = 60.0  # visual box edge (m); Meshcat does not draw half-spaces.
 BALL_COLOR = np.array([0.95, 0.55, 0.15, 1.0])         # orange
@@ -64,10 +71,24 @@ class Scene:
     ball_body: object        # RigidBody or None
     foot_bodies: list
     leg_bodies: list         # thighs and shanks (collision: capsules, knees)
+    # The ball's state in the rigid layout (13: quat wxyz, p_WC, w_WC, v_WC)
+    # whatever its kind, and its column names; None on flat ground.
+    ball_state: object = None        # OutputPort
+    ball_state_names: list = None
+    deformable_ball: object = None   # deformable_ball.DeformableBall or None
 
     @property
     def has_ball(self):
-        return self.ball is not None
+        return self.scenario.ball is not None
+
+    @property
+    def ball_geometries(self):
+        """The ball's collision GeometryIds (rigid body's or FEM's)."""
+        if self.deformable_ball is not None:
+            return [self.deformable_ball.geometry_id]
+        if self.ball_body is None:
+            return []
+        return list(self.plant.GetCollisionGeometriesForBody(self.ball_body))
 
     @property
     def ball_radius(self):
@@ -93,10 +114,16 @@ def add_scene(builder, scenario, before_finalize=None):
             for leg in robot.LEGS]
     legs = [plant.GetBodyByName(f"{leg}_{link}", robot_instance)
             for leg in robot.LEGS for link in ("thigh", "shank")]
-    ball_instance = ball_body = None
-    if scenario.ball is not None:
-        ball_instance, ball_body = add_ball(plant, scenario)
-    add_ground(plant, scenario.ground.friction)
+    ball_instance = ball_body = fem_ball = None
+    if is_deformable(scenario):
+        fem_ball = add_fem_ball(plant, scenario)
+        deformable_ball.add_box_ground(plant, scenario.ground.friction,
+                                       dissipation=GROUND_DISSIPATION,
+                                       point_stiffness=GROUND_STIFFNESS)
+    else:
+        if scenario.ball is not None:
+            ball_instance, ball_body = add_ball(plant, scenario)
+        add_ground(plant, scenario.ground.friction)
     _set_robot_contact(plant, scene_graph, trunk, legs, feet, scenario)
     if is_inflated(scenario):
         _let_shanks_into_dimples(plant, scene_graph, legs, ball_body)
@@ -104,13 +131,44 @@ def add_scene(builder, scenario, before_finalize=None):
         before_finalize(plant, robot_instance)
     plant.Finalize()
     robot.check_state_layout(plant, robot_instance)
-    return Scene(scenario=scenario, plant=plant, scene_graph=scene_graph,
-                 robot=robot_instance, ball=ball_instance, trunk_body=trunk,
-                 ball_body=ball_body, foot_bodies=feet, leg_bodies=legs)
+    scene = Scene(scenario=scenario, plant=plant, scene_graph=scene_graph,
+                  robot=robot_instance, ball=ball_instance, trunk_body=trunk,
+                  ball_body=ball_body, foot_bodies=feet, leg_bodies=legs,
+                  deformable_ball=fem_ball)
+    if ball_instance is not None:
+        scene.ball_state = plant.get_state_output_port(ball_instance)
+        scene.ball_state_names = plant.GetStateNames(ball_instance, False)
+    elif fem_ball is not None:
+        scene.ball_state = _add_fem_ball_state(builder, plant, fem_ball)
+        scene.ball_state_names = BALL_STATE_NAMES
+    return scene
+
+
+# The rigid ball's plant state names, for the FEM ball's rigid-layout state.
+BALL_STATE_NAMES = [f"ball_{n}" for n in (
+    "qw", "qx", "qy", "qz", "x", "y", "z", "wx", "wy", "wz", "vx", "vy",
+    "vz")]
+
+
+def _add_fem_ball_state(builder, plant, fem_ball):
+    """The DeformableBallState fed by the plant's node positions; returns
+    its ball_state output port."""
+    state = builder.AddNamedSystem("ball_state", DeformableBallState(
+        fem_ball.geometry_id, fem_ball.reference_positions,
+        fem_ball.vertex_masses, plant.time_step()))
+    builder.Connect(plant.get_deformable_body_configuration_output_port(),
+                    state.GetInputPort("deformable_body_configuration"))
+    return state.GetOutputPort("ball_state")
 
 
 def ball_rotational_inertia(ball):
-    """I_b about the centre (scalar, isotropic) for a solid or shell ball."""
+    """I_b about the centre (scalar) for a solid or shell ball; for the FEM
+    ball its mesh's, as Drake's dynamics see a rigid rotation, about the
+    rolling (x, y) axes."""
+    if ball.kind == "deformable":
+        I = deformable_ball.mesh_rotational_inertia(
+            ball.radius, ball.mass, fem_resolution_hint(ball))
+        return 0.5 * (I[0, 0] + I[1, 1])
     factor = 2.0 / 3.0 if ball.shell else 2.0 / 5.0
     return factor * ball.mass * ball.radius**2
 
@@ -121,6 +179,59 @@ def ball_resolution_hint(ball):
 
 def is_inflated(scenario):
     return scenario.ball is not None and scenario.ball.kind == "inflated"
+
+
+def is_deformable(scenario):
+    return scenario.ball is not None and scenario.ball.kind == "deformable"
+
+
+def fem_resolution_hint(ball):
+    """The FEM mesh's hint: ball.resolution_hint, 0 meaning 0.5 R."""
+    return (ball.resolution_hint
+            or deformable_ball.default_resolution_hint(ball.radius))
+
+
+def ball_load(scenario):
+    """W = (robot + ball) g (N): what the ball's ground contact carries."""
+    return (robot.TOTAL_MASS + scenario.ball.mass) * inflated.GRAVITY
+
+
+def fem_youngs_modulus(scenario):
+    """E (Pa): ball.youngs_modulus, or (0) the E whose Hertz sag under W
+    equals the inflated ball's ground sag W / (2 pi R p) at ball.pressure
+    (deformable_ball.modulus_for_sag, inflated.ground_stiffness)."""
+    ball = scenario.ball
+    if ball.youngs_modulus > 0.0:
+        return ball.youngs_modulus
+    load = ball_load(scenario)
+    sag = load / inflated.ground_stiffness(ball.radius, ball.pressure)
+    return deformable_ball.modulus_for_sag(load, ball.radius, sag,
+                                           ball.poissons_ratio)
+
+
+def fem_sags(scenario, stance_feet=inflated.STANDING_FEET):
+    """(ground sag, foot sag) (m) of the FEM ball by Hertz: the centre's
+    drop under W on the ground, and a rigid foot sphere's (radius r_f,
+    effective radius R r_f / (R + r_f)) under the robot's weight shared
+    by `stance_feet` feet."""
+    ball = scenario.ball
+    E, nu, R, r = (fem_youngs_modulus(scenario), ball.poissons_ratio,
+                   ball.radius, robot.FOOT_RADIUS)
+    ground = deformable_ball.hertz_sag(ball_load(scenario), R, E, nu)
+    foot = deformable_ball.hertz_sag(
+        robot.TOTAL_MASS * inflated.GRAVITY / stance_feet, R * r / (R + r),
+        E, nu)
+    return ground, foot
+
+
+def add_fem_ball(plant, scenario):
+    """The FEM ball of `scenario` (deformable_ball.add_deformable_ball),
+    resting undeformed on the ground: centre at z = R."""
+    ball = scenario.ball
+    return deformable_ball.add_deformable_ball(
+        plant, ball.radius, ball.mass, fem_youngs_modulus(scenario),
+        ball.poissons_ratio, fem_resolution_hint(ball), ball.friction,
+        [*ball.initial_position, ball.radius])
 
 
 def inflated_contact(scenario, stance_feet=inflated.STANDING_FEET):
@@ -277,8 +388,11 @@ def loaded_radii(scenario, stance_feet=inflated.STANDING_FEET):
     """(rolling radius, feet's surface radius): the ball centre's height
     above the ground and the feet's distance from the centre less
     FOOT_RADIUS, under the robot on `stance_feet` feet; (R, R) for a rigid
-    ball."""
+    ball; Hertz's sags for the deformable one (fem_sags)."""
     R = scenario.ball.radius
+    if is_deformable(scenario):
+        ground, foot = fem_sags(scenario, stance_feet)
+        return R - ground, R - foot
     if not is_inflated(scenario):
         return R, R
     contact = inflated_contact(scenario, stance_feet)
@@ -309,6 +423,8 @@ def nominal_stance(scenario):
     if scenario.ball is None:
         p_WF[:, 2] = robot.FOOT_RADIUS
         support = p_WF[:, 2].mean()
+    elif is_deformable(scenario):
+        p_WF[:, 2], support = _stance_on_fem_mesh(scenario, p_WF[:, :2])
     else:
         r_g, r_f = loaded_radii(scenario)
         centre = np.array([*scenario.ball.initial_position, r_g])
@@ -326,6 +442,33 @@ def nominal_stance(scenario):
     return X_WB, robot.stance_joint_angles(p_BF)
 
 
+# A foot starts this far above the FEM mesh: a rigid geometry started
+# inside a deformable is not pushed out (deformable_ball.py).
+FEM_FOOT_CLEARANCE = 0.001   # m
+
+
+def _stance_on_fem_mesh(scenario, xy_feet):
+    """(feet centres' heights (4), support height) on the unloaded FEM ball
+    (centre at z = R): each foot sphere rests on the mesh's facet under it
+    (the facets lie up to 1.4 cm inside the sphere at 129 vertices), the
+    robot's weight not yet on it (it sags the ball when the run starts);
+    the support is the feet's mean on the sphere R + FOOT_RADIUS, as on
+    the rigid ball, so the trunk stands where the controller holds it."""
+    ball = scenario.ball
+    vertices, facets = deformable_ball.reference_surface(
+        ball.radius, fem_resolution_hint(ball))
+    centre = np.array([*ball.initial_position, ball.radius])
+    reach = ball.radius + robot.FOOT_RADIUS
+    d_sq = np.sum((xy_feet - centre[:2])**2, axis=1)
+    if np.any(d_sq >= reach**2):
+        raise ValueError("initial.robot_offset puts a foot beyond the "
+                         "ball's edge")
+    z = np.array([centre[2] + deformable_ball.sphere_on_surface(
+        vertices, facets, xy - centre[:2], robot.FOOT_RADIUS,
+        FEM_FOOT_CLEARANCE) for xy in xy_feet])
+    return z, np.mean(centre[2] + np.sqrt(reach**2 - d_sq))
+
+
 def set_initial_state(scene, plant_context):
     """Writes the starting state of robot and ball into `plant_context`."""
     plant = scene.plant
@@ -337,7 +480,7 @@ def set_initial_state(scene, plant_context):
     plant.SetPositions(plant_context, scene.robot, q)
     plant.SetVelocities(plant_context, scene.robot,
                         np.zeros(plant.num_velocities(scene.robot)))
-    if scene.has_ball:
+    if scene.ball_body is not None:   # the FEM ball starts at its mesh
         ball = scene.scenario.ball
         r_g, _ = loaded_radii(scene.scenario)
         plant.SetFreeBodyPose(

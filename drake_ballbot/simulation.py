@@ -79,7 +79,10 @@ def ball_parameters(scenario):
     (scene.loaded_radii; R and R on a rigid ball); with rigid, R and R.
     Footholds land on R and the stance height is measured from R either
     way (BallParameters); on the loaded inflated ball the support's centre
-    is held at r_g and the footholds are pulled toward the ball's axis."""
+    is held at r_g and the footholds are pulled toward the ball's axis.
+    The deformable ball uses the same loaded model with Hertz's sags
+    (scene.fem_sags) and the FEM's own inertia (0.915 of 2/5 m R^2 at 129
+    vertices)."""
     if scenario.ball is None:
         return None
     radius = surface_radius = scenario.ball.radius
@@ -89,7 +92,8 @@ def ball_parameters(scenario):
         radius, surface_radius = scene_module.loaded_radii(
             scenario, stance_feet=sum(GAIT_TABLES[
                 scenario.controller.gait][1]))
-        if scene_module.is_inflated(scenario):
+        if (scene_module.is_inflated(scenario)
+                or scene_module.is_deformable(scenario)):
             centre_height = radius
             foothold_scale = ((surface_radius + robot.FOOT_RADIUS)
                               / (scenario.ball.radius + robot.FOOT_RADIUS))
@@ -137,7 +141,9 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
 
     reporter = builder.AddNamedSystem("contact_forces", ContactForceReporter(
         plant, scene.foot_bodies, scene.ball_body,
-        leg_bodies=scene.leg_bodies, trunk_body=scene.trunk_body))
+        leg_bodies=scene.leg_bodies, trunk_body=scene.trunk_body,
+        deformable_ball=(scene.deformable_ball.geometry_id
+                         if scene.deformable_ball is not None else None)))
     builder.Connect(plant.get_contact_results_output_port(),
                     reporter.get_input_port())
 
@@ -151,8 +157,7 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
     builder.Connect(reporter.GetOutputPort("contacts"),
                     monitor.GetInputPort("contacts"))
     if scene.has_ball:
-        builder.Connect(plant.get_state_output_port(scene.ball),
-                        monitor.GetInputPort("ball_state"))
+        builder.Connect(scene.ball_state, monitor.GetInputPort("ball_state"))
     if interface.watch_inputs:
         builder.Connect(interface.robot_state,
                         monitor.GetInputPort("controller_robot_state"))
@@ -162,7 +167,7 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
 
     if scenario.disturbances:
         bodies = {"trunk": scene.trunk_body.index()}
-        if scene.has_ball:
+        if scene.ball_body is not None:   # validation: none on the FEM ball
             bodies["ball"] = scene.ball_body.index()
         pushes = builder.AddNamedSystem("pushes", PushGenerator(
             scenario.disturbances, bodies))
@@ -204,8 +209,7 @@ def _add_loggers(builder, scenario, scene, controller, reporter, monitor,
                         ["fell", "fall_time", "reason", "last_on_ball"]),
     }
     if scene.has_ball:
-        sources["ball_state"] = (plant.get_state_output_port(scene.ball),
-                                 plant.GetStateNames(scene.ball, False))
+        sources["ball_state"] = (scene.ball_state, scene.ball_state_names)
         sources["foot_on_ball"] = (reporter.GetOutputPort("foot_on_ball"),
                                    ["FR", "FL", "HR", "HL"])
     sources["contacts"] = (reporter.GetOutputPort("contacts"),

@@ -21,7 +21,7 @@ PUSH_BODIES = ("trunk", "ball")
 ESTIMATION_KINDS = ("true_state", "estimator")
 KD_VELOCITY_SCHEDULES = ("rocking", "constant")
 LEAN_MODES = ("com", "trunk")
-BALL_KINDS = ("rigid", "inflated")
+BALL_KINDS = ("rigid", "inflated", "deformable")
 
 
 class ScenarioError(ValueError):
@@ -37,7 +37,11 @@ class BallConfig:
             resolution_hint, dissipation) or inflated (an air-filled thin
             shell of gauge `pressure`: point contact whose stiffness and
             dissipation follow from pressure, radius and damping_ratio,
-            drake_ballbot/inflated.py, docs/model.md "The inflated ball").
+            drake_ballbot/inflated.py, docs/model.md "The inflated ball")
+            or deformable (a solid FEM sphere, Drake's DeformableModel:
+            youngs_modulus, poissons_ratio, resolution_hint;
+            drake_ballbot/deformable_ball.py, docs/model.md "The FEM
+            ball").
         radius: sphere radius R (m); half the diameter.
         mass: ball mass (kg).
         friction: Coulomb friction of the ball surface.  The feet are given
@@ -48,13 +52,19 @@ class BallConfig:
             (I = 2/5 m R^2).
         hydroelastic_modulus: compliant hydroelastic modulus of the ball (Pa).
         resolution_hint: tessellation size of the ball's pressure field mesh
-            (m); 0 means 0.1 R.
+            (m); 0 means 0.1 R.  deformable: the FEM mesh's (Drake's
+            sphere mesher); 0 means 0.5 R (129 vertices, the finest
+            allowed).
         dissipation: Hunt-Crossley dissipation (s/m) of the ball's contacts.
         initial_position: [x, y] of the ball centre at the start (m).
         pressure: inflated: the gauge pressure inside (Pa).
         damping_ratio: inflated: the damping ratio of each contact pair's
             load on its stiffness (0.2: a bounce keeps about half its
             speed, our assumption for a vinyl wall).
+        youngs_modulus: deformable: Young's modulus E of the solid (Pa);
+            0 means the E whose Hertz sag under the robot and the ball
+            equals the inflated ball's ground sag at `pressure`.
+        poissons_ratio: deformable: Poisson's ratio nu of the solid.
     """
     kind: str = "rigid"
     radius: float = 1.0
@@ -68,6 +78,8 @@ class BallConfig:
         default_factory=lambda: [0.0, 0.0])
     pressure: float = 0.0
     damping_ratio: float = 0.2
+    youngs_modulus: float = 0.0
+    poissons_ratio: float = 0.45
 
 
 @dc.dataclass

@@ -135,6 +135,8 @@ def validate(s, origin="<scenario>"):
         _one_of(b.kind, BALL_KINDS, origin, "ball.kind")
         if b.kind == "inflated":
             _validate_inflated(s, origin)
+        if b.kind == "deformable":
+            _validate_deformable(s, origin)
     _non_negative(s.ground.friction, origin, "ground.friction")
     p = s.plant
     _positive(p.time_step, origin, "plant.time_step")
@@ -241,6 +243,37 @@ def _validate_inflated(s, origin):
     except ValueError as e:
         raise ScenarioError(f"{origin}: ball.pressure = {b.pressure!r}: "
                             f"{e}") from None
+
+
+def _validate_deformable(s, origin):
+    """The FEM ball: a solid, a modulus (or a pressure to take it from), a
+    mesh that runs, a plant SAP serves, point-contact feet, no pushes on
+    it (deformable_ball.py's guards name the keys)."""
+    from drake_ballbot import deformable_ball
+    from drake_ballbot.scene import fem_resolution_hint
+    b = s.ball
+    _require(not b.shell, origin, "ball.shell", b.shell,
+             "a deformable ball is a solid FEM sphere: must be false")
+    _non_negative(b.youngs_modulus, origin, "ball.youngs_modulus")
+    _require(0.0 <= b.poissons_ratio < 0.5, origin, "ball.poissons_ratio",
+             b.poissons_ratio, "must be in [0, 0.5)")
+    _require(b.youngs_modulus > 0 or b.pressure > 0, origin, "ball.pressure",
+             b.pressure, "must be > 0 when ball.youngs_modulus is 0 (the "
+             "modulus is the one that sags as the inflated ball at it)")
+    deformable_ball.check_resolution(b.radius, fem_resolution_hint(b),
+                                     origin)
+    deformable_ball.check_contact_approximation(
+        s.plant.discrete_contact_approximation, s.plant.time_step, origin)
+    # Drake's deformable contact ignores the feet's hydroelastic
+    # properties: the mode would change nothing on the FEM ball.
+    _require(s.plant.feet_contact == "point", origin, "plant.feet_contact",
+             s.plant.feet_contact, "the deformable ball's contact is "
+             "Drake's deformable contact: allowed: point")
+    for i, push in enumerate(s.disturbances):
+        # An ExternallyAppliedSpatialForce acts on a rigid body only.
+        _require(push.body != "ball", origin, f"disturbances[{i}].body",
+                 push.body, "pushes on a deformable ball are not "
+                 "supported: allowed: trunk")
 
 
 def _validate_initial_stance(s, origin):

@@ -1,0 +1,126 @@
+"""`ball.kind: deformable` in the scene (issue 20): the scenario keys and
+their one-line refusals, the modulus taken from the inflated ball's sag, the
+robot started on (not in) the FEM mesh, and a short closed-loop run whose
+ball state, foot forces and contact flags come from the FEM ball."""
+
+import numpy as np
+import pytest
+
+from drake_ballbot import cli, deformable_ball, inflated, robot
+from drake_ballbot import scene as scene_module
+from drake_ballbot.scenario import ScenarioError, load_scenario
+from drake_ballbot.simulation import ball_parameters, simulate
+
+from conftest import DIAGRAMS
+
+FEM_FILE = DIAGRAMS / "yoga_ball_deformable.yaml"
+INFLATED_FILE = DIAGRAMS / "yoga_ball_hold.yaml"
+PUSH_ON_BALL = ("disturbances=[{time: 1.0, impulse: [1.0, 0.0, 0.0], "
+                "body: ball, duration: 0.05}]")
+
+# (overrides, fragments the one-line message must contain)
+BAD_FEM_OVERRIDES = [
+    (["ball.resolution_hint=0.1"], ["ball.resolution_hint", "833",
+                                    "vertices"]),
+    (["ball.resolution_hint=0.5"], ["ball.resolution_hint", "7 vertices"]),
+    (["plant.time_step=0"], ["plant.time_step", "> 0"]),
+    (["ball.pressure=0"], ["ball.pressure", "ball.youngs_modulus"]),
+    (["ball.youngs_modulus=-1"], ["ball.youngs_modulus", ">= 0"]),
+    (["ball.poissons_ratio=0.5"], ["ball.poissons_ratio", "0.5"]),
+    (["ball.shell=true"], ["ball.shell", "solid"]),
+    (["plant.feet_contact=hydroelastic"], ["plant.feet_contact", "point"]),
+    ([PUSH_ON_BALL], ["disturbances[0].body", "deformable", "trunk"]),
+]
+
+
+@pytest.mark.parametrize("overrides, fragments", BAD_FEM_OVERRIDES,
+                         ids=[";".join(o)[:40] for o, _ in BAD_FEM_OVERRIDES])
+def test_bad_deformable_values_raise_one_line_error(overrides, fragments):
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(FEM_FILE, overrides)
+    message = str(error.value)
+    assert "\n" not in message, message
+    for fragment in [str(FEM_FILE), *fragments]:
+        assert fragment in message, (fragment, message)
+
+
+def test_a_given_modulus_needs_no_pressure_and_pushes_on_the_trunk_load():
+    s = load_scenario(FEM_FILE, ["ball.pressure=0",
+                                 "ball.youngs_modulus=3e4",
+                                 PUSH_ON_BALL.replace("ball,", "trunk,")])
+    assert scene_module.fem_youngs_modulus(s) == 3e4
+
+
+def test_bad_resolution_exits_2_with_one_line(tmp_path, capsys):
+    assert cli.main(["run", str(FEM_FILE), "--set",
+                     "ball.resolution_hint=0.1", "--quiet", "--output",
+                     str(tmp_path / "out")]) == 2
+    lines = [x for x in capsys.readouterr().err.splitlines() if x.strip()]
+    assert len(lines) == 1 and "ball.resolution_hint" in lines[0], lines
+    assert not (tmp_path / "out").exists()
+
+
+def test_modulus_sags_as_the_inflated_ball_at_its_pressure():
+    """E from 1600 Pa is the one whose Hertz sag under robot + ball is the
+    inflated yoga ball's ground sag (3.0 cm), and the controller's rolling
+    radius is then the inflated ball's."""
+    fem, air = load_scenario(FEM_FILE), load_scenario(INFLATED_FILE)
+    E = scene_module.fem_youngs_modulus(fem)
+    load = (robot.TOTAL_MASS + fem.ball.mass) * inflated.GRAVITY
+    air_sag = scene_module.inflated_contact(air).ground_sag
+    assert deformable_ball.hertz_sag(load, 0.325, E, 0.45) == pytest.approx(
+        air_sag, rel=1e-12)
+    assert 0.029 < air_sag < 0.031 and 1.9e4 < E < 2.0e4
+    ball, air_ball = ball_parameters(fem), ball_parameters(air)
+    assert ball.radius == pytest.approx(air_ball.radius, rel=1e-12)
+    assert ball.centre_height == pytest.approx(ball.radius)
+    assert ball.surface_radius < fem.ball.radius
+    # The FEM's inertia, not a continuum sphere's (0.915 of it at 129).
+    assert ball.inertia / (0.4 * 1.0 * 0.325**2) == pytest.approx(0.915,
+                                                                 abs=0.005)
+
+
+def test_feet_start_on_the_mesh_not_inside_it():
+    """Each foot sphere's centre is outside every facet plane of the
+    unloaded mesh (convex: so outside the mesh) by its radius plus at most
+    the clearance: touching-ready, not inside (a rigid geometry started in
+    a deformable falls through)."""
+    s = load_scenario(FEM_FILE)
+    vertices, facets = deformable_ball.reference_surface(
+        0.325, scene_module.fem_resolution_hint(s.ball))
+    X_WB, q = scene_module.nominal_stance(s)
+    a, b, c = (vertices[facets[:, k]] for k in range(3))
+    n = np.cross(b - a, c - a)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    assert np.all(np.sum(n * a, axis=1) > 0)   # outward normals
+    from pydrake.systems.framework import DiagramBuilder
+    builder = DiagramBuilder()
+    scene = scene_module.add_scene(builder, s)
+    context = scene.plant.CreateDefaultContext()
+    scene_module.set_initial_state(scene, context)
+    for foot in scene.foot_bodies:
+        p = scene.plant.EvalBodyPoseInWorld(context, foot).translation()
+        gap = np.max(np.sum(n * (p - [0, 0, 0.325] - a), axis=1))
+        assert robot.FOOT_RADIUS < gap <= (
+            robot.FOOT_RADIUS + scene_module.FEM_FOOT_CLEARANCE + 1e-9)
+    assert scene.ball_body is None and scene.ball is None
+    assert scene.deformable_ball.num_vertices == 129
+
+
+def test_short_run_reads_the_fem_ball():
+    """0.3 s of the hold: the ball's logged state is the FEM's (at rest its
+    centre sinks under the robot, toward Hertz's 3.0 cm), feet touch it
+    (deformable contacts reach the flags and the foot forces) and carry
+    about the robot's weight, and no fall is declared."""
+    s = load_scenario(FEM_FILE)
+    result = simulate(s, duration=0.3)
+    assert not result.fell
+    ball = result.log["ball_state"]
+    assert np.allclose(ball[0, :7], [1, 0, 0, 0, 0, 0, 0.325], atol=1e-9)
+    assert 0.01 < 0.325 - ball[-1, 6] < 0.05
+    on_ball = result.log["foot_on_ball"]
+    assert on_ball[-1].sum() >= 2
+    weight = robot.TOTAL_MASS * inflated.GRAVITY
+    fz = result.log["foot_forces"][-50:, 2::3].sum(axis=1).mean()
+    assert 0.5 * weight < fz < 1.5 * weight
+    assert result.summary["on_ball"] is True
