@@ -250,7 +250,7 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
         replace: {part name: LeafSystem} swapping controller parts.
     """
     from drake_ballbot.metrics import compute_summary
-    from drake_ballbot.viz import draw_reference
+    from drake_ballbot.viz import draw_reference, record_fem_ball
 
     duration = scenario.duration if duration is None else duration
     sim = build_simulation(scenario, meshcat=meshcat, replace=replace)
@@ -274,14 +274,18 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
         if status.reason().name == "kReachedTerminationCondition":
             break
     wall = time.perf_counter() - start
-    if meshcat is not None:
-        sim.visualizer.StopRecording()
-        sim.visualizer.PublishRecording()
     log = {"time": None}
     for name, logger in sim.loggers.items():
         data = logger.FindLog(context)
         log[name] = data.data().T.copy()
         log["time"] = data.sample_times().copy()
+    if meshcat is not None:
+        sim.visualizer.StopRecording()
+        if sim.scene.deformable_ball is not None:
+            record_fem_ball(meshcat, sim.visualizer.get_mutable_recording(),
+                            scenario.ball.radius, log["time"],
+                            log["ball_state"])
+        sim.visualizer.PublishRecording()
     status = sim.monitor.get_output_port().Eval(
         sim.monitor.GetMyContextFromRoot(context))
     fell = bool(status[0] > 0)

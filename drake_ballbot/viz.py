@@ -84,6 +84,46 @@ def draw_reference(meshcat, scenario, duration):
     meshcat.SetTriangleMesh("/reference/ball_path", *strip, PATH_COLOR)
 
 
+# Where MeshcatVisualizer draws the FEM ball's surface (the deformable
+# geometry "ball" of the default model instance), and the rigid stand-in
+# the replay animates instead (record_fem_ball).
+FEM_MESH_PATH = ("/drake/visualizer/deformable_geometries/"
+                 "DefaultModelInstance/ball")
+FEM_REPLAY_PATH = "/fem_ball_replay"
+
+
+def record_fem_ball(meshcat, recording, radius, times, ball_states):
+    """Puts the FEM ball's motion into the replay. Meshcat's animation
+    holds transforms and properties, not vertices, so the recorded FEM mesh
+    would stand still wherever it was last drawn; the replay hides it and
+    animates a striped rigid sphere of the same radius at the extracted
+    state (DeformableBallState: centroid, best-fit rotation) at every
+    frame. The sag does not show in the replay; live Meshcat draws the
+    mesh itself."""
+    from pydrake.geometry import Cylinder, Sphere
+    from pydrake.math import RigidTransform, RotationMatrix
+    from pydrake.common.eigen_geometry import Quaternion
+    from drake_ballbot import scene
+    meshcat.SetObject(FEM_REPLAY_PATH + "/sphere", Sphere(radius),
+                      Rgba(*scene.BALL_COLOR))
+    stripe = Cylinder(scene.BALL_STRIPE_RADIUS * radius,
+                      scene.BALL_STRIPE_WIDTH * radius)
+    for i, R_BS in enumerate((RotationMatrix(),
+                              RotationMatrix.MakeXRotation(np.pi / 2),
+                              RotationMatrix.MakeYRotation(np.pi / 2))):
+        path = f"{FEM_REPLAY_PATH}/stripe_{i}"
+        meshcat.SetObject(path, stripe, Rgba(*scene.BALL_STRIPE_COLOR))
+        meshcat.SetTransform(path, RigidTransform(R_BS))
+    recording.SetProperty(0, FEM_MESH_PATH, "visible", False)
+    fps = recording.frames_per_second()
+    for frame in range(int(np.floor(times[-1] * fps + 1e-9)) + 1):
+        k = min(int(np.searchsorted(times, frame / fps)), len(times) - 1)
+        q = ball_states[k, :4]
+        X_WB = RigidTransform(Quaternion(q / np.linalg.norm(q)),
+                              ball_states[k, 4:7])
+        recording.SetTransform(frame, FEM_REPLAY_PATH, X_WB)
+
+
 def camera_pose(scenario):
     """(camera position, target) in the world frame framing the robot and
     the ball at the start."""

@@ -124,3 +124,46 @@ def test_short_run_reads_the_fem_ball():
     fz = result.log["foot_forces"][-50:, 2::3].sum(axis=1).mean()
     assert 0.5 * weight < fz < 1.5 * weight
     assert result.summary["on_ball"] is True
+
+
+class _Recording:
+    """Stands in for MeshcatAnimation: keeps what is recorded."""
+
+    def __init__(self, fps):
+        self.fps, self.transforms, self.properties = fps, {}, []
+
+    def frames_per_second(self):
+        return self.fps
+
+    def SetTransform(self, frame, path, X):
+        self.transforms[frame, path] = X
+
+    def SetProperty(self, frame, path, name, value):
+        self.properties.append((frame, path, name, value))
+
+
+def test_replay_animates_a_stand_in_at_the_extracted_state():
+    """The replay's animation cannot move the FEM mesh's vertices, so it
+    hides the mesh and poses a rigid sphere at the logged ball state at
+    every frame (the nearest sample at or after the frame's time)."""
+    from pydrake.geometry import Meshcat
+    from drake_ballbot import viz
+    times = np.arange(0.0, 1.0 + 1e-9, 0.004)
+    states = np.zeros((len(times), 13))
+    angle = 2.0 * times                      # about z
+    states[:, 0], states[:, 3] = np.cos(angle / 2), np.sin(angle / 2)
+    states[:, 4] = 0.2 * times
+    recording = _Recording(fps=32.0)
+    meshcat = Meshcat()
+    viz.record_fem_ball(meshcat, recording, 0.325, times, states)
+    assert (0, viz.FEM_MESH_PATH, "visible", False) in recording.properties
+    frames = sorted(f for f, _ in recording.transforms)
+    assert frames == list(range(33))          # 0 .. 1 s at 32 fps
+    for frame in (0, 10, 32):
+        X = recording.transforms[frame, viz.FEM_REPLAY_PATH]
+        t = frame / 32.0
+        assert X.translation()[0] == pytest.approx(0.2 * t, abs=0.2 * 0.004)
+        yaw = np.arctan2(X.rotation().matrix()[1, 0],
+                         X.rotation().matrix()[0, 0])
+        assert yaw == pytest.approx(2.0 * t, abs=2.0 * 0.004)
+    assert meshcat.HasPath(viz.FEM_REPLAY_PATH + "/sphere")
