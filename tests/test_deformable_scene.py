@@ -167,3 +167,24 @@ def test_replay_animates_a_stand_in_at_the_extracted_state():
                          X.rotation().matrix()[0, 0])
         assert yaw == pytest.approx(2.0 * t, abs=2.0 * 0.004)
     assert meshcat.HasPath(viz.FEM_REPLAY_PATH + "/sphere")
+
+
+def test_estimator_and_sensors_read_the_fem_ball_state():
+    """With the estimator the ball tracker reads the FEM ball's extracted
+    state (the same port the monitor and the loggers read), and its
+    estimate is logged under the rigid ball's column names."""
+    from drake_ballbot.simulation import build_simulation
+    s = load_scenario(FEM_FILE, ["estimation.kind=estimator"])
+    sim = build_simulation(s)
+    tracker = sim.diagram.GetSubsystemByName("ball_sensor")
+    state = sim.diagram.GetSubsystemByName("ball_state")
+    assert sim.labels["estimated_ball_state"] == sim.labels["ball_state"]
+    assert sim.labels["ball_state"][4:7] == ["ball_x", "ball_y", "ball_z"]
+    context = sim.diagram.CreateDefaultContext()
+    scene_module.set_initial_state(
+        sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(context))
+    x = tracker.GetInputPort("ball_state").Eval(
+        tracker.GetMyContextFromRoot(context))
+    assert np.allclose(x, state.GetOutputPort("ball_state").Eval(
+        state.GetMyContextFromRoot(context)))
+    assert np.allclose(x[:7], [1, 0, 0, 0, 0, 0, 0.325], atol=1e-9)
