@@ -82,15 +82,6 @@ class Scene:
         return self.scenario.ball is not None
 
     @property
-    def ball_geometries(self):
-        """The ball's collision GeometryIds (rigid body's or FEM's)."""
-        if self.deformable_ball is not None:
-            return [self.deformable_ball.geometry_id]
-        if self.ball_body is None:
-            return []
-        return list(self.plant.GetCollisionGeometriesForBody(self.ball_body))
-
-    @property
     def ball_radius(self):
         return self.scenario.ball.radius if self.has_ball else 0.0
 
@@ -125,6 +116,8 @@ def add_scene(builder, scenario, before_finalize=None):
             ball_instance, ball_body = add_ball(plant, scenario)
         add_ground(plant, scenario.ground.friction)
     _set_robot_contact(plant, scene_graph, trunk, legs, feet, scenario)
+    # Not on the FEM ball: its dimples are simulated, so a shank's contact
+    # with it is real.
     if is_inflated(scenario):
         _let_shanks_into_dimples(plant, scene_graph, legs, ball_body)
     if before_finalize is not None:
