@@ -421,8 +421,9 @@ def add_box_ground(plant, friction, *, size=GROUND_SIZE,
 def surface_facets(tetrahedra):
     """(F, 3) vertex indices of the mesh's boundary triangles: the faces
     that belong to one tetrahedron only (an interior face has two)."""
-    faces = np.concatenate([tetrahedra[:, [1, 2, 3]], tetrahedra[:, [0, 3, 2]],
-                            tetrahedra[:, [0, 1, 3]], tetrahedra[:, [0, 2, 1]]])
+    faces = np.concatenate([
+        tetrahedra[:, [1, 2, 3]], tetrahedra[:, [0, 3, 2]],
+        tetrahedra[:, [0, 1, 3]], tetrahedra[:, [0, 2, 1]]])
     keys, index, counts = np.unique(np.sort(faces, axis=1), axis=0,
                                     return_index=True, return_counts=True)
     return faces[index[counts == 1]]

@@ -159,9 +159,9 @@ def ball_rotational_inertia(ball):
     ball its mesh's, as Drake's dynamics see a rigid rotation, about the
     rolling (x, y) axes."""
     if ball.kind == "deformable":
-        I = deformable_ball.mesh_rotational_inertia(
+        I_B = deformable_ball.mesh_rotational_inertia(
             ball.radius, ball.mass, fem_resolution_hint(ball))
-        return 0.5 * (I[0, 0] + I[1, 1])
+        return 0.5 * (I_B[0, 0] + I_B[1, 1])
     factor = 2.0 / 3.0 if ball.shell else 2.0 / 5.0
     return factor * ball.mass * ball.radius**2
 
