@@ -422,10 +422,7 @@ def nominal_stance(scenario):
         r_g, r_f = loaded_radii(scenario)
         centre = np.array([*scenario.ball.initial_position, r_g])
         reach = r_f + robot.FOOT_RADIUS
-        d_sq = np.sum((p_WF[:, :2] - centre[:2])**2, axis=1)
-        if np.any(d_sq >= reach**2):
-            raise ValueError("initial.robot_offset puts a foot beyond the "
-                             "ball's edge")
+        d_sq = _squared_distances_within(p_WF[:, :2], centre, reach)
         p_WF[:, 2] = centre[2] + np.sqrt(reach**2 - d_sq)
         unloaded = scenario.ball.radius + robot.FOOT_RADIUS
         support = np.mean(centre[2] + np.sqrt(unloaded**2 - d_sq))
@@ -433,6 +430,16 @@ def nominal_stance(scenario):
     X_WB = RigidTransform(R_WB, [xy[0], xy[1], z])
     p_BF = np.array([X_WB.inverse() @ p for p in p_WF])
     return X_WB, robot.stance_joint_angles(p_BF)
+
+
+def _squared_distances_within(xy_feet, centre, reach):
+    """The feet's squared horizontal distances from the ball's centre,
+    refused when one is beyond the sphere of radius `reach`."""
+    d_sq = np.sum((xy_feet - centre[:2])**2, axis=1)
+    if np.any(d_sq >= reach**2):
+        raise ValueError("initial.robot_offset puts a foot beyond the "
+                         "ball's edge")
+    return d_sq
 
 
 # A foot starts this far above the FEM mesh: a rigid geometry started
@@ -452,10 +459,7 @@ def _stance_on_fem_mesh(scenario, xy_feet):
         ball.radius, fem_resolution_hint(ball))
     centre = np.array([*ball.initial_position, ball.radius])
     reach = ball.radius + robot.FOOT_RADIUS
-    d_sq = np.sum((xy_feet - centre[:2])**2, axis=1)
-    if np.any(d_sq >= reach**2):
-        raise ValueError("initial.robot_offset puts a foot beyond the "
-                         "ball's edge")
+    d_sq = _squared_distances_within(xy_feet, centre, reach)
     z = np.array([centre[2] + deformable_ball.sphere_on_surface(
         vertices, facets, xy - centre[:2], robot.FOOT_RADIUS,
         FEM_FOOT_CLEARANCE) for xy in xy_feet])

@@ -92,8 +92,7 @@ def ball_parameters(scenario):
         radius, surface_radius = scene_module.loaded_radii(
             scenario, stance_feet=sum(GAIT_TABLES[
                 scenario.controller.gait][1]))
-        if (scene_module.is_inflated(scenario)
-                or scene_module.is_deformable(scenario)):
+        if scenario.ball.kind != "rigid":
             centre_height = radius
             foothold_scale = ((surface_radius + robot.FOOT_RADIUS)
                               / (scenario.ball.radius + robot.FOOT_RADIUS))
