@@ -392,6 +392,27 @@ def test_the_baseline_is_tuned_for_its_task(scenario, kind):
     assert moved.controller.gait_cycle == expected["controller.gait_cycle"]
 
 
+@pytest.mark.parametrize("kind", ["proposed", "baseline", "paper"])
+def test_a_soft_ball_gets_the_shorter_gait_cycle(kind):
+    """Every controller on an inflated or deformable ball gets
+    SOFT_BALL_DEFAULTS' cycle unless the scenario sets one; a rigid ball
+    keeps the controller's own."""
+    from drake_ballbot.scenario import SOFT_BALL_DEFAULTS, Scenario
+    soft_cycle = SOFT_BALL_DEFAULTS["controller.gait_cycle"]
+    yoga = DIAGRAMS / "yoga_ball_hold.yaml"
+    soft = load_scenario(yoga, [f"controller.kind={kind}"])
+    assert soft.ball.kind == "inflated"
+    assert soft.controller.gait_cycle == soft_cycle
+    mine = load_scenario(yoga, [f"controller.kind={kind}",
+                                "controller.gait_cycle=0.3"])
+    assert mine.controller.gait_cycle == 0.3
+    rigid = load_scenario(yoga, [f"controller.kind={kind}",
+                                 "ball.kind=rigid", "ball.shell=false"])
+    assert rigid.controller.gait_cycle != soft_cycle
+    if kind != "baseline":
+        assert rigid.controller.gait_cycle == Scenario().controller.gait_cycle
+
+
 def test_flat_ground_keeps_the_plain_defaults():
     """The baseline's defaults were searched on the ball; the flat-ground
     stack (controller.kind baseline too) keeps the gains it was tuned

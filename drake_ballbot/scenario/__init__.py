@@ -35,6 +35,7 @@ from drake_ballbot.scenario.controller import (
     PART_NAMES,
     PARTS,
     REFERENCE_PARTS,
+    SOFT_BALL_DEFAULTS,
     ControllerConfig,
     FootPlacementConfig,
     MpcConfig,
@@ -43,7 +44,7 @@ from drake_ballbot.scenario.controller import (
     WbicConfig,
     baseline_defaults,
     expand_parts,
-    with_baseline_defaults,
+    with_kind_defaults,
 )
 from drake_ballbot.scenario.loading import (
     dump_scenario,
@@ -92,7 +93,7 @@ __all__ = [
     "ABLATIONS", "BALL_CONTACT_MODES", "BALL_REFERENCES", "BASELINE_DEFAULTS",
     "BASELINE_TASK_DEFAULTS",
     "DEFAULT_PARTS", "PAPER_PARTS", "PART_GROUPS", "PART_NAMES", "PARTS",
-    "REFERENCE_PARTS",
+    "REFERENCE_PARTS", "SOFT_BALL_DEFAULTS",
     "CONTACT_APPROXIMATIONS", "CONTROLLER_KINDS", "ESTIMATION_KINDS",
     "FEET_CONTACT_MODES", "FLAT_REFERENCES", "GAITS",
     "KD_VELOCITY_SCHEDULES", "LEAN_MODES", "PUSH_BODIES",
@@ -105,5 +106,5 @@ __all__ = [
     "baseline_defaults", "diagrams_dir", "dump_scenario", "expand_parts",
     "load_scenario", "parse_yaml",
     "resolve_scenario_path", "scenario_files", "scenario_from_data",
-    "validate", "waypoints_path", "with_baseline_defaults",
+    "validate", "waypoints_path", "with_kind_defaults",
 ]

@@ -352,18 +352,22 @@ def baseline_defaults(reference_kind):
             **BASELINE_TASK_DEFAULTS.get(reference_kind or "hold", {})}
 
 
-def with_baseline_defaults(data):
-    """`data` with the baseline's defaults for its reference.kind
-    (baseline_defaults) filled in where a baseline scenario on the ball
-    leaves those keys unset."""
-    controller = data.get("controller")
-    if (data.get("ball") is None or not isinstance(controller, dict)
-            or controller.get("kind") != "baseline"):
-        return data
-    reference = data.get("reference")
-    kind = reference.get("kind", "") if isinstance(reference, dict) else ""
-    data = copy.deepcopy(data)
-    for key, value in baseline_defaults(kind).items():
+# A soft ball's defaults (ball.kind inflated or deformable, every controller
+# kind): a shorter gait cycle.  A stance foot sinks into the wall on a
+# spring of a few hundred N/m (inflated.foot_stiffness), whose period under
+# half the robot (0.55 s at 65 cm / 1600 Pa) is far longer than a stance;
+# the shorter the stance, the less each foot sinks and the less load moves
+# between the diagonals.  At 65 cm / 1 kg / 1600 Pa the 0.26 s cycle falls on
+# the circle at 2.71 s and turning in place at 0.4 rad/s at 5.58 s; 0.20 s
+# holds both, the hold and the line (docs/limits.md "A real exercise ball").
+SOFT_BALL_DEFAULTS = {
+    "controller.gait_cycle": 0.2,
+}
+
+
+def _fill_defaults(data, defaults):
+    """`data` with each dotted key of `defaults` set where it is unset."""
+    for key, value in defaults.items():
         node = data
         *sections, leaf = key.split(".")
         for section in sections:
@@ -372,4 +376,23 @@ def with_baseline_defaults(data):
                 break
         else:
             node.setdefault(leaf, value)
+
+
+def with_kind_defaults(data):
+    """`data` with the defaults of its ball and controller filled in where
+    the scenario leaves those keys unset: a soft ball's
+    (SOFT_BALL_DEFAULTS), then, for a baseline scenario on the ball, the
+    baseline's for its reference.kind (baseline_defaults)."""
+    ball = data.get("ball")
+    controller = data.get("controller")
+    if not isinstance(ball, dict):
+        return data
+    data = copy.deepcopy(data)
+    if ball.get("kind", "rigid") != "rigid":
+        _fill_defaults(data, SOFT_BALL_DEFAULTS)
+    if isinstance(controller, dict) and controller.get("kind") == "baseline":
+        reference = data.get("reference")
+        kind = (reference.get("kind", "") if isinstance(reference, dict)
+                else "")
+        _fill_defaults(data, baseline_defaults(kind))
     return data

@@ -10,7 +10,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 import yaml
 
-from drake_ballbot.scenario.controller import with_baseline_defaults
+from drake_ballbot.scenario.controller import with_kind_defaults
 from drake_ballbot.scenario.overrides import (
     apply_override,
     follow_support_change,
@@ -52,7 +52,7 @@ def load_scenario(path, overrides=()):
 def scenario_from_data(data, *, origin="<data>", name="", source_dir="."):
     """Builds and validates a Scenario from a plain dict (parsed YAML)."""
     check_tree(data, Scenario, "", origin)
-    data = with_baseline_defaults(data)
+    data = with_kind_defaults(data)
     scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(data))
     scenario.name = name
     scenario.source_dir = source_dir
