@@ -52,7 +52,8 @@ def test_index_references_only_images_that_exist(smoke):
     parser.feed(smoke.index.read_text())
     names = {"fig3_speed_ramp.png", "fig4_ball_torque.png",
              "fig5_contact_force_y.png", "fig6_tracking_3d.png",
-             "fig7_circle_attitude_velocity.png", "stabilization_map.png"}
+             "fig7_circle_attitude_velocity.png", "stabilization_map.png",
+             "yoga_map.png"}
     assert names <= set(parser.sources)
     for source in parser.sources:
         assert "/" not in source  # beside index.html
@@ -69,6 +70,11 @@ def test_every_experiment_ran_and_the_tables_say_so(smoke):
                                            smoke.results.values())
     assert [row[0] for row in tables["map"].rows] == ["proposed", "paper",
                                                       "baseline"]
+    # The inflated ball's map: a column per pressure of the quick grid.
+    yoga = tables["yoga_map"]
+    assert [row[0] for row in yoga.rows] == ["proposed", "paper", "baseline"]
+    assert [c for c in yoga.header if "Pa" in c] == [
+        "smallest held at 1600 Pa", "smallest held at 2400 Pa"]
     page = smoke.index.read_text()
     assert "1810.2" in page and "0.5 kg / 0.5 m" in page  # the paper's
     assert "git commit" in page and "drake 1.58.0" in page

@@ -212,6 +212,9 @@ def _figures(runs, out):
         images.append(_stabilization_map(runs.rows("map"),
                                          out / "stabilization_map.png",
                                          runs.duration("map")))
+    if runs.rows("yoga_map"):
+        images.append(_yoga_map(runs.rows("yoga_map"), out / "yoga_map.png",
+                                runs.duration("yoga_map")))
     return images
 
 
@@ -224,6 +227,26 @@ def _stabilization_map(rows, path, duration):
         own = [r for r in rows if r["controller.kind"] == kind]
         plot_heatmap(None, own, "ball.radius", "ball.mass", "time_up",
                      title=f"{kind} controller: on the ball or fall time",
+                     ax=ax, duration=duration)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def _yoga_map(rows, path, duration):
+    """The inflated ball's map, a panel per controller that ran it."""
+    import matplotlib.pyplot as plt
+
+    from drake_ballbot.experiments.sweep_plots import plot_heatmap
+    kinds = [k for k in CONTROLLERS
+             if any(r["controller.kind"] == k for r in rows)]
+    fig, axes = plt.subplots(1, len(kinds), figsize=(4.5 * len(kinds), 4),
+                             squeeze=False)
+    for ax, kind in zip(axes[0], kinds):
+        own = [r for r in rows if r["controller.kind"] == kind]
+        plot_heatmap(None, own, "ball.radius", "ball.pressure", "time_up",
+                     title=f"{kind}: inflated 1 kg ball, on or fall time",
                      ax=ax, duration=duration)
     fig.tight_layout()
     fig.savefig(path, dpi=100)

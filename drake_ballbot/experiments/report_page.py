@@ -39,6 +39,8 @@ FIGURE_CAPTIONS = {
     "yaw and trunk velocities (blue) against their references (orange).",
     "stabilization_map.png": "Stabilization map: ball mass x radius, each "
     "cell 'on' (held to the end) or the fall time.",
+    "yoga_map.png": "The inflated 1 kg ball: radius x gauge pressure, each "
+    "cell 'on' (held to the end) or the fall time.",
 }
 
 

@@ -22,6 +22,13 @@ MAP_RADII = (0.4, 0.5, 0.6, 0.8, 1.0)           # m
 QUICK_MASSES = (0.5, 2.0)
 QUICK_RADII = (0.5, 1.0)
 FORCE_WINDOW = 10.0   # s, the paper's contact-force MSE window
+# The inflated 1 kg ball's map (issue 20): radius x gauge pressure, from
+# under DrEureka's 0.35 m to its 0.45 m, 1200 Pa (too soft to stand on) to
+# 2400 Pa.
+YOGA_RADII = (0.28, 0.3, 0.325, 0.375, 0.45)       # m
+YOGA_PRESSURES = (1200.0, 1600.0, 2400.0)           # Pa
+QUICK_YOGA_RADII = (0.325, 0.45)
+QUICK_YOGA_PRESSURES = (1600.0, 2400.0)
 
 # The paired Monte Carlo (issue 19): every variant on the same draws of the
 # circle, and the light-ball hold.
@@ -137,6 +144,12 @@ EXPERIMENTS = (
         "ball.radius": MAP_RADII}, quick_grid={
         "controller.kind": CONTROLLERS, "ball.mass": QUICK_MASSES,
         "ball.radius": QUICK_RADII}),
+    # The inflated 1 kg ball's map: the smallest held at each pressure.
+    Experiment("yoga_map", "yoga_ball_hold", 15.0, 4.0, grid={
+        "controller.kind": CONTROLLERS, "ball.radius": YOGA_RADII,
+        "ball.pressure": YOGA_PRESSURES}, quick_grid={
+        "controller.kind": CONTROLLERS, "ball.radius": QUICK_YOGA_RADII,
+        "ball.pressure": QUICK_YOGA_PRESSURES}),
 )
 
 

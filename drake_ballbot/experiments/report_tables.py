@@ -205,6 +205,8 @@ def report_tables(runs):
         "against its zero force counts), the paper's \"between the real "
         "contact force and the WBIC command among four legs\"."))
     tables.append(_map_table(runs))
+    if runs.rows("yoga_map"):
+        tables.append(_yoga_map_table(runs))
     tables += _monte_carlo_tables(runs)
     tables.append(_runs_table(runs))
     return tables
@@ -318,6 +320,45 @@ def _map_table(runs):
                  f"{runs.duration('map'):g} s hold (stabilization_map.png)",
                  ["controller", "lightest ball held (any radius) / "
                   "smallest (any mass)", "cells held", "reproduce"], rows)
+
+
+def smallest_held_radius(rows):
+    """'R m': the smallest ball radius held among `rows`; "none held"."""
+    held = [r["ball.radius"] for r in rows if stayed_up(r)]
+    return f"{min(held):g} m" if held else "none held"
+
+
+def _yoga_map_command(runs, kind):
+    grid = runs.results["yoga_map"].sweep.definition["grid"]
+    grids = "".join(f" --grid {k}={','.join(f'{v:g}' for v in values)}"
+                    for k, values in grid.items() if k != "controller.kind")
+    return (f"ballbot sweep yoga_ball_hold --set controller.kind={kind}"
+            f"{grids} --duration {runs.duration('yoga_map'):g}")
+
+
+def _yoga_map_table(runs):
+    """Per controller: the smallest inflated 1 kg ball held at each
+    pressure, and the cells held."""
+    all_rows = runs.rows("yoga_map")
+    pressures = sorted({r["ball.pressure"] for r in all_rows})
+    rows = []
+    for kind in CONTROLLERS:
+        own = [r for r in all_rows if r["controller.kind"] == kind]
+        if not own:
+            continue
+        held = sum(bool(stayed_up(r)) for r in own)
+        rows.append([kind, *(smallest_held_radius(
+            [r for r in own if r["ball.pressure"] == p]) for p in pressures),
+            f"{held} of {len(own)}", _yoga_map_command(runs, kind)])
+    return Table(
+        "yoga_map", "The inflated 1 kg ball: radius x gauge pressure, "
+        f"{runs.duration('yoga_map'):g} s hold (yoga_map.png)",
+        ["controller", *(f"smallest held at {p:g} Pa" for p in pressures),
+         "cells held", "reproduce"], rows,
+        "yoga_ball_hold's ball (ball.kind: inflated, thin shell, "
+        "friction 0.9) at each radius and pressure; the contact's "
+        "stiffness and sag follow from them (docs/model.md, \"The inflated "
+        "ball\").")
 
 
 # --------------------------------------------------------------------------
