@@ -25,6 +25,7 @@ from drake_ballbot.estimation.encoders import JointEncoders
 from drake_ballbot.estimation.estimator import StateEstimator
 from drake_ballbot.estimation.fault_injector import NonFiniteInjector
 from drake_ballbot.estimation.imu import ImuSensor
+from drake_ballbot.estimation.sinkage import FootSinkage
 
 
 @dc.dataclass
@@ -57,6 +58,31 @@ def _guess_states(scenario):
     return robot_state, ball_state
 
 
+def foot_sinkage(scenario):
+    """The estimator's dimples (sinkage.FootSinkage) in the scenario's soft
+    ball, by the controller's loaded model (scene.loaded_radii for 1-4
+    stance feet); None on a rigid ball or with controller.ball_model
+    rigid.  The inflated ball's lag is its foot pair's dissipation, its
+    feet's contact point Drake's stiffness-weighted one and the robot
+    starts in its four dimples; the FEM ball's depth follows its load at
+    once, from the undeformed mesh it starts on, the contact on the rigid
+    foot's surface."""
+    ball = scenario.ball
+    if (ball is None or ball.kind == "rigid"
+            or scenario.controller.ball_model != "loaded"):
+        return None
+    depths = tuple(ball.radius - scene_module.loaded_radii(scenario, n)[1]
+                   for n in range(1, 5))
+    if not scene_module.is_inflated(scenario):
+        return FootSinkage(depths=depths)
+    contact = scene_module.inflated_contact(scenario)
+    return FootSinkage(
+        depths=depths, dissipation=contact.foot_dissipation,
+        initial_depth=depths[3],
+        contact_fraction=contact.ball_stiffness / (
+            contact.ball_stiffness + contact.feet_stiffness))
+
+
 def _add_estimator(builder, scenario, scene, gait, period, ball):
     plant = scene.plant
     sensors = scenario.sensors
@@ -75,7 +101,8 @@ def _add_estimator(builder, scenario, scene, gait, period, ball):
     guess_robot, guess_ball = _guess_states(scenario)
     estimator = StateEstimator(
         scenario.estimation, period=period, gait=gait,
-        ball_radius=ball.surface_radius if ball is not None else None,
+        ball_radius=ball.unloaded_radius if ball is not None else None,
+        sinkage=foot_sinkage(scenario),
         ball_position_variance=sensors.ball.position_noise**2,
         ball_orientation_variance=sensors.ball.orientation_noise**2,
         initial_yaw=scenario.initial.yaw, guess_robot_state=guess_robot,
@@ -107,7 +134,8 @@ def connect_controller(builder, scenario, scene, controller, *, gait,
             None.
         joint_gains: (kp, kd), 12 each, of the joint PD.
         ball: the controller's BallParameters (the estimator stands the
-            feet on its surface radius), or None.
+            feet on its unloaded radius, less their dimples on a soft
+            ball: foot_sinkage), or None.
     """
     plant = scene.plant
     period = scenario.controller.wbic.period

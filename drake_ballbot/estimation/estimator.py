@@ -17,7 +17,10 @@ At the start the estimator knows what an operator would: the heading it is
 placed at (yaw is measured from there, as MIT zeroes yaw at start) and the
 ball's nominal place; roll and pitch come from the accelerometer, and the
 trunk is first put with its feet centred on the ball, however far off it
-really stands: the feet on the sphere pull it to where it is.
+really stands: the feet on the sphere pull it to where it is.  On a soft
+ball the stance feet stand sunk into it by the schedule's share of the
+weight (sinkage.py), from the start (the robot starts standing in its
+dimples).
 """
 
 import numpy as np
@@ -51,6 +54,7 @@ from drake_ballbot.estimation.orientation_filter import (
     tilt_from_accelerometer,
 )
 from drake_ballbot.estimation.rotations import rotation_to_quaternion
+from drake_ballbot.estimation.sinkage import sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
     NX_BALL,
     NX_FLAT,
@@ -112,7 +116,9 @@ class StateEstimator(LeafSystem):
         config: the scenario's `estimation` section.
         period: the controller's tick (s).
         gait: the controller's Gait (None: every foot always in stance).
-        ball_radius: the ball's radius (None: flat ground).
+        ball_radius: the ball's radius (None: flat ground); on a soft
+            ball its unloaded radius R.
+        sinkage: a soft ball's FootSinkage (None: rigid).
         ball_position_variance, ball_orientation_variance: the tracker's
             noise variances (from `sensors.ball`), for the ball filter.
         initial_yaw: the heading the robot starts at.
@@ -123,7 +129,7 @@ class StateEstimator(LeafSystem):
     """
 
     def __init__(self, config, *, period, gait=None, ball_radius=None,
-                 ball_position_variance=1e-6, ball_orientation_variance=1e-5,
+                 sinkage=None, ball_position_variance=1e-6, ball_orientation_variance=1e-5,
                  initial_yaw=0.0, guess_robot_state, guess_ball_state=None,
                  start_xy=(0.0, 0.0)):
         super().__init__()
@@ -131,6 +137,7 @@ class StateEstimator(LeafSystem):
         self.period = period
         self.gait = gait
         self.ball_radius = ball_radius
+        self.sinkage = sinkage
         self.noise = TrunkNoise(
             process_ball=config.ball_process_noise**2,
             tracker=max(ball_position_variance, 1e-10))
@@ -153,6 +160,8 @@ class StateEstimator(LeafSystem):
         self._trunk = self.DeclareDiscreteState(self.nx * (1 + self.nx))
         self._spin = (self.DeclareDiscreteState(SPIN_STATE_SIZE)
                       if has_ball else None)
+        self._depth = (self.DeclareDiscreteState(4) if sinkage is not None
+                       else None)
         self._guess_ball = (np.asarray(guess_ball_state, float) if has_ball
                             else None)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
@@ -175,12 +184,22 @@ class StateEstimator(LeafSystem):
         trust = np.where(np.asarray(gait.durations) >= 1.0, 1.0, trust)
         return contact, trust
 
-    def _support(self, spin):
+    def _support(self, spin, depth=None, sink_rate=None):
         if spin is None:
             return Support(foot_radius=robot.FOOT_RADIUS)
         return Support(foot_radius=robot.FOOT_RADIUS, has_ball=True,
                        radius=self.ball_radius, w_z=spin.w_z,
-                       moving=self.config.moving_support)
+                       moving=self.config.moving_support, depth=depth,
+                       sink_rate=sink_rate,
+                       contact_fraction=(self.sinkage.contact_fraction
+                                         if self.sinkage else 0.0))
+
+    def _initial_depth(self):
+        """The feet's depth in the ball at the start (4; 0 on a rigid
+        ball)."""
+        if self.sinkage is None:
+            return np.zeros(4)
+        return np.full(4, self.sinkage.initial_depth)
 
     def _read_frame(self, context):
         frame = self._frame.Eval(context)
@@ -204,9 +223,11 @@ class StateEstimator(LeafSystem):
             spin = spin_step(spin, dt=0.0, t=t, frame=frame,
                              process_noise=self._spin_process_noise(),
                              orientation_variance=self._orientation_variance)
-            # Feet centred on the ball, each on its sphere.
+            # Feet centred on the ball, each on its sphere (less its
+            # dimple).
             p_WB = p_WC - r_WF.mean(axis=0)
-            reach = self.ball_radius + robot.FOOT_RADIUS
+            reach = (self.ball_radius + robot.FOOT_RADIUS
+                     - self._initial_depth())
             d_sq = np.sum((p_WB[:2] + r_WF[:, :2] - p_WC[:2])**2, axis=1)
             z_feet = p_WC[2] + np.sqrt(np.maximum(reach**2 - d_sq, 0.0))
             p_WB[2] = np.mean(z_feet - r_WF[:, 2])
@@ -221,6 +242,8 @@ class StateEstimator(LeafSystem):
                             ball_part])
         self._store(discrete_state, t, R_WB, np.zeros(3), x, P, spin,
                     joints, np.zeros(3))
+        if self._depth is not None:
+            discrete_state.set_value(self._depth, self._initial_depth())
 
     @staticmethod
     def _spin_process_noise():
@@ -253,12 +276,18 @@ class StateEstimator(LeafSystem):
 
         r_WF, rdot_WF = feet_relative(R_WB, joints[:12], joints[12:], w_WB)
         contact, trust = self.contact_and_trust(t + SAMPLE_LEAD)
+        depth = sink_rate = None
+        if self._depth is not None:
+            depth, sink_rate = sinkage_step(
+                self.sinkage, context.get_discrete_state(self._depth).value(),
+                contact, dt)
+            discrete_state.set_value(self._depth, depth)
         n = self.nx
         trunk = context.get_discrete_state(self._trunk).value()
         x, P = trunk_step(trunk[:n], trunk[n:].reshape(n, n), dt=dt,
                           a_W=a_W, r_WF=r_WF, rdot_WF=rdot_WF,
                           contact=contact, trust=trust,
-                          support=self._support(spin),
+                          support=self._support(spin, depth, sink_rate),
                           w_WS=shank_angular_velocity(
                               R_WB, joints[:12], joints[12:], w_WB),
                           noise=self.noise)

@@ -68,7 +68,11 @@ class TrunkNoise:
     """The filter's noises (variances per tick, scaled as MIT does).
 
     process_ball is the ball centre's acceleration spectral density
-    (m^2/s^3); tracker is the tracker's position variance (m^2)."""
+    (m^2/s^3); tracker is the tracker's position variance (m^2).
+    sink_rate is the variance of a stance foot's sinking rate into a soft
+    ball about the dimple model's ((m/s)^2, along the ball's normal; the
+    model's error measured in closed loop on the yoga ball, 0.3 m/s RMS:
+    the feet's loads are not the schedule's even shares)."""
     process_position: float = 0.02
     process_velocity: float = 0.02
     process_foot: float = 0.002
@@ -78,6 +82,7 @@ class TrunkNoise:
     process_ball: float = 1.0
     tracker: float = 1e-6
     initial_variance: float = 0.01
+    sink_rate: float = 1.0
 
 
 @dc.dataclass
@@ -87,12 +92,19 @@ class Support:
     has_ball False: flat ground at z = 0.  Otherwise the ball of radius
     `radius` in the filter's state, spinning at w_z about the vertical;
     `moving` False takes its surface as fixed (the flat-ground assumption,
-    for comparison)."""
+    for comparison).  On a soft ball `depth` (4) is how far each stance
+    foot has sunk into it and `sink_rate` (4) how fast it sinks (m, m/s;
+    sinkage.py); None on a rigid one.  The foot's contact point then lies
+    `contact_fraction` of the depth outward of the foot sphere's deepest
+    point (sinkage.FootSinkage)."""
     foot_radius: float
     has_ball: bool = False
     radius: float = 0.0
     w_z: float = 0.0
     moving: bool = True
+    depth: np.ndarray = None
+    sink_rate: np.ndarray = None
+    contact_fraction: float = 0.0
 
 
 def state_size(support):
@@ -156,8 +168,11 @@ def _support_velocity(x, support):
 
 def foot_rolling(x, support, w_WS):
     """The foot sphere rolling on its support: its centre moves relative
-    to the support's point under it at (w_shank - w_b) x (r_foot n), n the
-    support's normal and w_b its angular velocity (4 x 3, W)."""
+    to the support's point under it at (w_shank - w_b) x (l n), n the
+    support's normal, w_b its angular velocity and l the contact point's
+    depth below the foot's centre: r_foot, less the depth's share above
+    the deepest point in a soft ball (negative when sunk deep) (4 x 3,
+    W)."""
     feet = x[6:18].reshape(4, 3)
     w_relative = np.asarray(w_WS, float)
     if support.has_ball:
@@ -167,7 +182,19 @@ def foot_rolling(x, support, w_WS):
             w_relative = w_relative - ball_spin(x[P_C], x[V_C], support.w_z)
     else:
         n = np.tile(_Z, (4, 1))
-    return np.cross(w_relative, support.foot_radius * n)
+    if support.depth is None:
+        return np.cross(w_relative, support.foot_radius * n)
+    lever = support.foot_radius - support.contact_fraction * np.asarray(
+        support.depth, float)
+    return np.cross(w_relative, lever[:, None] * n)
+
+
+def foot_sinking(x, support):
+    """A stance foot's centre moving into a soft ball as its dimple
+    deepens: -sink_rate n, n the ball's normal at the foot (4 x 3, W)."""
+    n = x[6:18].reshape(4, 3) - x[P_C]
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    return -np.asarray(support.sink_rate, float)[:, None] * n
 
 
 def trunk_step(x, P, *, dt, a_W, r_WF, rdot_WF, contact, trust, support,
@@ -190,10 +217,13 @@ def trunk_step(x, P, *, dt, a_W, r_WF, rdot_WF, contact, trust, support,
     stance = np.flatnonzero(np.asarray(contact) > 0.5)
     # v_S and its Jacobian at the prior; the prediction's v_S follows
     # linearly (it moves by dt).  A stance foot's centre moves at v_S plus
-    # its rolling (held as known over the tick).
+    # its rolling and, on a soft ball, its sinking (held as known over the
+    # tick).
     v_S, J_S = _support_velocity(x, support)
     if w_WS is not None:
         v_S = v_S + foot_rolling(x, support, w_WS)
+    if support.sink_rate is not None:
+        v_S = v_S + foot_sinking(x, support)
     # Prediction (the stance feet ride the support).
     F = np.eye(n)
     F[P_B, V_B] = dt * np.eye(3)
@@ -242,6 +272,8 @@ def trunk_step(x, P, *, dt, a_W, r_WF, rdot_WF, contact, trust, support,
         normals = offsets / distance[:, None]
         h_support = distance
         z_support = np.full(4, support.radius + support.foot_radius)
+        if support.depth is not None:
+            z_support = z_support - support.depth
         for i in range(4):
             H[24 + i, foot_slice(i)] = normals[i]
         H[24:28, P_C] = -normals
@@ -259,7 +291,23 @@ def trunk_step(x, P, *, dt, a_W, r_WF, rdot_WF, contact, trust, support,
     r = np.concatenate([np.repeat(noise.foot_position * inflation, 3),
                         np.repeat(noise.foot_velocity * inflation, 3),
                         noise.foot_height * inflation])
-    return _update(x, P, H, z - h, r)
+    if support.sink_rate is None:
+        return _update(x, P, H, z - h, r)
+    return _update(x, P, H, z - h, r,
+                   _sinking_noise(x, noise.sink_rate * inflation))
+
+
+def _sinking_noise(x, variance):
+    """The velocity rows' extra covariance on a soft ball (28 x 28): each
+    foot's sinking rate is uncertain along the ball's normal n,
+    variance n n^T."""
+    n = x[6:18].reshape(4, 3) - x[P_C]
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    extra = np.zeros((28, 28))
+    for i in range(4):
+        rows = slice(12 + 3 * i, 15 + 3 * i)
+        extra[rows, rows] = variance[i] * np.outer(n[i], n[i])
+    return extra
 
 
 # Rows of the relative foot positions: p_F,i - p.
@@ -280,10 +328,12 @@ def tracker_update(x, P, p_WC_measured, age, noise=TrunkNoise()):
                    np.full(3, noise.tracker))
 
 
-def _update(x, P, H, innovation, r):
+def _update(x, P, H, innovation, r, extra_noise=None):
     PHt = P @ H.T
     S = H @ PHt
     S[np.diag_indices(len(r))] += r
+    if extra_noise is not None:
+        S += extra_noise
     K = np.linalg.solve(S, PHt.T).T
     x = x + K @ innovation
     P = P - K @ PHt.T
