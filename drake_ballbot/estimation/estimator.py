@@ -129,7 +129,8 @@ class StateEstimator(LeafSystem):
     """
 
     def __init__(self, config, *, period, gait=None, ball_radius=None,
-                 sinkage=None, ball_position_variance=1e-6, ball_orientation_variance=1e-5,
+                 sinkage=None, ball_position_variance=1e-6,
+                 ball_orientation_variance=1e-5,
                  initial_yaw=0.0, guess_robot_state, guess_ball_state=None,
                  start_xy=(0.0, 0.0)):
         super().__init__()
