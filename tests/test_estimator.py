@@ -9,7 +9,11 @@ wrong by about twice the ball's speed (> 0.4 m/s).  The ball's centre,
 velocity and spin come out of the tracker and the legs, also with half the
 tracker's frames lost.  The orientation filter integrates the gyro,
 corrects a wrong tilt from the accelerometer and learns a roll/pitch gyro
-bias; on flat ground the trunk filter holds a standing robot still."""
+bias; on flat ground the trunk filter holds a standing robot still.  On a
+loaded soft ball (the feet sunk into it, the centre below R) the filter
+that knows the dimples finds the trunk where the rigid sphere's would put
+it several centimetres off; the dimples follow the schedule's load with
+the contact's lag."""
 
 import dataclasses as dc
 
@@ -28,13 +32,18 @@ from drake_ballbot.estimation.orientation_filter import (
     tilt_from_accelerometer,
 )
 from drake_ballbot.estimation.rotations import exp_so3, log_so3
+from drake_ballbot.estimation.sinkage import FootSinkage, sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
+    NX_BALL,
     NX_FLAT,
+    P_C,
     Support,
     TrunkNoise,
+    foot_rolling,
     initial_covariance,
     stance_trust,
     surface_velocity,
+    tracker_update,
     trunk_step,
 )
 from drake_ballbot.scenario import EstimationConfig
@@ -210,3 +219,97 @@ def test_estimator_config_fixed_feet_changes_only_the_support():
                                guess_ball_state=np.eye(1, 13).ravel())
     support = estimator._support(type("Spin", (), {"w_z": 0.2})())
     assert support.has_ball and not support.moving
+
+
+# The 65 cm yoga ball at 1600 Pa under the standing robot: its centre 3 cm
+# low, each foot 3.7 cm deep (scene.loaded_radii).
+YOGA_R, YOGA_CENTRE, YOGA_DEPTH = 0.325, 0.295, 0.037
+
+
+def _standing_on_loaded_ball():
+    """(p_WB, r_WF, p_WC): a level trunk whose feet, under their hips, are
+    sunk YOGA_DEPTH into the ball."""
+    q_joints = np.tile(robot.STAND_JOINT_ANGLES, 4)
+    r_WF, _ = feet_relative(np.eye(3), q_joints, np.zeros(12), np.zeros(3))
+    p_WC = np.array([0.0, 0.0, YOGA_CENTRE])
+    reach = YOGA_R + robot.FOOT_RADIUS - YOGA_DEPTH
+    p_WF = r_WF - r_WF.mean(axis=0)
+    d_sq = np.sum(p_WF[:, :2]**2, axis=1)
+    p_WF[:, 2] = YOGA_CENTRE + np.sqrt(reach**2 - d_sq)
+    p_WB = np.mean(p_WF - r_WF, axis=0)
+    return p_WB, p_WF - p_WB, p_WC
+
+
+def _filter_standing_robot(depth, steps=1500):
+    """The trunk filter on a robot standing still on the loaded ball
+    (measured exactly but for small noise), the tracker's frames every
+    10 ms; starts 2 cm off.  Returns (estimated, true trunk position)."""
+    rng = np.random.default_rng(1)
+    p_WB, r_WF, p_WC = _standing_on_loaded_ball()
+    noise = TrunkNoise()
+    x = np.concatenate([p_WB + [0.01, -0.01, 0.02], np.zeros(3),
+                        (p_WB + r_WF).ravel(), p_WC, np.zeros(3)])
+    P = initial_covariance(noise, NX_BALL)
+    support = Support(foot_radius=robot.FOOT_RADIUS, has_ball=True,
+                      radius=YOGA_R, depth=depth,
+                      sink_rate=None if depth is None else np.zeros(4))
+    for k in range(steps):
+        x, P = trunk_step(x, P, dt=0.002, a_W=rng.normal(0, 0.005, 3),
+                          r_WF=r_WF + rng.normal(0, 1e-4, (4, 3)),
+                          rdot_WF=rng.normal(0, 0.01, (4, 3)),
+                          contact=np.ones(4), trust=np.ones(4),
+                          support=support, noise=noise)
+        if k % 5 == 0:
+            x, P = tracker_update(x, P, p_WC + rng.normal(0, 1e-3, 3), 0.0,
+                                  noise)
+    return x, p_WB
+
+
+def test_loaded_ball_filter_finds_the_trunk_the_rigid_sphere_misses():
+    x, p_WB = _filter_standing_robot(np.full(4, YOGA_DEPTH))
+    assert np.linalg.norm(x[:3] - p_WB) < 0.003
+    np.testing.assert_allclose(x[P_C], [0.0, 0.0, YOGA_CENTRE], atol=0.002)
+    # The rigid sphere stands the feet 3.7 cm too far out: the trunk
+    # reads high by about that much along the feet's normals.
+    x_rigid, _ = _filter_standing_robot(None)
+    assert x_rigid[2] - p_WB[2] > 0.025
+    print(f"trunk height error: loaded {x[2] - p_WB[2]:+.4f} m, "
+          f"rigid sphere {x_rigid[2] - p_WB[2]:+.4f} m")
+
+
+def test_dimples_follow_the_schedules_load_with_the_contacts_lag():
+    sinkage = FootSinkage(depths=(0.15, 0.075, 0.05, 0.037),
+                          dissipation=0.66, initial_depth=0.037)
+    contact = np.array([1, 0, 0, 1])
+    depth = np.full(4, 0.037)
+    dt = 0.002
+    tau = 0.66 * 0.075
+    depth, rate = sinkage_step(sinkage, depth, contact, dt)
+    # Two feet take the robot's weight and sink toward their depth, the
+    # swing feet's dimples are gone.
+    expected = 0.075 + (0.037 - 0.075) * np.exp(-dt / tau)
+    np.testing.assert_allclose(depth, [expected, 0, 0, expected])
+    np.testing.assert_allclose(rate, (depth - 0.037) / dt)
+    for _ in range(int(5 * tau / dt)):
+        depth, _ = sinkage_step(sinkage, depth, contact, dt)
+    np.testing.assert_allclose(depth, [0.075, 0, 0, 0.075], atol=5e-4)
+    # Without dissipation the dimple is its load's at once.
+    instant = FootSinkage(depths=sinkage.depths)
+    np.testing.assert_allclose(
+        sinkage_step(instant, np.zeros(4), np.ones(4), dt)[0], 0.037)
+
+
+def test_deep_foot_turns_about_a_point_above_its_centre():
+    x = np.zeros(NX_BALL)
+    x[6:18] = np.tile([0.0, 0.0, 0.3], 4)    # feet straight above p_C = 0
+    w_WS = np.tile([0.0, 2.0, 0.0], (4, 1))
+    rigid = Support(foot_radius=0.02, has_ball=True, radius=0.325,
+                    moving=False)
+    deep = dc.replace(rigid, depth=np.full(4, 0.07),
+                      sink_rate=np.zeros(4), contact_fraction=0.8)
+    # Rolling on the surface the centre moves at w x (r n); sunk 7 cm,
+    # with the contact 0.8 of the depth out, at w x ((r - 0.056) n).
+    np.testing.assert_allclose(foot_rolling(x, rigid, w_WS)[0],
+                               [0.04, 0.0, 0.0])
+    np.testing.assert_allclose(foot_rolling(x, deep, w_WS)[0],
+                               [2.0 * (0.02 - 0.056), 0.0, 0.0])

@@ -14,7 +14,8 @@ velocity and the four foot points, all in W; on the ball also
             v - v_S(p_F,i) = -(w x R_WB p_BF,i + R_WB J_i qdot_i)  (3)
             support contact: on flat ground the foot's height is its
             radius; on the ball the foot is on the sphere,
-            n_i . (p_F,i - p_C) = R + r_foot           (1)
+            n_i . (p_F,i - p_C) = R + r_foot - d_i     (1)
+            (d_i its depth in a soft ball, 0 on a rigid one)
             and, when a tracker frame has arrived, the ball's centre at its
             capture time, p_C - age v_C                (3).
 
@@ -23,15 +24,25 @@ On the ball rolling without slip on the ground it is the surface velocity
 
     v_S(p) = v_Cz z + w_b x (p - p_G),   w_b = (z x v_C) / h + w_z z,
 
-p_G the ball's ground contact point, h the centre's height (the rolling
-radius) and w_z the ball's spin about the vertical (from the tracker's
-orientations).  At the apex v_S is about twice the ball's velocity: a filter
-that takes the feet as fixed (v_S = 0) reads the trunk's velocity wrong by
-that much.  With the ball in the state the stance legs also measure the
-ball's velocity between the tracker's frames (the IMU carries the trunk's
-velocity, the legs its difference to the surface's); v_S is bilinear in the
-state, so this part is an extended Kalman filter (linearized at the
-prediction).
+p_G the ball's ground contact point (on the ground under the centre), h the
+centre's height, the rolling radius (the estimated centre's: r_g on the
+loaded ball), and w_z the ball's spin about the vertical (from the
+tracker's orientations).  At the apex v_S is about twice the ball's
+velocity: a filter that takes the feet as fixed (v_S = 0) reads the
+trunk's velocity wrong by that much.  With the ball in the state the
+stance legs also measure the ball's velocity between the tracker's frames
+(the IMU carries the trunk's velocity, the legs its difference to the
+surface's); v_S is bilinear in the state, so this part is an extended
+Kalman filter (linearized at the prediction).
+
+A stance foot sphere rolls on its support (foot_rolling) and, in a soft
+ball, sinks into it: the depth d_i and its rate come from the schedule's
+share of the weight with the contact's lag (sinkage.py), the foot's
+centre moves at v_S - d_i' n_i, and it turns about its pair's contact
+point, which in a deep dimple lies above its centre.  The dimple's rate
+is only as good as the even share of the load: its error along n_i is
+the velocity rows' extra noise (TrunkNoise.sink_rate); the depth's error
+(about 1 cm RMS on the yoga ball) is well within the support row's.
 
 Contact comes from the gait schedule (no contact sensing, as MIT): a leg's
 trust ramps from 0 to 1 over the first and last 20 % of its stance and is 0
@@ -70,9 +81,13 @@ class TrunkNoise:
     process_ball is the ball centre's acceleration spectral density
     (m^2/s^3); tracker is the tracker's position variance (m^2).
     sink_rate is the variance of a stance foot's sinking rate into a soft
-    ball about the dimple model's ((m/s)^2, along the ball's normal; the
-    model's error measured in closed loop on the yoga ball, 0.3 m/s RMS:
-    the feet's loads are not the schedule's even shares)."""
+    ball about the dimple model's ((m/s)^2, along the ball's normal).  On
+    the yoga ball the model's error is 0.3-0.45 m/s RMS and biased by
+    -0.06 (front) to -0.19 m/s (hind feet) in trusted stance: the feet's
+    loads and their dynamics are not the schedule's even shares.  Weighted
+    at 1 (m/s)^2 the rows' tangential components carry the velocity (at
+    0.1 the trunk's velocity was biased by 0.045 m/s forward, at 1 by
+    0.037)."""
     process_position: float = 0.02
     process_velocity: float = 0.02
     process_foot: float = 0.002
