@@ -300,6 +300,38 @@ def mesh_arrays(mesh):
     return vertices, tets, volumes
 
 
+def boundary_faces(tetrahedra):
+    """The tetrahedra's faces that belong to one element only: (F, 3)
+    vertex indices, and (F,) the fourth vertex of each one's element."""
+    tetrahedra = np.asarray(tetrahedra)
+    faces = np.concatenate([np.delete(tetrahedra, k, axis=1)
+                            for k in range(4)])
+    opposite = np.concatenate([tetrahedra[:, k] for k in range(4)])
+    _, inverse, counts = np.unique(np.sort(faces, axis=1), axis=0,
+                                   return_inverse=True, return_counts=True)
+    boundary = counts[inverse.ravel()] == 1
+    return faces[boundary], opposite[boundary]
+
+
+def surface_triangles(vertices, tetrahedra):
+    """The mesh's boundary as (F, 3) vertex indices wound counter-clockwise
+    seen from outside (each face's normal points away from its element's
+    fourth vertex). Drake's sphere of 129 vertices has 128 triangles over
+    66 surface vertices, as MeshcatVisualizer draws it."""
+    vertices = np.asarray(vertices, dtype=float)
+    faces, opposite = boundary_faces(tetrahedra)
+    a, b, c = (vertices[faces[:, k]] for k in range(3))
+    inward = np.sum(np.cross(b - a, c - a) * (vertices[opposite] - a),
+                    axis=1) > 0.0
+    faces[inward] = faces[inward][:, [0, 2, 1]]
+    return faces
+
+
+def surface_vertices(tetrahedra):
+    """Sorted indices of the vertices on the mesh's boundary."""
+    return np.unique(boundary_faces(tetrahedra)[0])
+
+
 def lumped_masses(num_vertices, tetrahedra, volumes, density):
     """Each tetrahedron's mass rho V_e split equally among its four nodes."""
     masses = np.zeros(num_vertices)

@@ -44,6 +44,9 @@ Input ports:
         connect `plant.get_deformable_body_configuration_output_port()`.
 Output ports:
     ball_state (13): [quaternion wxyz, p_WC (m), w_WC (rad/s), v_WC (m/s)].
+    node_positions (3N): the nodes' positions in world, as the input port
+        shows them now ([x y z] per node, in the reference's order): what
+        the marker tracker and the replay's surface read.
 
 Args:
     geometry_id: the ball's GeometryId (`DeformableBall.geometry_id`).
@@ -141,6 +144,8 @@ class DeformableBallState(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._remember)
         self.DeclareVectorOutputPort("ball_state", BALL_STATE_SIZE,
                                      self._calc_ball_state)
+        self.DeclareVectorOutputPort("node_positions", self._n,
+                                     self._calc_node_positions)
 
     def _positions(self, context):
         value = self._nodes.Eval(context)
@@ -169,3 +174,6 @@ class DeformableBallState(LeafSystem):
             x[7:13] = step_velocities(previous, positions, self._masses,
                                       self._h)
         output.SetFromVector(x)
+
+    def _calc_node_positions(self, context, output: BasicVector):
+        output.SetFromVector(self._positions(context))

@@ -76,6 +76,9 @@ class Scene:
     ball_state: object = None        # OutputPort
     ball_state_names: list = None
     deformable_ball: object = None   # deformable_ball.DeformableBall or None
+    # The FEM ball's node positions in world (3N; DeformableBallState's
+    # node_positions): the marker tracker's and the replay's input.
+    ball_nodes: object = None        # OutputPort, deformable ball only
 
     @property
     def has_ball(self):
@@ -132,7 +135,9 @@ def add_scene(builder, scenario, before_finalize=None):
         scene.ball_state = plant.get_state_output_port(ball_instance)
         scene.ball_state_names = plant.GetStateNames(ball_instance, False)
     elif fem_ball is not None:
-        scene.ball_state = _add_fem_ball_state(builder, plant, fem_ball)
+        state = _add_fem_ball_state(builder, plant, fem_ball)
+        scene.ball_state = state.GetOutputPort("ball_state")
+        scene.ball_nodes = state.GetOutputPort("node_positions")
         scene.ball_state_names = BALL_STATE_NAMES
     return scene
 
@@ -144,14 +149,13 @@ BALL_STATE_NAMES = [f"ball_{n}" for n in (
 
 
 def _add_fem_ball_state(builder, plant, fem_ball):
-    """The DeformableBallState fed by the plant's node positions; returns
-    its ball_state output port."""
+    """The DeformableBallState fed by the plant's node positions."""
     state = builder.AddNamedSystem("ball_state", DeformableBallState(
         fem_ball.geometry_id, fem_ball.reference_positions,
         fem_ball.vertex_masses, plant.time_step()))
     builder.Connect(plant.get_deformable_body_configuration_output_port(),
                     state.GetInputPort("deformable_body_configuration"))
-    return state.GetOutputPort("ball_state")
+    return state
 
 
 def ball_rotational_inertia(ball):
