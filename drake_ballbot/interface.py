@@ -25,6 +25,8 @@ from drake_ballbot.estimation.encoders import JointEncoders
 from drake_ballbot.estimation.estimator import StateEstimator
 from drake_ballbot.estimation.fault_injector import NonFiniteInjector
 from drake_ballbot.estimation.imu import ImuSensor
+from drake_ballbot.estimation.marker_sensor import MarkerBallSensor
+from drake_ballbot.estimation.markers import choose_markers, fit_noise
 
 
 @dc.dataclass
@@ -57,10 +59,46 @@ def _guess_states(scenario):
     return robot_state, ball_state
 
 
+# The marker tracker's frame, logged (the rigid trackers' are not: their
+# frames are the plant's state plus noise).
+MEASUREMENT_NAMES = ["valid", "stamp", "x", "y", "z", "qw", "qx", "qy", "qz"]
+
+
+def _ball_tracker(scenario, scene):
+    """(tracker, its input's source port, position variance, orientation
+    variance): on the FEM ball the marker tracker, whose pose noise is its
+    fit's (markers.fit_noise, mean over the axes); else BallSensor, with
+    the configured noise."""
+    config = scenario.sensors.ball
+    faults = dict(dropout_rate=scenario.faults.sensor_dropout_rate,
+                  seed=scenario.seed)
+    fem = scene.deformable_ball
+    if fem is None:
+        return (BallSensor(config, **faults), scene.ball_state,
+                config.position_noise**2, config.orientation_noise**2)
+    from drake_ballbot.deformable_ball import surface_vertices
+    from drake_ballbot.deformable_ball_state import centroid
+    reference = fem.reference_positions
+    markers = choose_markers(reference, surface_vertices(fem.tetrahedra),
+                             config.markers)
+    tracker = MarkerBallSensor(config, reference, markers,
+                               centroid(reference, fem.vertex_masses),
+                               **faults)
+    position, rotation = fit_noise(tracker.r_CM, config.marker_noise)
+    return (tracker, scene.ball_nodes, np.trace(position) / 3,
+            np.trace(rotation) / 3)
+
+
 def _add_estimator(builder, scenario, scene, gait, period, ball):
     plant = scene.plant
     sensors = scenario.sensors
     systems = {}
+    tracker = tracked = None
+    position_variance = sensors.ball.position_noise**2
+    orientation_variance = sensors.ball.orientation_noise**2
+    if scene.has_ball:
+        tracker, tracked, position_variance, orientation_variance = (
+            _ball_tracker(scenario, scene))
     imu = builder.AddNamedSystem("imu", ImuSensor(
         sensors.imu, period=period, seed=scenario.seed,
         gravity_W=plant.gravity_field().gravity_vector()))
@@ -76,8 +114,8 @@ def _add_estimator(builder, scenario, scene, gait, period, ball):
     estimator = StateEstimator(
         scenario.estimation, period=period, gait=gait,
         ball_radius=ball.surface_radius if ball is not None else None,
-        ball_position_variance=sensors.ball.position_noise**2,
-        ball_orientation_variance=sensors.ball.orientation_noise**2,
+        ball_position_variance=position_variance,
+        ball_orientation_variance=orientation_variance,
         initial_yaw=scenario.initial.yaw, guess_robot_state=guess_robot,
         guess_ball_state=guess_ball,
         start_xy=scenario.initial.robot_offset)
@@ -86,11 +124,9 @@ def _add_estimator(builder, scenario, scene, gait, period, ball):
     builder.Connect(encoders.get_output_port(),
                     estimator.GetInputPort("joints"))
     systems.update(imu=imu, joint_encoders=encoders, estimator=estimator)
-    if scene.has_ball:
-        tracker = builder.AddNamedSystem("ball_sensor", BallSensor(
-            sensors.ball, dropout_rate=scenario.faults.sensor_dropout_rate,
-            seed=scenario.seed))
-        builder.Connect(scene.ball_state, tracker.GetInputPort("ball_state"))
+    if tracker is not None:
+        builder.AddNamedSystem("ball_sensor", tracker)
+        builder.Connect(tracked, tracker.get_input_port())
         builder.Connect(tracker.get_output_port(),
                         estimator.GetInputPort("ball_measurement"))
         systems["ball_sensor"] = tracker
@@ -130,6 +166,9 @@ def connect_controller(builder, scenario, scene, controller, *, gait,
             interface.ball_state = estimator.GetOutputPort("ball_state")
             interface.logged["estimated_ball_state"] = (
                 interface.ball_state, scene.ball_state_names)
+        if isinstance(systems.get("ball_sensor"), MarkerBallSensor):
+            interface.logged["ball_measurement"] = (
+                systems["ball_sensor"].get_output_port(), MEASUREMENT_NAMES)
         interface.watch_inputs = True
     if scenario.faults.nan_time is not None:
         injector = builder.AddNamedSystem("nan_fault", NonFiniteInjector(

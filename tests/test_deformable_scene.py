@@ -3,11 +3,14 @@ their one-line refusals, the modulus taken from the inflated ball's sag, the
 robot started on (not in) the FEM mesh, and a short closed-loop run whose
 ball state, foot forces and contact flags come from the FEM ball."""
 
+import dataclasses as dc
+
 import numpy as np
 import pytest
 
 from drake_ballbot import cli, deformable_ball, inflated, robot
 from drake_ballbot import scene as scene_module
+from drake_ballbot.estimation.marker_sensor import MarkerBallSensor
 from drake_ballbot.scenario import ScenarioError, load_scenario
 from drake_ballbot.simulation import ball_parameters, simulate
 
@@ -30,6 +33,11 @@ BAD_FEM_OVERRIDES = [
     (["ball.shell=true"], ["ball.shell", "solid"]),
     (["plant.feet_contact=hydroelastic"], ["plant.feet_contact", "point"]),
     ([PUSH_ON_BALL], ["disturbances[0].body", "deformable", "trunk"]),
+    (["sensors.ball.markers=3"], ["sensors.ball.markers",
+                                  "between 4 and 18"]),
+    (["sensors.ball.markers=19"], ["sensors.ball.markers", "18"]),
+    (["sensors.ball.marker_noise=-0.001"], ["sensors.ball.marker_noise",
+                                            ">= 0"]),
 ]
 
 
@@ -170,9 +178,10 @@ def test_replay_animates_a_stand_in_at_the_extracted_state():
 
 
 def test_estimator_and_sensors_read_the_fem_ball_state():
-    """With the estimator the ball tracker reads the FEM ball's extracted
-    state (the same port the monitor and the loggers read), and its
-    estimate is logged under the rigid ball's column names."""
+    """With the estimator the ball tracker reads the markers on the FEM
+    ball's nodes, and at rest its fit is the extracted state's pose (the
+    one the monitor and the loggers read); the estimate is logged under
+    the rigid ball's column names."""
     from drake_ballbot.simulation import build_simulation
     s = load_scenario(FEM_FILE, ["estimation.kind=estimator"])
     sim = build_simulation(s)
@@ -183,8 +192,18 @@ def test_estimator_and_sensors_read_the_fem_ball_state():
     context = sim.diagram.CreateDefaultContext()
     scene_module.set_initial_state(
         sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(context))
-    x = tracker.GetInputPort("ball_state").Eval(
+    nodes = tracker.GetInputPort("node_positions").Eval(
         tracker.GetMyContextFromRoot(context))
-    assert np.allclose(x, state.GetOutputPort("ball_state").Eval(
-        state.GetMyContextFromRoot(context)))
+    assert np.array_equal(nodes, state.GetOutputPort(
+        "node_positions").Eval(state.GetMyContextFromRoot(context)))
+    assert len(tracker.marker_indices) == s.sensors.ball.markers
+    x = state.GetOutputPort("ball_state").Eval(
+        state.GetMyContextFromRoot(context))
+    exact = MarkerBallSensor(dc.replace(s.sensors.ball, marker_noise=0.0),
+                             sim.scene.deformable_ball.reference_positions,
+                             tracker.marker_indices, x[4:7])
+    frame = exact.measure(nodes, 0)
+    assert np.allclose(frame[2:5], x[4:7], atol=1e-12)
+    assert np.allclose(frame[5:9], x[:4], atol=1e-12)
     assert np.allclose(x[:7], [1, 0, 0, 0, 0, 0, 0.325], atol=1e-9)
+    assert "ball_measurement" in sim.labels

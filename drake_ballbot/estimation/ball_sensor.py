@@ -47,9 +47,12 @@ class BallSensor(LeafSystem):
             latency).
         dropout_rate: fraction of frames lost.
         seed: the scenario's seed.
+        input_port: (name, size) of the input `measure` reads (a subclass
+            that measures something else than the 13-state).
     """
 
-    def __init__(self, config, *, dropout_rate=0.0, seed=0):
+    def __init__(self, config, *, dropout_rate=0.0, seed=0,
+                 input_port=("ball_state", BALL_STATE_SIZE)):
         super().__init__()
         self.period = 1.0 / config.rate
         self.latency = config.latency
@@ -60,8 +63,8 @@ class BallSensor(LeafSystem):
         self._dropout = IndexedNoise(seed, "ball_dropout", 1, kind="uniform")
         # Frames captured but not delivered yet, plus the last delivered.
         self.buffer_size = math.ceil(self.latency / self.period) + 2
-        self._ball = self.DeclareVectorInputPort("ball_state",
-                                                 BALL_STATE_SIZE)
+        # What `measure` reads (MarkerBallSensor: the FEM ball's nodes).
+        self._ball = self.DeclareVectorInputPort(*input_port)
         self._frames = self.DeclareDiscreteState(
             self.buffer_size * FRAME_SIZE)
         self.DeclareInitializationDiscreteUpdateEvent(self._capture)
@@ -81,9 +84,15 @@ class BallSensor(LeafSystem):
         noise = self._noise.sample(j)
         R_WC = exp_so3(self._orientation_noise * noise[3:]) @ (
             quaternion_to_rotation(x[:4]))
+        return self.frame(j, x[4:7] + self._position_noise * noise[:3],
+                          R_WC)
+
+    def frame(self, j, p_WC, R_WC):
+        """Frame j showing the pose (p_WC, R_WC), lost (valid 0) with the
+        dropout rate; its time stamp is set at capture."""
         frame = np.zeros(FRAME_SIZE)
         frame[VALID] = float(self._dropout.sample(j)[0] >= self._dropout_rate)
-        frame[POSITION] = x[4:7] + self._position_noise * noise[:3]
+        frame[POSITION] = p_WC
         frame[QUATERNION] = rotation_to_quaternion(R_WC)
         return frame
 

@@ -336,16 +336,27 @@ class BallSensorConfig:
     tracking a large marker set: 100 frames/s, 1 mm and 5 mrad of noise,
     10 ms from capture to delivery.
 
+    On the deformable ball the tracker fits the pose to `markers` surface
+    vertices of the FEM mesh, each seen with `marker_noise`
+    (estimation/marker_sensor.py); position_noise and orientation_noise
+    are the rigid and inflated balls' (the pose is read from their state).
+
     Args:
         rate: frames per second (Hz).
         position_noise: white noise on the centre (m, per axis).
         orientation_noise: white noise on the orientation (rad, per axis).
         latency: time from capture to delivery (s).
+        markers: markers on the deformable ball (4 to 18: the coarsest
+            FEM mesh has 18 surface vertices), spread by farthest-point
+            sampling (estimation/markers.py).
+        marker_noise: white noise on each marker's position (m, per axis).
     """
     rate: float = 100.0
     position_noise: float = 0.001
     orientation_noise: float = 0.005
     latency: float = 0.01
+    markers: int = 10
+    marker_noise: float = 0.001
 
 
 @dc.dataclass

@@ -35,6 +35,13 @@ from drake_ballbot.scenario.schema import (
 )
 
 
+# The marker tracker's marker count: a rotation needs three markers off a
+# line (four leave one to spare); the 25-vertex FEM ball has 18 on its
+# surface.
+MIN_MARKERS = 4
+MAX_MARKERS = 18
+
+
 def check_tree(data, schema, prefix, origin):
     """Checks keys and types against the dataclass schema, naming the key."""
     if not isinstance(data, dict):
@@ -197,6 +204,11 @@ def _validate_robustness(s, origin):
                   "sensors.ball.orientation_noise")
     _require(0 <= b.latency <= 1.0, origin, "sensors.ball.latency",
              b.latency, "must be between 0 and 1 s")
+    _require(MIN_MARKERS <= b.markers <= MAX_MARKERS, origin,
+             "sensors.ball.markers", b.markers,
+             f"must be between {MIN_MARKERS} and {MAX_MARKERS} (the "
+             f"coarsest FEM ball's surface vertices)")
+    _non_negative(b.marker_noise, origin, "sensors.ball.marker_noise")
     e = s.estimation
     _one_of(e.kind, ESTIMATION_KINDS, origin, "estimation.kind")
     _non_negative(e.tilt_gain, origin, "estimation.tilt_gain")
