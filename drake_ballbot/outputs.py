@@ -25,6 +25,7 @@ def write_outputs(result, out, meshcat):
         arrays[f"{name}__names"] = np.array(result.labels[name])
     np.savez_compressed(out / "log.npz", **arrays)
     if meshcat is not None and result.scenario.output.replay:
-        write_replay(meshcat, out / "replay.html", result.scenario)
+        write_replay(meshcat, out / "replay.html", result.scenario,
+                     fem_surface=result.fem_surface)
     if result.scenario.output.plots:
         write_plots(result, out)

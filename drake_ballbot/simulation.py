@@ -56,6 +56,9 @@ class Simulation:
     meshcat: object = None
     visualizer: object = None
     interface: object = None  # interface.Interface
+    # The FEM ball's node positions at the replay's frame rate (with a
+    # Meshcat, on the deformable ball): record_fem_ball's input.
+    replay_nodes: object = None   # VectorLogSink
 
 
 @dc.dataclass
@@ -70,6 +73,7 @@ class RunResult:
     fall_time: float
     fall_reason: str
     summary: dict = dc.field(default_factory=dict)
+    fem_surface: dict = None  # the FEM ball's replay surface (viz)
 
 
 def ball_parameters(scenario):
@@ -175,9 +179,11 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
 
     loggers, labels = _add_loggers(builder, scenario, scene, controller,
                                    reporter, monitor, interface)
-    visualizer = None
+    visualizer = replay_nodes = None
     if meshcat is not None:
         period = 1.0 / scenario.output.replay_fps
+        if scene.ball_nodes is not None:
+            replay_nodes = LogVectorOutput(scene.ball_nodes, builder, period)
         visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene.scene_graph, meshcat,
             MeshcatVisualizerParams(publish_period=period))
@@ -190,7 +196,7 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
     return Simulation(scenario=scenario, diagram=diagram, scene=scene,
                       controller=parts, monitor=monitor, loggers=loggers,
                       labels=labels, meshcat=meshcat, visualizer=visualizer,
-                      interface=interface)
+                      interface=interface, replay_nodes=replay_nodes)
 
 
 def _add_loggers(builder, scenario, scene, controller, reporter, monitor,
@@ -278,12 +284,15 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
         data = logger.FindLog(context)
         log[name] = data.data().T.copy()
         log["time"] = data.sample_times().copy()
+    fem_surface = None
     if meshcat is not None:
         sim.visualizer.StopRecording()
-        if sim.scene.deformable_ball is not None:
-            record_fem_ball(meshcat, sim.visualizer.get_mutable_recording(),
-                            scenario.ball.radius, log["time"],
-                            log["ball_state"])
+        if sim.replay_nodes is not None:
+            nodes = sim.replay_nodes.FindLog(context)
+            fem_surface = record_fem_ball(
+                meshcat, sim.visualizer.get_mutable_recording(),
+                sim.scene.deformable_ball, nodes.sample_times(),
+                nodes.data().T)
         sim.visualizer.PublishRecording()
     status = sim.monitor.get_output_port().Eval(
         sim.monitor.GetMyContextFromRoot(context))
@@ -292,6 +301,6 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
         scenario=scenario, log=log, labels=sim.labels, sim_time=t,
         wall_time=wall, fell=fell, fall_time=float(status[1]) if fell
         else None, fall_reason=FALL_REASONS[int(status[2])] if fell
-        else None)
+        else None, fem_surface=fem_surface)
     result.summary = compute_summary(result)
     return result

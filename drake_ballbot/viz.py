@@ -4,9 +4,12 @@ The replay (`replay.html`, Meshcat's StaticHtml) opens with the camera
 framing the robot and the ball, and follows the trunk while the recording
 plays: a small script added to the page moves the camera and its orbit
 target by the trunk's horizontal motion at every frame, so that the user
-can still orbit and zoom around the robot.  The ball path is a flat ribbon
-on the ground (WebGL draws lines one pixel wide whatever width they ask
-for), and the ball's stripes (scene.py) show it turning.
+can still orbit and zoom around the robot.  On the FEM ball a second
+script moves the ball's surface mesh to its recorded node positions
+(record_fem_ball), so the replay shows the dimples and the sag.  The ball
+path is a flat ribbon on the ground (WebGL draws lines one pixel wide
+whatever width they ask for), and the ball's stripes (scene.py), or the
+FEM ball's checkerboard, show it turning.
 """
 
 import json
@@ -85,43 +88,108 @@ def draw_reference(meshcat, scenario, duration):
 
 
 # Where MeshcatVisualizer draws the FEM ball's surface (the deformable
-# geometry "ball" of the default model instance), and the rigid stand-in
-# the replay animates instead (record_fem_ball).
+# geometry "ball" of the default model instance), and the surface the
+# replay animates instead (record_fem_ball).
 FEM_MESH_PATH = ("/drake/visualizer/deformable_geometries/"
                  "DefaultModelInstance/ball")
 FEM_REPLAY_PATH = "/fem_ball_replay"
+FEM_SURFACE_PATH = FEM_REPLAY_PATH + "/surface"
+INT16_MAX = 32767
 
 
-def record_fem_ball(meshcat, recording, radius, times, ball_states):
-    """Puts the FEM ball's motion into the replay. Meshcat's animation
-    holds transforms and properties, not vertices, so the recorded FEM mesh
-    would stand still wherever it was last drawn; the replay hides it and
-    animates a striped rigid sphere of the same radius at the extracted
-    state (DeformableBallState: centroid, best-fit rotation) at every
-    frame. The sag does not show in the replay; live Meshcat draws the
-    mesh itself."""
-    from pydrake.geometry import Cylinder, Sphere
-    from pydrake.math import RigidTransform, RotationMatrix
-    from pydrake.common.eigen_geometry import Quaternion
+def surface_colours(reference, faces):
+    """RGB (F, 3) per face: a beach ball's checkerboard of the octants
+    (orange and the rigid ball's stripe blue) by the sign of each face's
+    reference centroid's coordinates about the ball's centre, so that the
+    replay shows the ball turning."""
     from drake_ballbot import scene
-    meshcat.SetObject(FEM_REPLAY_PATH + "/sphere", Sphere(radius),
-                      Rgba(*scene.BALL_COLOR))
-    stripe = Cylinder(scene.BALL_STRIPE_RADIUS * radius,
-                      scene.BALL_STRIPE_WIDTH * radius)
-    for i, R_BS in enumerate((RotationMatrix(),
-                              RotationMatrix.MakeXRotation(np.pi / 2),
-                              RotationMatrix.MakeYRotation(np.pi / 2))):
-        path = f"{FEM_REPLAY_PATH}/stripe_{i}"
-        meshcat.SetObject(path, stripe, Rgba(*scene.BALL_STRIPE_COLOR))
-        meshcat.SetTransform(path, RigidTransform(R_BS))
-    recording.SetProperty(0, FEM_MESH_PATH, "visible", False)
+    reference = np.asarray(reference, dtype=float)
+    centre = reference[np.unique(faces)].mean(axis=0)
+    signs = np.sign(reference[faces].mean(axis=1) - centre).prod(axis=1)
+    return np.where(signs[:, None] > 0,
+                    srgb_to_linear(scene.BALL_COLOR[:3]),
+                    srgb_to_linear(scene.BALL_STRIPE_COLOR[:3]))
+
+
+def srgb_to_linear(rgb):
+    """three.js takes vertex colours as linear and material colours as
+    sRGB: the surface's corners get the linear values of the sRGB colours
+    the rigid ball's materials have, so the two look alike."""
+    rgb = np.asarray(rgb, dtype=float)
+    return np.where(rgb <= 0.04045, rgb / 12.92,
+                    ((rgb + 0.055) / 1.055) ** 2.4)
+
+
+def surface_frames(times, node_positions, frames, fps, surface):
+    """(frames, S, 3): the surface nodes' positions at each replay frame
+    k / fps, from the logged (times, node_positions (n, 3N)): the first
+    sample at or after the frame's time."""
+    k = np.minimum(np.searchsorted(times, np.arange(frames) / fps - 1e-9),
+                   len(times) - 1)
+    nodes = np.asarray(node_positions)[k].reshape(frames, -1, 3)
+    return nodes[:, surface]
+
+
+def encode_surface(positions):
+    """The surface's frames (K, S, 3) as the page's script reads them:
+    each frame's centroid (K, 3) as float32 and the vertices about it as
+    int16 steps of `scale` (the largest offset / 32767: 12 um on the
+    65 cm ball); base64 of little-endian bytes."""
+    import base64
+    centres = positions.mean(axis=1)
+    offsets = positions - centres[:, None]
+    scale = max(float(np.abs(offsets).max()), 1e-9) / INT16_MAX
+    steps = np.round(offsets / scale).astype("<i2")
+    return {"centres": base64.b64encode(
+                centres.astype("<f4").tobytes()).decode(),
+            "offsets": base64.b64encode(steps.tobytes()).decode(),
+            "scale": scale}
+
+
+def decode_surface(data):
+    """The inverse of encode_surface, (K, S, 3), as the page computes it
+    (for tests)."""
+    import base64
+    centres = np.frombuffer(base64.b64decode(data["centres"]), "<f4")
+    steps = np.frombuffer(base64.b64decode(data["offsets"]), "<i2")
+    frames = data["frames"]
+    return (centres.reshape(frames, 1, 3).astype(float)
+            + data["scale"] * steps.reshape(frames, -1, 3))
+
+
+def record_fem_ball(meshcat, recording, fem_ball, times, node_positions):
+    """Puts the FEM ball's deforming surface into the replay; returns the
+    surface's animation (a dict, `fem_surface_script`'s data).
+
+    Meshcat's animation holds transforms and properties, not vertices, so
+    the recorded FEM mesh would stand still wherever it was last drawn.
+    The replay hides it and draws the mesh's boundary (surface_triangles)
+    at FEM_SURFACE_PATH, each triangle with its own three corners (flat
+    colours: surface_colours); the surface nodes' positions at every
+    replay frame go into the page, whose script (fem_surface_script) moves
+    the corners to them as the animation plays or is scrubbed.
+
+    Args:
+        fem_ball: the scene's DeformableBall (reference nodes, tetrahedra).
+        times, node_positions: DeformableBallState's node_positions port
+            logged (n,) and (n, 3N), at the replay's frame rate.
+    """
+    from drake_ballbot.deformable_ball import surface_triangles
+    reference = fem_ball.reference_positions
+    faces = surface_triangles(reference, fem_ball.tetrahedra)
+    surface, corners = np.unique(faces.ravel(), return_inverse=True)
     fps = recording.frames_per_second()
-    for frame in range(int(np.floor(times[-1] * fps + 1e-9)) + 1):
-        k = min(int(np.searchsorted(times, frame / fps)), len(times) - 1)
-        q = ball_states[k, :4]
-        X_WB = RigidTransform(Quaternion(q / np.linalg.norm(q)),
-                              ball_states[k, 4:7])
-        recording.SetTransform(frame, FEM_REPLAY_PATH, X_WB)
+    frames = int(np.floor(times[-1] * fps + 1e-9)) + 1
+    positions = surface_frames(times, node_positions, frames, fps, surface)
+    colours = np.repeat(surface_colours(reference, faces), 3, axis=0)
+    meshcat.SetTriangleColorMesh(
+        FEM_SURFACE_PATH, positions[0][corners].T,
+        np.arange(corners.size, dtype=np.int32).reshape(-1, 3).T,
+        colours.T)
+    recording.SetProperty(0, FEM_MESH_PATH, "visible", False)
+    return {"path": [n for n in FEM_SURFACE_PATH.split("/") if n],
+            "fps": fps, "frames": frames, "corners": corners.tolist(),
+            **encode_surface(positions)}
 
 
 def camera_pose(scenario):
@@ -207,19 +275,106 @@ def follow_script(trunk_path=TRUNK_PATH):
     return FOLLOW_SCRIPT % {"trunk": json.dumps(names)}
 
 
-def add_follow_camera(page, trunk_path=TRUNK_PATH):
-    """The StaticHtml text with the camera-follow script added at the end
-    of its body (after the viewer and its commands)."""
+# Moves the FEM ball's replay surface (record_fem_ball) to the recorded
+# frame at the animation's time before each render: the corners of the
+# triangles take their surface nodes' positions, interpolated linearly
+# between two frames. The mesh's object is Drake's world frame (its parent
+# is not moved), so the positions go in unchanged.
+FEM_SURFACE_SCRIPT = """
+<script>
+(function () {
+  const data = %(data)s;
+  function decode(text, Type) {
+    const bytes = Uint8Array.from(atob(text), (c) => c.charCodeAt(0));
+    return new Type(bytes.buffer);
+  }
+  const centres = decode(data.centres, Float32Array);
+  const offsets = decode(data.offsets, Int16Array);
+  const count = offsets.length / (3 * data.frames);   // surface nodes
+  let mesh = null;
+  function surface() {
+    let node = viewer.scene_tree;
+    for (const name of data.path) {
+      node = node.children[name];
+      if (node === undefined) { return null; }
+    }
+    let found = null;
+    node.object.traverse((child) => { if (child.isMesh) { found = child; } });
+    return found;
+  }
+  function position(k, i, axis) {
+    return centres[3 * k + axis]
+      + data.scale * offsets[3 * (k * count + i) + axis];
+  }
+  let shown = null;
+  // The frame at the animation's time: the clips share the recording's
+  // clock from 0, and each stops at its own last key (the hidden FEM
+  // mesh's has one key, at 0), so the latest clip's time is the
+  // animation's.
+  function now() {
+    let t = 0;
+    for (const action of viewer.animator.actions) {
+      t = Math.max(t, action.time);
+    }
+    return t;
+  }
+  function update() {
+    mesh = mesh || surface();
+    if (!mesh) { return; }
+    const f = Math.min(Math.max(now() * data.fps, 0), data.frames - 1);
+    if (f === shown) { return; }
+    shown = f;
+    const k = Math.floor(f), next = Math.min(k + 1, data.frames - 1);
+    const a = f - k;
+    const corners = mesh.geometry.attributes.position;
+    for (let c = 0; c < data.corners.length; c++) {
+      const i = data.corners[c];
+      for (let axis = 0; axis < 3; axis++) {
+        corners.array[3 * c + axis] = (1 - a) * position(k, i, axis)
+          + a * position(next, i, axis);
+      }
+    }
+    corners.needsUpdate = true;
+    mesh.geometry.computeVertexNormals();
+    mesh.geometry.computeBoundingSphere();
+  }
+  const render = viewer.render.bind(viewer);
+  viewer.render = function () { update(); render(); };
+  window.ballbotFemSurface = {update: update, frame: () => shown,
+                              time: now};
+})();
+</script>
+"""
+
+
+def fem_surface_script(surface):
+    """The page's script animating the FEM surface (record_fem_ball's
+    data)."""
+    return FEM_SURFACE_SCRIPT % {"data": json.dumps(surface)}
+
+
+def add_script(page, script):
+    """The StaticHtml text with `script` added at the end of its body
+    (after the viewer and its commands)."""
     marker = "</body>"
     at = page.rfind(marker)
     if at < 0:
         raise ValueError("not a Meshcat page: no </body>")
-    return page[:at] + follow_script(trunk_path) + page[at:]
+    return page[:at] + script + page[at:]
 
 
-def write_replay(meshcat, path, scenario):
+def add_follow_camera(page, trunk_path=TRUNK_PATH):
+    """The StaticHtml text with the camera-follow script added."""
+    return add_script(page, follow_script(trunk_path))
+
+
+def write_replay(meshcat, path, scenario, fem_surface=None):
     """Writes Meshcat's StaticHtml (opens offline from disk), its camera
-    framing the robot and the ball and following the trunk."""
+    framing the robot and the ball and following the trunk; with
+    `fem_surface` (record_fem_ball's), the FEM ball deforms as it plays."""
     camera, target = camera_pose(scenario)
     meshcat.SetCameraPose(camera, target)
-    Path(path).write_text(add_follow_camera(meshcat.StaticHtml()))
+    page = add_follow_camera(meshcat.StaticHtml())
+    if fem_surface is not None:
+        page = add_script(page, fem_surface_script(fem_surface))
+    Path(path).write_text(page)

@@ -150,31 +150,50 @@ class _Recording:
         self.properties.append((frame, path, name, value))
 
 
-def test_replay_animates_a_stand_in_at_the_extracted_state():
-    """The replay's animation cannot move the FEM mesh's vertices, so it
-    hides the mesh and poses a rigid sphere at the logged ball state at
-    every frame (the nearest sample at or after the frame's time)."""
+def test_replay_records_the_surface_nodes_at_every_frame():
+    """The replay hides Drake's FEM mesh (its animation cannot move
+    vertices) and draws the mesh's surface (66 nodes, 128 triangles of 3
+    corners each) whose positions at every frame go into the page: the
+    first logged sample at or after the frame's time, to the encoding's
+    12 um steps."""
+    from types import SimpleNamespace
     from pydrake.geometry import Meshcat
     from drake_ballbot import viz
-    times = np.arange(0.0, 1.0 + 1e-9, 0.004)
-    states = np.zeros((len(times), 13))
-    angle = 2.0 * times                      # about z
-    states[:, 0], states[:, 3] = np.cos(angle / 2), np.sin(angle / 2)
-    states[:, 4] = 0.2 * times
+    vertices, tets, _ = deformable_ball.mesh_arrays(
+        deformable_ball.sphere_mesh(0.325, 0.1625))
+    reference = vertices + [0.0, 0.0, 0.325]
+    fem_ball = SimpleNamespace(reference_positions=reference,
+                               tetrahedra=tets)
+    times = np.arange(0.0, 1.0 + 1e-9, 1.0 / 32.0)
+    # Rolling along x and squashed along z more and more.
+    squash = 1.0 - 0.1 * times
+    nodes = np.array([(reference - [0, 0, 0.325]) * [1, 1, s]
+                      + [0.2 * t, 0, 0.325 * s]
+                      for t, s in zip(times, squash)])
     recording = _Recording(fps=32.0)
     meshcat = Meshcat()
-    viz.record_fem_ball(meshcat, recording, 0.325, times, states)
+    surface = viz.record_fem_ball(meshcat, recording, fem_ball, times,
+                                  nodes.reshape(len(times), -1))
     assert (0, viz.FEM_MESH_PATH, "visible", False) in recording.properties
-    frames = sorted(f for f, _ in recording.transforms)
-    assert frames == list(range(33))          # 0 .. 1 s at 32 fps
+    assert meshcat.HasPath(viz.FEM_SURFACE_PATH)
+    assert surface["frames"] == 33 and surface["fps"] == 32.0
+    assert len(surface["corners"]) == 3 * 128
+    positions = viz.decode_surface(surface)
+    assert positions.shape == (33, 66, 3)
+    on_surface = deformable_ball.surface_vertices(tets)
     for frame in (0, 10, 32):
-        X = recording.transforms[frame, viz.FEM_REPLAY_PATH]
-        t = frame / 32.0
-        assert X.translation()[0] == pytest.approx(0.2 * t, abs=0.2 * 0.004)
-        yaw = np.arctan2(X.rotation().matrix()[1, 0],
-                         X.rotation().matrix()[0, 0])
-        assert yaw == pytest.approx(2.0 * t, abs=2.0 * 0.004)
-    assert meshcat.HasPath(viz.FEM_REPLAY_PATH + "/sphere")
+        assert np.allclose(positions[frame], nodes[frame][on_surface],
+                           rtol=0, atol=surface["scale"])
+    assert surface["scale"] < 1.3e-5
+    # Half a frame late, the log's next sample is the frame's.
+    late = viz.surface_frames(times + 0.5 / 32.0, nodes.reshape(33, -1), 33,
+                              32.0, on_surface)
+    assert np.allclose(late[1:], nodes[1:, on_surface])
+    # The page gets the data with the script that plays it.
+    page = viz.add_script("<html><body></body></html>",
+                          viz.fem_surface_script(surface))
+    assert page.index("ballbotFemSurface") < page.index("</body>")
+    assert surface["offsets"] in page
 
 
 def test_estimator_and_sensors_read_the_fem_ball_state():
