@@ -9,11 +9,13 @@ wrong by about twice the ball's speed (> 0.4 m/s).  The ball's centre,
 velocity and spin come out of the tracker and the legs, also with half the
 tracker's frames lost.  The orientation filter integrates the gyro,
 corrects a wrong tilt from the accelerometer and learns a roll/pitch gyro
-bias; on flat ground the trunk filter holds a standing robot still.  On a
-loaded soft ball (the feet sunk into it, the centre below R) the filter
-that knows the dimples finds the trunk where the rigid sphere's would put
-it several centimetres off; the dimples follow the schedule's load with
-the contact's lag."""
+bias; on a trunk that accelerates, the accelerometer less the trunk's
+acceleration (even a noisy estimate of it) finds the tilt that the at-rest
+reference misses; on flat ground the trunk filter holds a standing robot
+still.  On a loaded soft ball (the feet sunk into it, the centre below R)
+the filter that knows the dimples finds the trunk where the rigid sphere's
+would put it several centimetres off; the dimples follow the schedule's
+load with the contact's lag."""
 
 import dataclasses as dc
 
@@ -28,6 +30,7 @@ from drake_ballbot.control.robot_model import (
 )
 from drake_ballbot.estimation.estimator import StateEstimator, feet_relative
 from drake_ballbot.estimation.orientation_filter import (
+    motion_tilt_correction,
     orientation_step,
     tilt_from_accelerometer,
 )
@@ -156,6 +159,43 @@ def test_orientation_filter_corrects_tilt_and_learns_gyro_bias():
     tilt_error = log_so3(R @ R_true.T)
     assert np.linalg.norm(tilt_error[:2]) < 0.005
     np.testing.assert_allclose(bias[:2], bias_true[:2], atol=0.001)
+
+
+def _tilt_after(correction_of, R_true, seconds=30.0, dt=0.002):
+    """The tilt error left (rad) after running the filter on a still
+    trunk orientation R_true (gyro at zero, no bias), correction_of(R, k)
+    giving the tilt error it corrects at step k."""
+    R = R_true @ exp_so3([0.05, -0.05, 0.0])
+    bias = np.zeros(3)
+    for k in range(int(seconds / dt)):
+        R, bias, _ = orientation_step(
+            R, bias, np.zeros(3), np.zeros(3), dt, tilt_gain=0.5,
+            bias_gain=0.05, correction=correction_of(R, k))
+    return np.linalg.norm(log_so3(R @ R_true.T)[:2])
+
+
+def test_motion_tilt_reference_finds_the_tilt_of_an_accelerating_trunk():
+    """A trunk pushed forward at 1.5 m/s^2: the at-rest reference takes
+    the push for a tilt (atan(1.5 / g) = 0.15 rad); the accelerometer less
+    the trunk's acceleration finds the tilt, also when that acceleration
+    is known only to +- 3 m/s^2 per tick (the rate of a velocity
+    estimate), since the correction is linear in it."""
+    from drake_ballbot.estimation.orientation_filter import (
+        gravity_tilt_correction,
+    )
+    R_true = rpy_to_rotation([0.03, -0.04, 0.2])
+    a_WB = np.array([1.5, 0.0, 0.0])
+    f_B = R_true.T @ (a_WB + [0.0, 0.0, 9.81])
+    at_rest = _tilt_after(lambda R, k: gravity_tilt_correction(R, f_B),
+                          R_true)
+    assert at_rest > 0.1
+    exact = _tilt_after(lambda R, k: motion_tilt_correction(R, f_B, a_WB),
+                        R_true)
+    assert exact < 0.002
+    rng = np.random.default_rng(3)
+    noisy = _tilt_after(lambda R, k: motion_tilt_correction(
+        R, f_B, a_WB + rng.normal(0.0, 3.0, 3)), R_true)
+    assert noisy < 0.01
 
 
 def test_tilt_from_accelerometer():

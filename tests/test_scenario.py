@@ -395,8 +395,9 @@ def test_the_baseline_is_tuned_for_its_task(scenario, kind):
 @pytest.mark.parametrize("kind", ["proposed", "baseline", "paper"])
 def test_a_soft_ball_gets_the_shorter_gait_cycle(kind):
     """Every controller on an inflated or deformable ball gets
-    SOFT_BALL_DEFAULTS' cycle unless the scenario sets one; a rigid ball
-    keeps the controller's own."""
+    SOFT_BALL_DEFAULTS' cycle unless the scenario sets one, and the
+    estimator's motion tilt reference; a rigid ball keeps the controller's
+    own cycle and the at-rest reference."""
     from drake_ballbot.scenario import SOFT_BALL_DEFAULTS, Scenario
     soft_cycle = SOFT_BALL_DEFAULTS["controller.gait_cycle"]
     yoga = DIAGRAMS / "yoga_ball_hold.yaml"
@@ -409,6 +410,8 @@ def test_a_soft_ball_gets_the_shorter_gait_cycle(kind):
     rigid = load_scenario(yoga, [f"controller.kind={kind}",
                                  "ball.kind=rigid", "ball.shell=false"])
     assert rigid.controller.gait_cycle != soft_cycle
+    assert soft.estimation.tilt_reference == "motion"
+    assert rigid.estimation.tilt_reference == "gravity"
     if kind != "baseline":
         assert rigid.controller.gait_cycle == Scenario().controller.gait_cycle
 

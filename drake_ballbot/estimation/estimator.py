@@ -3,7 +3,10 @@ the same `robot_state` / `ball_state` layout the controller reads from the
 plant.
 
 Every controller tick (just before it, see noise.SAMPLE_LEAD):
-  1. orientation and angular velocity from the IMU (orientation_filter.py);
+  1. orientation and angular velocity from the IMU (orientation_filter.py;
+     with estimation.tilt_reference motion, a soft ball's default, its
+     tilt is corrected by the accelerometer less the trunk filter's
+     acceleration at the previous tick);
   2. the trunk's position and velocity from MIT's stance-foot Kalman
      filter, the stance feet carried by the ball's rolling surface, with
      the ball's centre and velocity in the same filter, measured by the
@@ -50,6 +53,7 @@ from drake_ballbot.estimation.ball_sensor import (
 from drake_ballbot.estimation.imu import IMU_SIZE
 from drake_ballbot.estimation.noise import SAMPLE_LEAD
 from drake_ballbot.estimation.orientation_filter import (
+    motion_tilt_correction,
     orientation_step,
     tilt_from_accelerometer,
 )
@@ -59,6 +63,7 @@ from drake_ballbot.estimation.trunk_filter import (
     NX_BALL,
     NX_FLAT,
     P_C,
+    V_B,
     V_C,
     Support,
     TrunkNoise,
@@ -156,8 +161,10 @@ class StateEstimator(LeafSystem):
         self._robot = self.DeclareDiscreteState(guess_robot_state)
         self._ball = (self.DeclareDiscreteState(np.asarray(
             guess_ball_state, float)) if has_ball else None)
-        # [R_WB (9), gyro bias (3), time of the last step (1)].
-        self._orientation = self.DeclareDiscreteState(13)
+        # [R_WB (9), gyro bias (3), time of the last step (1), the tilt
+        # error for the next step (3, with estimation.tilt_reference
+        # motion)].
+        self._orientation = self.DeclareDiscreteState(16)
         self._trunk = self.DeclareDiscreteState(self.nx * (1 + self.nx))
         self._spin = (self.DeclareDiscreteState(SPIN_STATE_SIZE)
                       if has_ball else None)
@@ -242,7 +249,7 @@ class StateEstimator(LeafSystem):
         x = np.concatenate([p_WB, np.zeros(3), (p_WB + r_WF).ravel(),
                             ball_part])
         self._store(discrete_state, t, R_WB, np.zeros(3), x, P, spin,
-                    joints, np.zeros(3))
+                    joints, np.zeros(3), np.zeros(3))
         if self._depth is not None:
             discrete_state.set_value(self._depth, self._initial_depth())
 
@@ -259,9 +266,11 @@ class StateEstimator(LeafSystem):
         imu = self._imu.Eval(context)
         joints = self._joints.Eval(context)
         cfg = self.config
+        motion_tilt = cfg.tilt_reference == "motion"
         R_WB, bias, w_B = orientation_step(
             R_WB, bias, imu[:3], imu[3:], dt, tilt_gain=cfg.tilt_gain,
-            bias_gain=cfg.gyro_bias_gain)
+            bias_gain=cfg.gyro_bias_gain,
+            correction=orientation[13:16] if motion_tilt else None)
         w_WB = R_WB @ w_B
         a_W = R_WB @ imu[3:] + GRAVITY_W
 
@@ -295,12 +304,18 @@ class StateEstimator(LeafSystem):
         if fresh:
             x, P = tracker_update(x, P, frame[2], max(t - frame[1], 0.0),
                                   self.noise)
-        self._store(discrete_state, t, R_WB, bias, x, P, spin, joints, w_WB)
+        tilt = np.zeros(3)
+        if motion_tilt and dt > 0.0:
+            # The trunk's acceleration is its velocity estimate's rate.
+            tilt = motion_tilt_correction(R_WB, imu[3:],
+                                          (x[V_B] - trunk[V_B]) / dt)
+        self._store(discrete_state, t, R_WB, bias, x, P, spin, joints, w_WB,
+                    tilt)
 
     def _store(self, discrete_state, t, R_WB, bias, x, P, spin, joints,
-               w_WB):
+               w_WB, tilt):
         discrete_state.set_value(self._orientation, np.concatenate(
-            [R_WB.ravel(), bias, [t]]))
+            [R_WB.ravel(), bias, [t], tilt]))
         discrete_state.set_value(self._trunk, np.concatenate(
             [x, P.ravel()]))
         robot_state = np.zeros(ROBOT_STATE_SIZE)

@@ -360,8 +360,15 @@ def baseline_defaults(reference_kind):
 # between the diagonals.  At 65 cm / 1 kg / 1600 Pa the 0.26 s cycle falls on
 # the circle at 2.71 s and turning in place at 0.4 rad/s at 5.58 s; 0.20 s
 # holds both, the hold and the line (docs/limits.md "A real exercise ball").
+#
+# The estimator's tilt reference is the accelerometer less the trunk's
+# acceleration (estimation.tilt_reference motion): the trunk bouncing on
+# the sinking feet leaves the at-rest reference 0.016 rad off in pitch on
+# the yoga ball, whose false 0.16 m/s^2 in the trunk filter rolled the held
+# ball 0.26 m away (RMS, 10 s; orientation_filter.py).
 SOFT_BALL_DEFAULTS = {
     "controller.gait_cycle": 0.2,
+    "estimation.tilt_reference": "motion",
 }
 
 

@@ -19,6 +19,7 @@ CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
 FEET_CONTACT_MODES = ("point", "hydroelastic")
 PUSH_BODIES = ("trunk", "ball")
 ESTIMATION_KINDS = ("true_state", "estimator")
+TILT_REFERENCES = ("gravity", "motion")
 KD_VELOCITY_SCHEDULES = ("rocking", "constant")
 LEAN_MODES = ("com", "trunk")
 BALL_KINDS = ("rigid", "inflated", "deformable")
@@ -372,6 +373,10 @@ class EstimationConfig:
             by the ball's rolling surface (false: fixed feet, MIT's flat-
             ground assumption; for comparison).
         tilt_gain: how fast the accelerometer corrects roll and pitch (1/s).
+        tilt_reference: what the accelerometer's reading is taken to show
+            for tilt: gravity (the trunk at rest, readings far from 1 g
+            skipped) or motion (gravity plus the trunk filter's
+            acceleration; a soft ball's default, SOFT_BALL_DEFAULTS).
         gyro_bias_gain: how fast it estimates the gyro's bias (1/s^2).
         ball_process_noise: the ball filter's acceleration noise, square
             root of its spectral density (m/s^2/sqrt(Hz)).
@@ -379,6 +384,7 @@ class EstimationConfig:
     kind: str = "true_state"
     moving_support: bool = True
     tilt_gain: float = 0.5
+    tilt_reference: str = "gravity"
     gyro_bias_gain: float = 0.05
     ball_process_noise: float = 2.0
 

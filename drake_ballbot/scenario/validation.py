@@ -29,6 +29,7 @@ from drake_ballbot.scenario.schema import (
     KD_VELOCITY_SCHEDULES,
     LEAN_MODES,
     PUSH_BODIES,
+    TILT_REFERENCES,
     ScenarioError,
     field_type,
     schema_fields,
@@ -200,6 +201,8 @@ def _validate_robustness(s, origin):
     e = s.estimation
     _one_of(e.kind, ESTIMATION_KINDS, origin, "estimation.kind")
     _non_negative(e.tilt_gain, origin, "estimation.tilt_gain")
+    _one_of(e.tilt_reference, TILT_REFERENCES, origin,
+            "estimation.tilt_reference")
     _non_negative(e.gyro_bias_gain, origin, "estimation.gyro_bias_gain")
     _positive(e.ball_process_noise, origin, "estimation.ball_process_noise")
     a = s.actuators
