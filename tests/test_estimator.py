@@ -15,7 +15,8 @@ reference misses; on flat ground the trunk filter holds a standing robot
 still.  On a loaded soft ball (the feet sunk into it, the centre below R)
 the filter that knows the dimples finds the trunk where the rigid sphere's
 would put it several centimetres off; the dimples follow the schedule's
-load with the contact's lag."""
+load with the contact's lag; feet that slide back in stance read as a
+trunk moving forward unless the filter has their creep in its state."""
 
 import dataclasses as dc
 
@@ -27,6 +28,7 @@ from drake_ballbot import robot
 from drake_ballbot.control.robot_model import (
     quaternion_to_rotation,
     rpy_to_rotation,
+    skew,
 )
 from drake_ballbot.estimation.estimator import StateEstimator, feet_relative
 from drake_ballbot.estimation.orientation_filter import (
@@ -37,9 +39,12 @@ from drake_ballbot.estimation.orientation_filter import (
 from drake_ballbot.estimation.rotations import exp_so3, log_so3
 from drake_ballbot.estimation.sinkage import FootSinkage, sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
+    CREEP,
     NX_BALL,
     NX_FLAT,
+    NX_SOFT,
     P_C,
+    V_B,
     Support,
     TrunkNoise,
     foot_rolling,
@@ -315,6 +320,64 @@ def test_loaded_ball_filter_finds_the_trunk_the_rigid_sphere_misses():
     assert x_rigid[2] - p_WB[2] > 0.025
     print(f"trunk height error: loaded {x[2] - p_WB[2]:+.4f} m, "
           f"rigid sphere {x_rigid[2] - p_WB[2]:+.4f} m")
+
+
+def _trot_with_skidding_feet(nx, skid=-0.05, seconds=6.0, dt=0.002):
+    """The trunk filter (state size nx) on a robot trotting in place on
+    the loaded ball, whose stance feet slide back over the sphere at
+    `skid` (m/s, along the heading x) from their place at touch-down, as
+    the yoga ball's hind feet do on landing.  Returns (the mean estimated
+    trunk velocity (3), the mean creep (None without it)) over the last
+    half."""
+    rng = np.random.default_rng(2)
+    p_WB, r_WF, p_WC = _standing_on_loaded_ball()
+    noise = TrunkNoise()
+    x = np.zeros(nx)
+    x[:NX_BALL] = np.concatenate([p_WB, np.zeros(3), (p_WB + r_WF).ravel(),
+                                  p_WC, np.zeros(3)])
+    P = initial_covariance(noise, nx)
+    support = Support(foot_radius=robot.FOOT_RADIUS, has_ball=True,
+                      radius=YOGA_R, depth=np.full(4, YOGA_DEPTH),
+                      sink_rate=np.zeros(4), creep_axis=np.array([1, 0, 0]))
+    offsets = p_WB + r_WF - p_WC
+    w_skid = np.array([0.0, skid / np.linalg.norm(offsets[0]), 0.0])
+    half = 0.1
+    velocities, creeps = [], []
+    for k in range(int(seconds / dt)):
+        t = k * dt
+        contact = (np.array([1, 0, 0, 1]) if (t // half) % 2 == 0
+                   else np.array([0, 1, 1, 0]))
+        since = t % half
+        turned = offsets @ exp_so3(w_skid * since).T
+        sliding = contact[:, None] * (turned - offsets)
+        rdot = contact[:, None] * (turned @ skew(w_skid).T)
+        x, P = trunk_step(
+            x, P, dt=dt, a_W=rng.normal(0, 0.005, 3),
+            r_WF=r_WF + sliding + rng.normal(0, 1e-4, (4, 3)),
+            rdot_WF=rdot + rng.normal(0, 0.01, (4, 3)), contact=contact,
+            trust=stance_trust(contact, np.full(4, since / half)),
+            support=support, noise=noise)
+        if k % 5 == 0:
+            x, P = tracker_update(x, P, p_WC + rng.normal(0, 1e-3, 3), 0.0,
+                                  noise)
+        if t > seconds / 2:
+            velocities.append(x[V_B])
+            creeps.append(x[CREEP] if nx == NX_SOFT else np.nan)
+    return np.mean(velocities, axis=0), np.mean(creeps)
+
+
+def test_soft_ball_filter_learns_the_feet_creep():
+    """Feet that slide back 5 cm/s in stance read as a trunk moving
+    forward at 5 cm/s; with the creep in the state the filter finds the
+    trunk still (within 1 cm/s: the slide over the sphere is not all
+    horizontal) and the feet sliding."""
+    v_plain, _ = _trot_with_skidding_feet(NX_BALL)
+    v_creep, creep = _trot_with_skidding_feet(NX_SOFT)
+    print(f"trunk velocity x: without creep {v_plain[0]:+.4f}, with "
+          f"{v_creep[0]:+.4f} m/s; creep {creep:+.4f} m/s")
+    assert v_plain[0] > 0.02
+    assert abs(v_creep[0]) < 0.01
+    assert creep == pytest.approx(-0.05, abs=0.01)
 
 
 def test_dimples_follow_the_schedules_load_with_the_contacts_lag():

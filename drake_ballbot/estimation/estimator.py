@@ -60,16 +60,17 @@ from drake_ballbot.estimation.orientation_filter import (
 from drake_ballbot.estimation.rotations import rotation_to_quaternion
 from drake_ballbot.estimation.sinkage import sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
-    NX_BALL,
-    NX_FLAT,
+    NX_TRUNK,
     P_C,
     V_B,
     V_C,
     Support,
     TrunkNoise,
     ball_spin,
+    heading_axis,
     initial_covariance,
     stance_trust,
+    state_size,
     tracker_update,
     trunk_step,
 )
@@ -148,10 +149,12 @@ class StateEstimator(LeafSystem):
             process_ball=config.ball_process_noise**2,
             tracker=max(ball_position_variance, 1e-10))
         self._orientation_variance = max(ball_orientation_variance, 1e-10)
-        self.nx = NX_BALL if ball_radius is not None else NX_FLAT
+        has_ball = ball_radius is not None
+        # On a soft ball the feet's creep is in the state too.
+        self.nx = state_size(Support(robot.FOOT_RADIUS, has_ball=has_ball),
+                             creep=sinkage is not None)
         self._yaw0 = initial_yaw
         self._start_xy = np.asarray(start_xy, float)
-        has_ball = ball_radius is not None
         self._imu = self.DeclareVectorInputPort("imu", IMU_SIZE)
         self._joints = self.DeclareVectorInputPort("joints", 24)
         self._frame = (self.DeclareVectorInputPort("ball_measurement",
@@ -192,13 +195,15 @@ class StateEstimator(LeafSystem):
         trust = np.where(np.asarray(gait.durations) >= 1.0, 1.0, trust)
         return contact, trust
 
-    def _support(self, spin, depth=None, sink_rate=None):
+    def _support(self, spin, depth=None, sink_rate=None, R_WB=None):
         if spin is None:
             return Support(foot_radius=robot.FOOT_RADIUS)
         return Support(foot_radius=robot.FOOT_RADIUS, has_ball=True,
                        radius=self.ball_radius, w_z=spin.w_z,
                        moving=self.config.moving_support, depth=depth,
                        sink_rate=sink_rate,
+                       creep_axis=(heading_axis(R_WB) if R_WB is not None
+                                   else None),
                        contact_fraction=(self.sinkage.contact_fraction
                                          if self.sinkage else 0.0))
 
@@ -239,7 +244,9 @@ class StateEstimator(LeafSystem):
             d_sq = np.sum((p_WB[:2] + r_WF[:, :2] - p_WC[:2])**2, axis=1)
             z_feet = p_WC[2] + np.sqrt(np.maximum(reach**2 - d_sq, 0.0))
             p_WB[2] = np.mean(z_feet - r_WF[:, 2])
-            ball_part = np.concatenate([p_WC, np.zeros(3)])
+            # The ball at rest, the feet not creeping.
+            ball_part = np.zeros(self.nx - NX_TRUNK)
+            ball_part[:3] = p_WC
             P[P_C, P_C] = np.eye(3) * BALL_POSITION_VARIANCE0
             P[V_C, V_C] = np.eye(3) * BALL_VELOCITY_VARIANCE0
         else:
@@ -297,7 +304,8 @@ class StateEstimator(LeafSystem):
         x, P = trunk_step(trunk[:n], trunk[n:].reshape(n, n), dt=dt,
                           a_W=a_W, r_WF=r_WF, rdot_WF=rdot_WF,
                           contact=contact, trust=trust,
-                          support=self._support(spin, depth, sink_rate),
+                          support=self._support(spin, depth, sink_rate,
+                                                R_WB),
                           w_WS=shank_angular_velocity(
                               R_WB, joints[:12], joints[12:], w_WB),
                           noise=self.noise)

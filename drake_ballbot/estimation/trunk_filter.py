@@ -3,7 +3,9 @@ stance-foot kinematics, on a support that may move.
 
 State x = [p_WB (3), v_WB (3), p_WF (4 x 3)], the trunk origin, its
 velocity and the four foot points, all in W; on the ball also
-[p_WC (3), v_WC (3)], the ball's centre and its velocity.  Every tick:
+[p_WC (3), v_WC (3)], the ball's centre and its velocity; on a soft ball
+also u (1), the stance feet's creep over its surface along the trunk's
+heading (below).  Every tick:
 
   predict   p += v dt + a dt^2 / 2,  v += a dt  (a = R_WB f_B + g, the IMU);
             a stance foot is carried by its support: p_F += v_S(p_F) dt;
@@ -44,6 +46,21 @@ is only as good as the even share of the load: its error along n_i is
 the velocity rows' extra noise (TrunkNoise.sink_rate); the depth's error
 (about 1 cm RMS on the yoga ball) is well within the support row's.
 
+A foot landing on a soft ball also skids over it before its dimple holds
+it: on the yoga ball the hind feet slide back at 0.3-0.5 m/s over the
+first 20 ms of stance (the front feet do not), -0.11 m/s over a stance,
+and the rows read that as the trunk moving forward (+0.035 m/s of bias
+in a 10 s hold, enough to roll the held ball 0.15 m off: the controller
+damps the robot-ball velocity).  The state's creep u is the feet's mean
+slide along the heading e (horizontal): a stance foot moves at
+v_S + u e, its velocity rows measure v - v_S - u e.  The IMU and the
+support's geometry (two feet on the sphere fix the trunk's place over it
+but along one horizontal line, the other diagonal's pair fixes that
+line) tell u from the trunk's velocity; u is a random walk
+(TrunkNoise.creep).  Along the heading only: the sideways slides of the
+two diagonals cancel, and a lateral creep only added noise (the hold fell
+on two of three seeds).
+
 Contact comes from the gait schedule (no contact sensing, as MIT): a leg's
 trust ramps from 0 to 1 over the first and last 20 % of its stance and is 0
 in swing; an untrusted leg's noises are inflated by 1 + 100 (1 - trust) and
@@ -61,9 +78,11 @@ import numpy as np
 
 from drake_ballbot.control.robot_model import skew
 
-NX_FLAT = 18
+NX_TRUNK = NX_FLAT = 18
 NX_BALL = 24
+NX_SOFT = 25
 P_B, V_B, P_C, V_C = slice(0, 3), slice(3, 6), slice(18, 21), slice(21, 24)
+CREEP = 24
 SUSPECT = 100.0     # MIT's high_suspect_number
 TRUST_WINDOW = 0.2  # fraction of stance ramped in and out
 _Z = np.array([0.0, 0.0, 1.0])
@@ -87,7 +106,11 @@ class TrunkNoise:
     loads and their dynamics are not the schedule's even shares.  Weighted
     at 1 (m/s)^2 the rows' tangential components carry the velocity (at
     0.1 the trunk's velocity was biased by 0.045 m/s forward, at 1 by
-    0.037)."""
+    0.037).
+    creep is the spectral density of the feet's creep u, a random walk
+    ((m/s)^2/s; its prior variance is initial_variance): picked from 10 s
+    yoga holds, where 1e-4, 1e-3 and 1e-2 all held (0.048, 0.050, 0.041 m
+    RMSE)."""
     process_position: float = 0.02
     process_velocity: float = 0.02
     process_foot: float = 0.002
@@ -98,6 +121,7 @@ class TrunkNoise:
     tracker: float = 1e-6
     initial_variance: float = 0.01
     sink_rate: float = 1.0
+    creep: float = 1e-3
 
 
 @dc.dataclass
@@ -111,7 +135,9 @@ class Support:
     foot has sunk into it and `sink_rate` (4) how fast it sinks (m, m/s;
     sinkage.py); None on a rigid one.  The foot's contact point then lies
     `contact_fraction` of the depth outward of the foot sphere's deepest
-    point (sinkage.FootSinkage)."""
+    point (sinkage.FootSinkage).  `creep_axis` (3, W, horizontal) is the
+    direction of the feet's creep u when the state has it (the trunk's
+    heading; NX_SOFT)."""
     foot_radius: float
     has_ball: bool = False
     radius: float = 0.0
@@ -120,10 +146,21 @@ class Support:
     depth: np.ndarray = None
     sink_rate: np.ndarray = None
     contact_fraction: float = 0.0
+    creep_axis: np.ndarray = None
 
 
-def state_size(support):
-    return NX_BALL if support.has_ball else NX_FLAT
+def state_size(support, creep=False):
+    """The state's size: flat ground, the ball, or a soft ball with the
+    feet's creep."""
+    if not support.has_ball:
+        return NX_FLAT
+    return NX_SOFT if creep else NX_BALL
+
+
+def heading_axis(R_WB):
+    """The trunk's heading as a horizontal unit vector (W)."""
+    heading = np.array([R_WB[0, 0], R_WB[1, 0], 0.0])
+    return heading / max(np.linalg.norm(heading), 1e-9)
 
 
 def ball_spin(p_WC, v_WC, w_z, min_height=0.1):
@@ -249,15 +286,21 @@ def trunk_step(x, P, *, dt, a_W, r_WF, rdot_WF, contact, trust, support,
     if support.has_ball:
         F[P_C, V_C] = dt * np.eye(3)
         x[P_C] += dt * x_prior[V_C]
+    creeps = n == NX_SOFT
     for i in stance:
         x[foot_slice(i)] += dt * v_S[i]
         F[foot_slice(i)] += dt * J_S[i]
+        if creeps:
+            x[foot_slice(i)] += dt * x_prior[CREEP] * support.creep_axis
+            F[foot_slice(i), CREEP] += dt * support.creep_axis
     v_S = v_S + J_S @ (x - x_prior)
     inflation = 1.0 + SUSPECT * (1.0 - trust)
     q = np.zeros(n)
     q[P_B] = dt / 20.0 * noise.process_position
     q[V_B] = dt * 9.8 / 20.0 * noise.process_velocity
     q[6:18] = dt * noise.process_foot * np.repeat(inflation, 3)
+    if creeps:
+        q[CREEP] = dt * noise.creep
     P = F @ P @ F.T
     P[np.diag_indices(n)] += q
     if support.has_ball:
@@ -280,6 +323,9 @@ def trunk_step(x, P, *, dt, a_W, r_WF, rdot_WF, contact, trust, support,
     z[:12] = np.asarray(r_WF).ravel()
     h[:12] = (feet - x[P_B]).ravel()
     h[12:24] = (x[V_B] - v_S).ravel()
+    if creeps:
+        H[12:24, CREEP] = -np.tile(support.creep_axis, 4)
+        h[12:24] -= np.tile(x[CREEP] * support.creep_axis, 4)
     z_vel = -np.asarray(rdot_WF).ravel()
     if support.has_ball:
         offsets = feet - x[P_C]
@@ -326,7 +372,7 @@ def _sinking_noise(x, variance):
 
 
 # Rows of the relative foot positions: p_F,i - p.
-_H_RELATIVE = np.zeros((12, NX_BALL))
+_H_RELATIVE = np.zeros((12, NX_SOFT))
 for _i in range(4):
     _H_RELATIVE[3 * _i:3 * _i + 3, P_B] = -np.eye(3)
     _H_RELATIVE[3 * _i:3 * _i + 3, foot_slice(_i)] = np.eye(3)
