@@ -3,7 +3,10 @@ the same `robot_state` / `ball_state` layout the controller reads from the
 plant.
 
 Every controller tick (just before it, see noise.SAMPLE_LEAD):
-  1. orientation and angular velocity from the IMU (orientation_filter.py);
+  1. orientation and angular velocity from the IMU (orientation_filter.py;
+     with estimation.tilt_reference motion, a soft ball's default, its
+     tilt is corrected by the accelerometer less the trunk filter's
+     acceleration at the previous tick);
   2. the trunk's position and velocity from MIT's stance-foot Kalman
      filter, the stance feet carried by the ball's rolling surface, with
      the ball's centre and velocity in the same filter, measured by the
@@ -50,21 +53,24 @@ from drake_ballbot.estimation.ball_sensor import (
 from drake_ballbot.estimation.imu import IMU_SIZE
 from drake_ballbot.estimation.noise import SAMPLE_LEAD
 from drake_ballbot.estimation.orientation_filter import (
+    motion_tilt_correction,
     orientation_step,
     tilt_from_accelerometer,
 )
 from drake_ballbot.estimation.rotations import rotation_to_quaternion
 from drake_ballbot.estimation.sinkage import sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
-    NX_BALL,
-    NX_FLAT,
+    NX_TRUNK,
     P_C,
+    V_B,
     V_C,
     Support,
     TrunkNoise,
     ball_spin,
+    heading_axis,
     initial_covariance,
     stance_trust,
+    state_size,
     tracker_update,
     trunk_step,
 )
@@ -143,10 +149,12 @@ class StateEstimator(LeafSystem):
             process_ball=config.ball_process_noise**2,
             tracker=max(ball_position_variance, 1e-10))
         self._orientation_variance = max(ball_orientation_variance, 1e-10)
-        self.nx = NX_BALL if ball_radius is not None else NX_FLAT
+        has_ball = ball_radius is not None
+        # On a soft ball the feet's creep is in the state too.
+        self.nx = state_size(Support(robot.FOOT_RADIUS, has_ball=has_ball),
+                             creep=sinkage is not None)
         self._yaw0 = initial_yaw
         self._start_xy = np.asarray(start_xy, float)
-        has_ball = ball_radius is not None
         self._imu = self.DeclareVectorInputPort("imu", IMU_SIZE)
         self._joints = self.DeclareVectorInputPort("joints", 24)
         self._frame = (self.DeclareVectorInputPort("ball_measurement",
@@ -156,8 +164,10 @@ class StateEstimator(LeafSystem):
         self._robot = self.DeclareDiscreteState(guess_robot_state)
         self._ball = (self.DeclareDiscreteState(np.asarray(
             guess_ball_state, float)) if has_ball else None)
-        # [R_WB (9), gyro bias (3), time of the last step (1)].
-        self._orientation = self.DeclareDiscreteState(13)
+        # [R_WB (9), gyro bias (3), time of the last step (1), the tilt
+        # error for the next step (3, with estimation.tilt_reference
+        # motion)].
+        self._orientation = self.DeclareDiscreteState(16)
         self._trunk = self.DeclareDiscreteState(self.nx * (1 + self.nx))
         self._spin = (self.DeclareDiscreteState(SPIN_STATE_SIZE)
                       if has_ball else None)
@@ -185,13 +195,15 @@ class StateEstimator(LeafSystem):
         trust = np.where(np.asarray(gait.durations) >= 1.0, 1.0, trust)
         return contact, trust
 
-    def _support(self, spin, depth=None, sink_rate=None):
+    def _support(self, spin, depth=None, sink_rate=None, R_WB=None):
         if spin is None:
             return Support(foot_radius=robot.FOOT_RADIUS)
         return Support(foot_radius=robot.FOOT_RADIUS, has_ball=True,
                        radius=self.ball_radius, w_z=spin.w_z,
                        moving=self.config.moving_support, depth=depth,
                        sink_rate=sink_rate,
+                       creep_axis=(heading_axis(R_WB) if R_WB is not None
+                                   else None),
                        contact_fraction=(self.sinkage.contact_fraction
                                          if self.sinkage else 0.0))
 
@@ -232,7 +244,9 @@ class StateEstimator(LeafSystem):
             d_sq = np.sum((p_WB[:2] + r_WF[:, :2] - p_WC[:2])**2, axis=1)
             z_feet = p_WC[2] + np.sqrt(np.maximum(reach**2 - d_sq, 0.0))
             p_WB[2] = np.mean(z_feet - r_WF[:, 2])
-            ball_part = np.concatenate([p_WC, np.zeros(3)])
+            # The ball at rest, the feet not creeping.
+            ball_part = np.zeros(self.nx - NX_TRUNK)
+            ball_part[:3] = p_WC
             P[P_C, P_C] = np.eye(3) * BALL_POSITION_VARIANCE0
             P[V_C, V_C] = np.eye(3) * BALL_VELOCITY_VARIANCE0
         else:
@@ -242,7 +256,7 @@ class StateEstimator(LeafSystem):
         x = np.concatenate([p_WB, np.zeros(3), (p_WB + r_WF).ravel(),
                             ball_part])
         self._store(discrete_state, t, R_WB, np.zeros(3), x, P, spin,
-                    joints, np.zeros(3))
+                    joints, np.zeros(3), np.zeros(3))
         if self._depth is not None:
             discrete_state.set_value(self._depth, self._initial_depth())
 
@@ -259,9 +273,11 @@ class StateEstimator(LeafSystem):
         imu = self._imu.Eval(context)
         joints = self._joints.Eval(context)
         cfg = self.config
+        motion_tilt = cfg.tilt_reference == "motion"
         R_WB, bias, w_B = orientation_step(
             R_WB, bias, imu[:3], imu[3:], dt, tilt_gain=cfg.tilt_gain,
-            bias_gain=cfg.gyro_bias_gain)
+            bias_gain=cfg.gyro_bias_gain,
+            correction=orientation[13:16] if motion_tilt else None)
         w_WB = R_WB @ w_B
         a_W = R_WB @ imu[3:] + GRAVITY_W
 
@@ -288,19 +304,26 @@ class StateEstimator(LeafSystem):
         x, P = trunk_step(trunk[:n], trunk[n:].reshape(n, n), dt=dt,
                           a_W=a_W, r_WF=r_WF, rdot_WF=rdot_WF,
                           contact=contact, trust=trust,
-                          support=self._support(spin, depth, sink_rate),
+                          support=self._support(spin, depth, sink_rate,
+                                                R_WB),
                           w_WS=shank_angular_velocity(
                               R_WB, joints[:12], joints[12:], w_WB),
                           noise=self.noise)
         if fresh:
             x, P = tracker_update(x, P, frame[2], max(t - frame[1], 0.0),
                                   self.noise)
-        self._store(discrete_state, t, R_WB, bias, x, P, spin, joints, w_WB)
+        tilt = np.zeros(3)
+        if motion_tilt and dt > 0.0:
+            # The trunk's acceleration is its velocity estimate's rate.
+            tilt = motion_tilt_correction(R_WB, imu[3:],
+                                          (x[V_B] - trunk[V_B]) / dt)
+        self._store(discrete_state, t, R_WB, bias, x, P, spin, joints, w_WB,
+                    tilt)
 
     def _store(self, discrete_state, t, R_WB, bias, x, P, spin, joints,
-               w_WB):
+               w_WB, tilt):
         discrete_state.set_value(self._orientation, np.concatenate(
-            [R_WB.ravel(), bias, [t]]))
+            [R_WB.ravel(), bias, [t], tilt]))
         discrete_state.set_value(self._trunk, np.concatenate(
             [x, P.ravel()]))
         robot_state = np.zeros(ROBOT_STATE_SIZE)
