@@ -393,24 +393,35 @@ def test_the_baseline_is_tuned_for_its_task(scenario, kind):
 
 
 @pytest.mark.parametrize("kind", ["proposed", "baseline", "paper"])
-def test_a_soft_ball_gets_the_shorter_gait_cycle(kind):
-    """Every controller on an inflated or deformable ball gets
-    SOFT_BALL_DEFAULTS' cycle unless the scenario sets one, and the
-    estimator's motion tilt reference; a rigid ball keeps the controller's
-    own cycle and the at-rest reference."""
-    from drake_ballbot.scenario import SOFT_BALL_DEFAULTS, Scenario
-    soft_cycle = SOFT_BALL_DEFAULTS["controller.gait_cycle"]
+def test_a_small_soft_ball_gets_the_shorter_gait_cycle(kind):
+    """Every controller on an inflated or deformable ball below
+    SMALL_SOFT_BALL_RADIUS gets SMALL_SOFT_BALL_DEFAULTS' cycle unless the
+    scenario sets one; a larger soft ball and a rigid one keep the
+    controller's own; every soft ball gets the estimator's motion tilt
+    reference, a rigid one the at-rest reference."""
+    from drake_ballbot.scenario import (
+        SMALL_SOFT_BALL_DEFAULTS,
+        SMALL_SOFT_BALL_RADIUS,
+        Scenario,
+    )
+    soft_cycle = SMALL_SOFT_BALL_DEFAULTS["controller.gait_cycle"]
     yoga = DIAGRAMS / "yoga_ball_hold.yaml"
     soft = load_scenario(yoga, [f"controller.kind={kind}"])
     assert soft.ball.kind == "inflated"
+    assert soft.ball.radius < SMALL_SOFT_BALL_RADIUS
     assert soft.controller.gait_cycle == soft_cycle
     mine = load_scenario(yoga, [f"controller.kind={kind}",
                                 "controller.gait_cycle=0.3"])
     assert mine.controller.gait_cycle == 0.3
+    large = load_scenario(yoga, [f"controller.kind={kind}",
+                                 f"ball.radius={SMALL_SOFT_BALL_RADIUS}"])
     rigid = load_scenario(yoga, [f"controller.kind={kind}",
                                  "ball.kind=rigid", "ball.shell=false"])
-    assert rigid.controller.gait_cycle != soft_cycle
+    for own in (large, rigid):
+        assert own.controller.gait_cycle != soft_cycle
+    assert large.controller.gait_cycle == rigid.controller.gait_cycle
     assert soft.estimation.tilt_reference == "motion"
+    assert large.estimation.tilt_reference == "motion"
     assert rigid.estimation.tilt_reference == "gravity"
     if kind != "baseline":
         assert rigid.controller.gait_cycle == Scenario().controller.gait_cycle

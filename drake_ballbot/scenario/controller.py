@@ -353,22 +353,26 @@ def baseline_defaults(reference_kind):
 
 
 # A soft ball's defaults (ball.kind inflated or deformable, every controller
-# kind): a shorter gait cycle.  A stance foot sinks into the wall on a
-# spring of a few hundred N/m (inflated.foot_stiffness), whose period under
-# half the robot (0.55 s at 65 cm / 1600 Pa) is far longer than a stance;
-# the shorter the stance, the less each foot sinks and the less load moves
-# between the diagonals.  At 65 cm / 1 kg / 1600 Pa the 0.26 s cycle falls on
-# the circle at 2.71 s and turning in place at 0.4 rad/s at 5.58 s; 0.20 s
-# holds both, the hold and the line (docs/limits.md "A real exercise ball").
-#
-# The estimator's tilt reference is the accelerometer less the trunk's
-# acceleration (estimation.tilt_reference motion): the trunk bouncing on
-# the sinking feet leaves the at-rest reference 0.016 rad off in pitch on
-# the yoga ball, whose false 0.16 m/s^2 in the trunk filter rolled the held
-# ball 0.26 m away (RMS, 10 s; orientation_filter.py).
+# kind).  The estimator's tilt reference is the accelerometer less the
+# trunk's acceleration (estimation.tilt_reference motion): the trunk
+# bouncing on the sinking feet leaves the at-rest reference 0.016 rad off in
+# pitch on the yoga ball, whose false 0.16 m/s^2 in the trunk filter rolled
+# the held ball 0.26 m away (RMS, 10 s; orientation_filter.py).
 SOFT_BALL_DEFAULTS = {
-    "controller.gait_cycle": 0.2,
     "estimation.tilt_reference": "motion",
+}
+# A small soft ball's (radius below SMALL_SOFT_BALL_RADIUS): a shorter gait
+# cycle.  A stance foot sinks into the wall on a spring of a few hundred
+# N/m (inflated.foot_stiffness), whose period under half the robot (0.55 s
+# at 65 cm / 1600 Pa) is far longer than a stance; the shorter the stance,
+# the less each foot sinks and the less load moves between the diagonals.
+# Paired over ten inflated balls of R 0.30-0.45 m on the circle, 0.20 s held
+# 10/10 and 0.26 s 7/10; over ten of R 0.6-1.2 m on the line, 0.26 s held
+# 7/10 and 0.20 s 6/10, tracking 8 mm worse (docs/design.md "The gait cycle
+# on a soft ball"), so larger soft balls keep the controller's own cycle.
+SMALL_SOFT_BALL_RADIUS = 0.5   # m, between the two samples' radii
+SMALL_SOFT_BALL_DEFAULTS = {
+    "controller.gait_cycle": 0.2,
 }
 
 
@@ -385,10 +389,19 @@ def _fill_defaults(data, defaults):
             node.setdefault(leaf, value)
 
 
+def _ball_radius(ball):
+    """The ball section's radius, or the schema's default; a value that is
+    not a number counts as small (validation names it)."""
+    from drake_ballbot.scenario.schema import BallConfig
+    radius = ball.get("radius", BallConfig.radius)
+    return radius if isinstance(radius, (int, float)) else 0.0
+
+
 def with_kind_defaults(data):
     """`data` with the defaults of its ball and controller filled in where
     the scenario leaves those keys unset: a soft ball's
-    (SOFT_BALL_DEFAULTS), then, for a baseline scenario on the ball, the
+    (SOFT_BALL_DEFAULTS, and SMALL_SOFT_BALL_DEFAULTS below
+    SMALL_SOFT_BALL_RADIUS), then, for a baseline scenario on the ball, the
     baseline's for its reference.kind (baseline_defaults)."""
     ball = data.get("ball")
     controller = data.get("controller")
@@ -397,6 +410,8 @@ def with_kind_defaults(data):
     data = copy.deepcopy(data)
     if ball.get("kind", "rigid") != "rigid":
         _fill_defaults(data, SOFT_BALL_DEFAULTS)
+        if _ball_radius(ball) < SMALL_SOFT_BALL_RADIUS:
+            _fill_defaults(data, SMALL_SOFT_BALL_DEFAULTS)
     if isinstance(controller, dict) and controller.get("kind") == "baseline":
         reference = data.get("reference")
         kind = (reference.get("kind", "") if isinstance(reference, dict)
