@@ -219,40 +219,38 @@ def _figures(runs, out):
 
 
 def _stabilization_map(rows, path, duration):
-    import matplotlib.pyplot as plt
-
-    from drake_ballbot.experiments.sweep_plots import plot_heatmap
-    fig, axes = plt.subplots(1, len(CONTROLLERS), figsize=(13, 5))
-    for ax, kind in zip(axes, CONTROLLERS):
-        own = [r for r in rows if r["controller.kind"] == kind]
-        plot_heatmap(None, own, "ball.radius", "ball.mass", "time_up",
-                     title=f"{kind} controller: on the ball or fall time",
-                     ax=ax, duration=duration)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    """The map over ball mass x radius, a panel per controller."""
+    return _controller_maps(
+        rows, path, duration, "ball.mass", CONTROLLERS, (13, 5),
+        "{kind} controller: on the ball or fall time")
 
 
 def _yoga_map(rows, path, duration):
-    """The inflated ball's map, a panel per controller that ran it."""
+    """The inflated ball's map over pressure x radius, a panel per
+    controller that ran it."""
+    kinds = [k for k in CONTROLLERS
+             if any(r["controller.kind"] == k for r in rows)]
+    return _controller_maps(
+        rows, path, duration, "ball.pressure", kinds,
+        (4.5 * len(kinds), 4), "{kind}: inflated 1 kg ball, on or fall time")
+
+
+def _controller_maps(rows, path, duration, ykey, kinds, size, title):
+    """One time-up heat map over ball.radius x `ykey` per controller kind
+    in `kinds`, side by side, saved to `path`."""
     import matplotlib.pyplot as plt
 
     from drake_ballbot.experiments.sweep_plots import plot_heatmap
-    kinds = [k for k in CONTROLLERS
-             if any(r["controller.kind"] == k for r in rows)]
-    fig, axes = plt.subplots(1, len(kinds), figsize=(4.5 * len(kinds), 4),
-                             squeeze=False)
+    fig, axes = plt.subplots(1, len(kinds), figsize=size, squeeze=False)
     for ax, kind in zip(axes[0], kinds):
         own = [r for r in rows if r["controller.kind"] == kind]
-        plot_heatmap(None, own, "ball.radius", "ball.pressure", "time_up",
-                     title=f"{kind}: inflated 1 kg ball, on or fall time",
-                     ax=ax, duration=duration)
+        plot_heatmap(None, own, "ball.radius", ykey, "time_up",
+                     title=title.format(kind=kind), ax=ax,
+                     duration=duration)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
-
 
 
 # --------------------------------------------------------------------------

@@ -110,12 +110,17 @@ def _command(runs, name, **values):
     return text + "".join(f" --set {s}" for s in sets)
 
 
-def _map_command(runs, kind):
-    grid = runs.results["map"].sweep.definition["grid"]
-    grids = "".join(f" --grid {k}={','.join(str(v) for v in values)}"
-                    for k, values in grid.items() if k != "controller.kind")
-    return (f"ballbot sweep ball_hold --set controller.kind={kind}{grids} "
-            f"--duration {runs.duration('map'):g}")
+def _map_command(runs, kind, name="map", value_text=str):
+    """The `ballbot sweep` command of one controller's part of the map
+    experiment `name`: its scenario and grid (values written by
+    `value_text`) with controller.kind set."""
+    grid = runs.results[name].sweep.definition["grid"]
+    grids = "".join(
+        f" --grid {k}={','.join(value_text(v) for v in values)}"
+        for k, values in grid.items() if k != "controller.kind")
+    return (f"ballbot sweep {runs.experiments[name].scenario} "
+            f"--set controller.kind={kind}{grids} "
+            f"--duration {runs.duration(name):g}")
 
 
 def lightest_and_smallest(rows):
@@ -328,14 +333,6 @@ def smallest_held_radius(rows):
     return f"{min(held):g} m" if held else "none held"
 
 
-def _yoga_map_command(runs, kind):
-    grid = runs.results["yoga_map"].sweep.definition["grid"]
-    grids = "".join(f" --grid {k}={','.join(f'{v:g}' for v in values)}"
-                    for k, values in grid.items() if k != "controller.kind")
-    return (f"ballbot sweep yoga_ball_hold --set controller.kind={kind}"
-            f"{grids} --duration {runs.duration('yoga_map'):g}")
-
-
 def _yoga_map_table(runs):
     """Per controller: the smallest inflated 1 kg ball held at each
     pressure, and the cells held."""
@@ -349,7 +346,8 @@ def _yoga_map_table(runs):
         held = sum(bool(stayed_up(r)) for r in own)
         rows.append([kind, *(smallest_held_radius(
             [r for r in own if r["ball.pressure"] == p]) for p in pressures),
-            f"{held} of {len(own)}", _yoga_map_command(runs, kind)])
+            f"{held} of {len(own)}",
+            _map_command(runs, kind, "yoga_map", lambda v: f"{v:g}")])
     return Table(
         "yoga_map", "The inflated 1 kg ball: radius x gauge pressure, "
         f"{runs.duration('yoga_map'):g} s hold (yoga_map.png)",
