@@ -420,6 +420,14 @@ def test_a_small_soft_ball_gets_the_shorter_gait_cycle(kind):
     for own in (large, rigid):
         assert own.controller.gait_cycle != soft_cycle
     assert large.controller.gait_cycle == rigid.controller.gait_cycle
+    # A ball section without a radius is the schema's default ball, and
+    # gets the cycle that radius calls for.
+    from drake_ballbot.scenario import BallConfig
+    unset = scenario_from_data({"ball": {"kind": "inflated", "shell": True,
+                                         "pressure": 2000.0, "mass": 1.0}})
+    assert unset.ball.radius == BallConfig().radius
+    assert (unset.controller.gait_cycle == soft_cycle) == (
+        BallConfig().radius < SMALL_SOFT_BALL_RADIUS)
     assert soft.estimation.tilt_reference == "motion"
     assert large.estimation.tilt_reference == "motion"
     assert rigid.estimation.tilt_reference == "gravity"

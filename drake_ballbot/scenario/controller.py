@@ -389,12 +389,13 @@ def _fill_defaults(data, defaults):
             node.setdefault(leaf, value)
 
 
-def _ball_radius(ball):
-    """The ball section's radius, or the schema's default; a value that is
-    not a number counts as small (validation names it)."""
-    from drake_ballbot.scenario.schema import BallConfig
-    radius = ball.get("radius", BallConfig.radius)
-    return radius if isinstance(radius, (int, float)) else 0.0
+def _is_small(ball):
+    """Whether the ball section's radius is below SMALL_SOFT_BALL_RADIUS.
+    Unset, it is the schema's default (1 m: not small; a test keeps the
+    two in step); a value that is not a number is left to validation."""
+    radius = ball.get("radius")
+    return (isinstance(radius, (int, float))
+            and radius < SMALL_SOFT_BALL_RADIUS)
 
 
 def with_kind_defaults(data):
@@ -410,7 +411,7 @@ def with_kind_defaults(data):
     data = copy.deepcopy(data)
     if ball.get("kind", "rigid") != "rigid":
         _fill_defaults(data, SOFT_BALL_DEFAULTS)
-        if _ball_radius(ball) < SMALL_SOFT_BALL_RADIUS:
+        if _is_small(ball):
             _fill_defaults(data, SMALL_SOFT_BALL_DEFAULTS)
     if isinstance(controller, dict) and controller.get("kind") == "baseline":
         reference = data.get("reference")
