@@ -202,8 +202,8 @@ class StateEstimator(LeafSystem):
                        radius=self.ball_radius, w_z=spin.w_z,
                        moving=self.config.moving_support, depth=depth,
                        sink_rate=sink_rate,
-                       creep_axis=(heading_axis(R_WB) if R_WB is not None
-                                   else None),
+                       creep_axis=(heading_axis(R_WB) if self.sinkage
+                                   is not None else None),
                        contact_fraction=(self.sinkage.contact_fraction
                                          if self.sinkage else 0.0))
 

@@ -30,6 +30,7 @@ centroid's offset from C (`fit_noise`).
 
 import numpy as np
 
+from drake_ballbot.control.robot_model import skew
 from drake_ballbot.deformable_ball_state import best_fit_rotation
 
 
@@ -78,9 +79,7 @@ def fit_noise(r_CM, sigma):
     r = r_CM - r_mean
     J = np.sum(r * r) * np.eye(3) - r.T @ r
     rotation = sigma**2 * np.linalg.inv(J)
-    lever = np.array([[0.0, -r_mean[2], r_mean[1]],
-                      [r_mean[2], 0.0, -r_mean[0]],
-                      [-r_mean[1], r_mean[0], 0.0]])
+    lever = skew(r_mean)
     # p_WC = mean(p_WM) - R r_mean: its error is the centroid's minus
     # dtheta x r_mean = + [r_mean]x dtheta; the two are uncorrelated.
     position = sigma**2 / len(r_CM) * np.eye(3) + lever @ rotation @ lever.T

@@ -218,6 +218,13 @@ def _support_velocity(x, support):
     return v, J
 
 
+def ball_normals(x):
+    """The ball's outward unit normal at each foot point of the state
+    (4 x 3, W)."""
+    n = x[6:18].reshape(4, 3) - x[P_C]
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
 def foot_rolling(x, support, w_WS):
     """The foot sphere rolling on its support: its centre moves relative
     to the support's point under it at (w_shank - w_b) x (l n), n the
@@ -225,11 +232,9 @@ def foot_rolling(x, support, w_WS):
     depth below the foot's centre: r_foot, less the depth's share above
     the deepest point in a soft ball (negative when sunk deep) (4 x 3,
     W)."""
-    feet = x[6:18].reshape(4, 3)
     w_relative = np.asarray(w_WS, float)
     if support.has_ball:
-        n = feet - x[P_C]
-        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        n = ball_normals(x)
         if support.moving:
             w_relative = w_relative - ball_spin(x[P_C], x[V_C], support.w_z)
     else:
@@ -244,9 +249,7 @@ def foot_rolling(x, support, w_WS):
 def foot_sinking(x, support):
     """A stance foot's centre moving into a soft ball as its dimple
     deepens: -sink_rate n, n the ball's normal at the foot (4 x 3, W)."""
-    n = x[6:18].reshape(4, 3) - x[P_C]
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
-    return -np.asarray(support.sink_rate, float)[:, None] * n
+    return -np.asarray(support.sink_rate, float)[:, None] * ball_normals(x)
 
 
 def trunk_step(x, P, *, dt, a_W, r_WF, rdot_WF, contact, trust, support,
@@ -362,8 +365,7 @@ def _sinking_noise(x, variance):
     """The velocity rows' extra covariance on a soft ball (28 x 28): each
     foot's sinking rate is uncertain along the ball's normal n,
     variance n n^T."""
-    n = x[6:18].reshape(4, 3) - x[P_C]
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    n = ball_normals(x)
     extra = np.zeros((28, 28))
     for i in range(4):
         rows = slice(12 + 3 * i, 15 + 3 * i)
