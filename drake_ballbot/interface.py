@@ -28,6 +28,7 @@ from drake_ballbot.estimation.imu import ImuSensor
 from drake_ballbot.estimation.marker_sensor import MarkerBallSensor
 from drake_ballbot.estimation.markers import choose_markers, fit_noise
 from drake_ballbot.estimation.sinkage import FootSinkage
+from drake_ballbot.estimation.truth_mixer import TruthMixer
 
 
 @dc.dataclass
@@ -160,6 +161,25 @@ def _add_estimator(builder, scenario, scene, gait, period, ball):
     return systems
 
 
+def _mix_in_truth(builder, scenario, scene, interface):
+    """Puts the TruthMixer between the estimator and the controller
+    (estimation.use_truth); the logs keep the estimator's output."""
+    plant = scene.plant
+    mixer = builder.AddNamedSystem("truth_mixer", TruthMixer(
+        scenario.estimation.use_truth, has_ball=scene.has_ball))
+    ports = [("robot_state", interface.robot_state,
+              plant.get_state_output_port(scene.robot))]
+    if scene.has_ball:
+        ports.append(("ball_state", interface.ball_state, scene.ball_state))
+    for name, estimate, truth in ports:
+        builder.Connect(estimate, mixer.GetInputPort(f"estimated_{name}"))
+        builder.Connect(truth, mixer.GetInputPort(f"true_{name}"))
+    interface.robot_state = mixer.GetOutputPort("robot_state")
+    if scene.has_ball:
+        interface.ball_state = mixer.GetOutputPort("ball_state")
+    interface.systems["truth_mixer"] = mixer
+
+
 def connect_controller(builder, scenario, scene, controller, *, gait,
                        joint_gains, ball=None):
     """Connects `controller` (the controller Diagram added to `builder`)
@@ -198,6 +218,8 @@ def connect_controller(builder, scenario, scene, controller, *, gait,
             interface.logged["ball_measurement"] = (
                 systems["ball_sensor"].get_output_port(), MEASUREMENT_NAMES)
         interface.watch_inputs = True
+        if scenario.estimation.use_truth:
+            _mix_in_truth(builder, scenario, scene, interface)
     if scenario.faults.nan_time is not None:
         injector = builder.AddNamedSystem("nan_fault", NonFiniteInjector(
             ROBOT_STATE_SIZE, nan_time=scenario.faults.nan_time,

@@ -20,6 +20,10 @@ FEET_CONTACT_MODES = ("point", "hydroelastic")
 PUSH_BODIES = ("trunk", "ball")
 ESTIMATION_KINDS = ("true_state", "estimator")
 TILT_REFERENCES = ("gravity", "motion")
+# estimation.use_truth's parts (estimation/truth_mixer.py).
+ROBOT_TRUTH_PARTS = ("orientation", "angular_velocity", "trunk_position",
+                     "trunk_velocity")
+BALL_TRUTH_PARTS = ("ball_position", "ball_velocity", "ball_angular_velocity")
 KD_VELOCITY_SCHEDULES = ("rocking", "constant")
 LEAN_MODES = ("com", "trunk")
 BALL_KINDS = ("rigid", "inflated", "deformable")
@@ -391,6 +395,13 @@ class EstimationConfig:
         gyro_bias_gain: how fast it estimates the gyro's bias (1/s^2).
         ball_process_noise: the ball filter's acceleration noise, square
             root of its spectral density (m/s^2/sqrt(Hz)).
+        use_truth: parts of the estimate the controller takes from the
+            plant instead (a diagnosis: which estimate breaks a run;
+            estimation/truth_mixer.py): any of orientation,
+            angular_velocity, trunk_position, trunk_velocity,
+            ball_position, ball_velocity, ball_angular_velocity.  The
+            logs and the summary's estimation errors stay the
+            estimator's.
     """
     kind: str = "true_state"
     moving_support: bool = True
@@ -398,6 +409,7 @@ class EstimationConfig:
     tilt_reference: str = "gravity"
     gyro_bias_gain: float = 0.05
     ball_process_noise: float = 2.0
+    use_truth: list[str] = dc.field(default_factory=list)
 
 
 @dc.dataclass

@@ -22,6 +22,7 @@ from drake_ballbot.scenario.names import waypoints_path
 from drake_ballbot.scenario.schema import (
     BALL_KINDS,
     BALL_REFERENCES,
+    BALL_TRUTH_PARTS,
     CONTACT_APPROXIMATIONS,
     ESTIMATION_KINDS,
     FEET_CONTACT_MODES,
@@ -29,6 +30,7 @@ from drake_ballbot.scenario.schema import (
     KD_VELOCITY_SCHEDULES,
     LEAN_MODES,
     PUSH_BODIES,
+    ROBOT_TRUTH_PARTS,
     TILT_REFERENCES,
     ScenarioError,
     field_type,
@@ -104,6 +106,16 @@ _KIND_NAMES = {float: "a number", int: "an integer", bool: "true or false",
 
 # --------------------------------------------------------------------------
 # Value checks.
+
+
+def _check_use_truth(e, has_ball, origin):
+    parts = ROBOT_TRUTH_PARTS + (BALL_TRUTH_PARTS if has_ball else ())
+    for part in e.use_truth:
+        _one_of(part, parts, origin, "estimation.use_truth")
+    _require(not e.use_truth or e.kind == "estimator", origin,
+             "estimation.use_truth", e.use_truth,
+             "needs estimation.kind: estimator (true_state reads the "
+             "plant already)")
 
 
 def _require(condition, origin, key, value, allowed):
@@ -217,6 +229,7 @@ def _validate_robustness(s, origin):
             "estimation.tilt_reference")
     _non_negative(e.gyro_bias_gain, origin, "estimation.gyro_bias_gain")
     _positive(e.ball_process_noise, origin, "estimation.ball_process_noise")
+    _check_use_truth(e, s.ball is not None, origin)
     a = s.actuators
     _non_negative(a.latency, origin, "actuators.latency")
     steps = a.latency / s.plant.time_step
