@@ -82,8 +82,9 @@ def main():
     slip, depth = slips(result.log, scenario.ball.radius,
                         sinkage.contact_fraction if sinkage else 0.0)
     since = since_contact(depth > args.contact_depth, t[1] - t[0])
-    print(f"{args.scenario}: {'fell at %.2f s' % result.fall_time if result.fell else 'held'}; "
-          f"samples after {args.skip} s")
+    outcome = (f"fell at {result.fall_time:.2f} s" if result.fell
+               else "held")
+    print(f"{args.scenario}: {outcome}; samples after {args.skip} s")
     print("leg  since contact  |slip| m/s  slip x, y (trunk) m/s  depth m")
     for i, leg in enumerate(robot.LEGS):
         for start in np.arange(0.0, since[:, i].max(), args.bin):
@@ -92,7 +93,8 @@ def main():
             if rows.sum() < 5:
                 continue
             s = slip[rows, i, :2]
-            print(f"{leg:4} {start:9.3f} s  {np.linalg.norm(s, axis=1).mean():10.3f}"
+            speed = np.linalg.norm(s, axis=1).mean()
+            print(f"{leg:4} {start:9.3f} s  {speed:10.3f}"
                   f"  {s[:, 0].mean():+8.3f} {s[:, 1].mean():+8.3f}"
                   f"        {depth[rows, i].mean():.3f}")
 
