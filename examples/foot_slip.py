@@ -22,6 +22,7 @@ from drake_ballbot.estimation.estimator import (
     feet_relative,
     shank_angular_velocity,
 )
+from drake_ballbot.estimation.trunk_filter import contact_lever
 from drake_ballbot.interface import foot_sinkage
 from drake_ballbot.logs import quiet_drake_logs
 from drake_ballbot.scenario import load_scenario, resolve_scenario_path
@@ -40,7 +41,8 @@ def slips(log, radius, contact_fraction):
         n = offset / distance[:, None]
         depth = radius + robot.FOOT_RADIUS - distance
         w_ball, v_ball = b[7:10], b[10:13]
-        lever = robot.FOOT_RADIUS - contact_fraction * np.maximum(depth, 0)
+        lever = contact_lever(robot.FOOT_RADIUS, contact_fraction,
+                              np.maximum(depth, 0.0))
         w_S = shank_angular_velocity(R_WB, x[7:19], x[25:37], w_WB)
         slip = (x[22:25] + rdot_WF - v_ball - np.cross(w_ball, offset)
                 - np.cross(w_S - w_ball, lever[:, None] * n))

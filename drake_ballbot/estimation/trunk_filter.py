@@ -241,9 +241,17 @@ def foot_rolling(x, support, w_WS):
         n = np.tile(_Z, (4, 1))
     if support.depth is None:
         return np.cross(w_relative, support.foot_radius * n)
-    lever = support.foot_radius - support.contact_fraction * np.asarray(
-        support.depth, float)
+    lever = contact_lever(support.foot_radius, support.contact_fraction,
+                          support.depth)
     return np.cross(w_relative, lever[:, None] * n)
+
+
+def contact_lever(foot_radius, contact_fraction, depth):
+    """How far the contact point lies below each foot sphere's centre
+    along the ball's normal (4): r_foot less the depth's share above the
+    deepest point (sinkage.FootSinkage.contact_fraction); negative when
+    sunk deep."""
+    return foot_radius - contact_fraction * np.asarray(depth, float)
 
 
 def foot_sinking(x, support):

@@ -20,14 +20,20 @@ v_WC]):
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot.control.robot_model import BALL_STATE_SIZE, ROBOT_STATE_SIZE
+from drake_ballbot.control.robot_model import (
+    BALL_STATE_SIZE,
+    NQ,
+    ROBOT_STATE_SIZE,
+)
 from drake_ballbot.scenario.schema import BALL_TRUTH_PARTS, ROBOT_TRUTH_PARTS
 
+# The floating base's rows of the plant's layouts: positions from 0,
+# velocities from NQ (the robot) or 7 (the ball).
 ROBOT_PARTS = {
     "orientation": slice(0, 4),
     "trunk_position": slice(4, 7),
-    "angular_velocity": slice(19, 22),
-    "trunk_velocity": slice(22, 25),
+    "angular_velocity": slice(NQ, NQ + 3),
+    "trunk_velocity": slice(NQ + 3, NQ + 6),
 }
 BALL_PARTS = {
     "ball_position": slice(4, 7),
