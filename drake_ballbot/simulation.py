@@ -23,6 +23,7 @@ from pydrake.multibody.meshcat import (
     ContactVisualizer,
     ContactVisualizerParams,
 )
+from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
@@ -38,6 +39,12 @@ from drake_ballbot.control.controller import (
     make_controller,
 )
 from drake_ballbot.control.gait import GAIT_TABLES
+from drake_ballbot.patch_friction import (
+    PatchSpinFriction,
+    drake_combined_friction,
+    patch_spin_torque,
+    stable_slip_rate,
+)
 from drake_ballbot.disturbances import PushGenerator
 from drake_ballbot.interface import connect_controller
 from drake_ballbot.monitor import FALL_REASONS, FallMonitor
@@ -115,6 +122,51 @@ def _set_joint_pd(plant, robot_instance, kp, kd):
             PdControllerGains(p=kp[k], d=kd[k]))
 
 
+def _apply_forces(builder, scenario, scene):
+    """Feeds the plant's applied spatial forces: the pushes and, on an
+    inflated ball, its ground patch's spin friction."""
+    plant = scene.plant
+    sources = []
+    if scenario.disturbances:
+        bodies = {"trunk": scene.trunk_body.index()}
+        if scene.ball_body is not None:   # validation: none on the FEM ball
+            bodies["ball"] = scene.ball_body.index()
+        sources.append(builder.AddNamedSystem("pushes", PushGenerator(
+            scenario.disturbances, bodies)).get_output_port())
+    if scene_module.is_inflated(scenario) and scenario.ball.spin_friction:
+        spin = builder.AddNamedSystem(
+            "patch_spin_friction", _patch_spin_friction(scenario, scene))
+        builder.Connect(scene.ball_state, spin.get_input_port())
+        sources.append(spin.get_output_port())
+    if len(sources) == 1:
+        builder.Connect(sources[0],
+                        plant.get_applied_spatial_force_input_port())
+    elif sources:
+        mux = builder.AddNamedSystem(
+            "applied_forces",
+            ExternallyAppliedSpatialForceMultiplexer(len(sources)))
+        for i, source in enumerate(sources):
+            builder.Connect(source, mux.get_input_port(i))
+        builder.Connect(mux.get_output_port(),
+                        plant.get_applied_spatial_force_input_port())
+
+
+def _patch_spin_friction(scenario, scene):
+    """PatchSpinFriction for the inflated ball of `scenario`, regularized
+    at the smallest stable slip rate under the robot and the ball."""
+    ball = scenario.ball
+    contact = scene_module.inflated_contact(scenario)
+    mu = drake_combined_friction(ball.friction, scenario.ground.friction)
+    load = contact.ground_stiffness * contact.ground_sag
+    slip_rate = stable_slip_rate(
+        patch_spin_torque(load, ball.pressure, mu), scene.plant.time_step(),
+        scene_module.ball_rotational_inertia(ball))
+    return PatchSpinFriction(
+        ball_body_index=scene.ball_body.index(), radius=ball.radius,
+        pressure=ball.pressure, ground_stiffness=contact.ground_stiffness,
+        friction=mu, slip_rate=slip_rate)
+
+
 def build_simulation(scenario, *, meshcat=None, replace=None):
     """Builds the closed-loop Diagram of `scenario`.
 
@@ -168,14 +220,7 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
             builder.Connect(interface.ball_state,
                             monitor.GetInputPort("controller_ball_state"))
 
-    if scenario.disturbances:
-        bodies = {"trunk": scene.trunk_body.index()}
-        if scene.ball_body is not None:   # validation: none on the FEM ball
-            bodies["ball"] = scene.ball_body.index()
-        pushes = builder.AddNamedSystem("pushes", PushGenerator(
-            scenario.disturbances, bodies))
-        builder.Connect(pushes.get_output_port(),
-                        plant.get_applied_spatial_force_input_port())
+    _apply_forces(builder, scenario, scene)
 
     loggers, labels = _add_loggers(builder, scenario, scene, controller,
                                    reporter, monitor, interface)

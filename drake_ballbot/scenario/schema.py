@@ -70,6 +70,10 @@ class BallConfig:
             0 means the E whose Hertz sag under the robot and the ball
             equals the inflated ball's ground sag at `pressure`.
         poissons_ratio: deformable: Poisson's ratio nu of the solid.
+        spin_friction: inflated: the ground patch's friction torque
+            against the ball's spin about the vertical, which its point
+            contact lacks (drake_ballbot/patch_friction.py); false leaves
+            the spin free.
     """
     kind: str = "rigid"
     radius: float = 1.0
@@ -85,6 +89,7 @@ class BallConfig:
     damping_ratio: float = 0.2
     youngs_modulus: float = 0.0
     poissons_ratio: float = 0.45
+    spin_friction: bool = True
 
 
 @dc.dataclass
