@@ -392,6 +392,30 @@ def test_the_baseline_is_tuned_for_its_task(scenario, kind):
     assert moved.controller.gait_cycle == expected["controller.gait_cycle"]
 
 
+def test_a_small_inflated_ball_gets_the_lower_stance():
+    """Below SMALL_SOFT_BALL_RADIUS an inflated ball gets
+    SMALL_INFLATED_BALL_DEFAULTS' stance height unless the scenario sets
+    one; a larger inflated ball, a rigid one and the FEM ball keep the
+    schema's."""
+    from drake_ballbot.scenario import (
+        SMALL_INFLATED_BALL_DEFAULTS,
+        SMALL_SOFT_BALL_RADIUS,
+        InitialConfig,
+    )
+    low = SMALL_INFLATED_BALL_DEFAULTS["initial.stance_height"]
+    assert low < InitialConfig().stance_height
+    yoga = DIAGRAMS / "yoga_ball_hold.yaml"
+    assert load_scenario(yoga).initial.stance_height == low
+    mine = load_scenario(yoga, ["initial.stance_height=0.3"])
+    assert mine.initial.stance_height == 0.3
+    large = load_scenario(yoga, [f"ball.radius={SMALL_SOFT_BALL_RADIUS}"])
+    rigid = load_scenario(yoga, ["ball.kind=rigid", "ball.shell=false"])
+    fem = load_scenario(DIAGRAMS / "yoga_ball_deformable.yaml")
+    assert fem.ball.radius < SMALL_SOFT_BALL_RADIUS
+    for own in (large, rigid, fem):
+        assert own.initial.stance_height == InitialConfig().stance_height
+
+
 @pytest.mark.parametrize("kind", ["proposed", "baseline", "paper"])
 def test_a_small_soft_ball_gets_the_shorter_gait_cycle(kind):
     """Every controller on an inflated or deformable ball below

@@ -374,6 +374,16 @@ SMALL_SOFT_BALL_RADIUS = 0.5   # m, between the two samples' radii
 SMALL_SOFT_BALL_DEFAULTS = {
     "controller.gait_cycle": 0.2,
 }
+# A small inflated ball's, besides: the trunk 1 cm lower over its feet
+# (initial.stance_height 0.27 instead of 0.28).  With the estimator the
+# 65 cm yoga ball's 30 s circle held 6 of 10 seeds instead of 2, none
+# falling early (4 of 10 did, a knee or a thigh meeting the ball or the
+# trunk rolling off while the ball is driven out to the path), the hold and
+# the line as before (docs/limits.md "The inflated ball").  Not measured on
+# the FEM ball, which keeps the schema's stance.
+SMALL_INFLATED_BALL_DEFAULTS = {
+    "initial.stance_height": 0.27,
+}
 
 
 def _fill_defaults(data, defaults):
@@ -402,7 +412,8 @@ def with_kind_defaults(data):
     """`data` with the defaults of its ball and controller filled in where
     the scenario leaves those keys unset: a soft ball's
     (SOFT_BALL_DEFAULTS, and SMALL_SOFT_BALL_DEFAULTS below
-    SMALL_SOFT_BALL_RADIUS), then, for a baseline scenario on the ball, the
+    SMALL_SOFT_BALL_RADIUS, with SMALL_INFLATED_BALL_DEFAULTS on an
+    inflated one), then, for a baseline scenario on the ball, the
     baseline's for its reference.kind (baseline_defaults)."""
     ball = data.get("ball")
     controller = data.get("controller")
@@ -413,6 +424,8 @@ def with_kind_defaults(data):
         _fill_defaults(data, SOFT_BALL_DEFAULTS)
         if _is_small(ball):
             _fill_defaults(data, SMALL_SOFT_BALL_DEFAULTS)
+            if ball.get("kind") == "inflated":
+                _fill_defaults(data, SMALL_INFLATED_BALL_DEFAULTS)
     if isinstance(controller, dict) and controller.get("kind") == "baseline":
         reference = data.get("reference")
         kind = (reference.get("kind", "") if isinstance(reference, dict)
