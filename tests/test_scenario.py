@@ -414,6 +414,22 @@ def test_a_small_inflated_ball_gets_the_lower_stance():
     assert fem.ball.radius < SMALL_SOFT_BALL_RADIUS
     for own in (large, rigid, fem):
         assert own.initial.stance_height == InitialConfig().stance_height
+    # The proposed controller's footholds lose their velocity feedback
+    # there; the baseline keeps its own searched gain.
+    from drake_ballbot.scenario import (
+        PROPOSED_SMALL_INFLATED_BALL_DEFAULTS,
+        SwingConfig,
+    )
+    gain = PROPOSED_SMALL_INFLATED_BALL_DEFAULTS[
+        "controller.swing.velocity_gain"]
+    assert gain != SwingConfig().velocity_gain
+    assert load_scenario(yoga).controller.swing.velocity_gain == gain
+    for own in (large, rigid, fem):
+        assert own.controller.swing.velocity_gain == (
+            SwingConfig().velocity_gain)
+    baseline = load_scenario(yoga, ["controller.kind=baseline"])
+    assert baseline.controller.swing.velocity_gain not in (
+        gain, SwingConfig().velocity_gain)
 
 
 @pytest.mark.parametrize("kind", ["proposed", "baseline", "paper"])

@@ -374,15 +374,23 @@ SMALL_SOFT_BALL_RADIUS = 0.5   # m, between the two samples' radii
 SMALL_SOFT_BALL_DEFAULTS = {
     "controller.gait_cycle": 0.2,
 }
-# A small inflated ball's, besides: the trunk 1 cm lower over its feet
-# (initial.stance_height 0.27 instead of 0.28).  With the estimator the
-# 65 cm yoga ball's 30 s circle held 6 of 10 seeds instead of 2, none
-# falling early (4 of 10 did, a knee or a thigh meeting the ball or the
-# trunk rolling off while the ball is driven out to the path), the hold and
-# the line as before (docs/limits.md "The inflated ball").  Not measured on
-# the FEM ball, which keeps the schema's stance.
+# A small inflated ball's, besides (docs/limits.md "The inflated ball"; not
+# measured on the FEM ball, which keeps the schema's): the trunk 1 cm
+# lower over its feet (initial.stance_height 0.27 instead of 0.28).  With
+# the estimator the 65 cm yoga ball's 30 s circle held 6 of 10 seeds
+# instead of 2, none falling early (4 of 10 did, while the ball is driven
+# out to the path).
 SMALL_INFLATED_BALL_DEFAULTS = {
     "initial.stance_height": 0.27,
+}
+# And, for the proposed controller there (the baseline keeps its searched
+# gains), no Raibert feedback on the trunk's velocity in the footholds
+# (controller.swing.velocity_gain 0 instead of 0.03): with the estimator
+# the velocity's error moved every foothold, and the circle's falls one
+# lap in stopped: 9 of 10 held instead of 6, the line 5 of 5 instead of 4,
+# the hold 4 of 5 as before, the true state as before.
+PROPOSED_SMALL_INFLATED_BALL_DEFAULTS = {
+    "controller.swing.velocity_gain": 0.0,
 }
 
 
@@ -413,7 +421,8 @@ def with_kind_defaults(data):
     the scenario leaves those keys unset: a soft ball's
     (SOFT_BALL_DEFAULTS, and SMALL_SOFT_BALL_DEFAULTS below
     SMALL_SOFT_BALL_RADIUS, with SMALL_INFLATED_BALL_DEFAULTS on an
-    inflated one), then, for a baseline scenario on the ball, the
+    inflated one and PROPOSED_SMALL_INFLATED_BALL_DEFAULTS for the
+    proposed controller there), then, for a baseline scenario on the ball, the
     baseline's for its reference.kind (baseline_defaults)."""
     ball = data.get("ball")
     controller = data.get("controller")
@@ -426,6 +435,11 @@ def with_kind_defaults(data):
             _fill_defaults(data, SMALL_SOFT_BALL_DEFAULTS)
             if ball.get("kind") == "inflated":
                 _fill_defaults(data, SMALL_INFLATED_BALL_DEFAULTS)
+                kind = (controller.get("kind", "proposed")
+                        if isinstance(controller, dict) else "proposed")
+                if kind == "proposed":
+                    _fill_defaults(data,
+                                   PROPOSED_SMALL_INFLATED_BALL_DEFAULTS)
     if isinstance(controller, dict) and controller.get("kind") == "baseline":
         reference = data.get("reference")
         kind = (reference.get("kind", "") if isinstance(reference, dict)
