@@ -155,15 +155,16 @@ def _patch_spin_friction(scenario, scene):
     """PatchSpinFriction for the inflated ball of `scenario`, regularized
     at the smallest stable slip rate under the robot and the ball."""
     ball = scenario.ball
-    contact = scene_module.inflated_contact(scenario)
     mu = drake_combined_friction(ball.friction, scenario.ground.friction)
-    load = contact.ground_stiffness * contact.ground_sag
     slip_rate = stable_slip_rate(
-        patch_spin_torque(load, ball.pressure, mu), scene.plant.time_step(),
-        scene_module.ball_rotational_inertia(ball))
+        patch_spin_torque(scene_module.ball_load(scenario), ball.pressure,
+                          mu),
+        scene.plant.time_step(), scene_module.ball_rotational_inertia(ball))
     return PatchSpinFriction(
         ball_body_index=scene.ball_body.index(), radius=ball.radius,
-        pressure=ball.pressure, ground_stiffness=contact.ground_stiffness,
+        pressure=ball.pressure,
+        ground_stiffness=scene_module.inflated_contact(
+            scenario).ground_stiffness,
         friction=mu, slip_rate=slip_rate)
 
 

@@ -435,8 +435,9 @@ def with_kind_defaults(data):
             _fill_defaults(data, SMALL_SOFT_BALL_DEFAULTS)
             if ball.get("kind") == "inflated":
                 _fill_defaults(data, SMALL_INFLATED_BALL_DEFAULTS)
-                kind = (controller.get("kind", "proposed")
-                        if isinstance(controller, dict) else "proposed")
+                kind = (controller.get("kind", ControllerConfig.kind)
+                        if isinstance(controller, dict)
+                        else ControllerConfig.kind)
                 if kind == "proposed":
                     _fill_defaults(data,
                                    PROPOSED_SMALL_INFLATED_BALL_DEFAULTS)
