@@ -52,7 +52,8 @@ def _bounded(v, limit):
     return v * limit / norm if norm > limit else v
 
 
-def _expected(system, model, t, step, xy, x, ball):
+def _expected(system, model, t, step, xy, x, ball,
+              integral_in=(0.0, 0.0)):
     config, g = system.config, system.gains
     p, v_path, yaw, yaw_rate = _circle(config, t)
     p_b, v_b = ball[4:6], ball[10:12]
@@ -71,7 +72,16 @@ def _expected(system, model, t, step, xy, x, ball):
     lean = lean_of * a if on["lean_feedforward"] else 0 * a
     lean_error = p_Cm - p_b - lean
     relative = x[22:24] - v_b if on["relative_damping"] else x[22:24]
-    v = (v_path + _bounded(ease * (g.kp_path * e_p + g.kd_path * e_v),
+    # The integral in the path's frame (rows: along, across the heading).
+    R_path = rpy_to_rotation([0, 0, yaw])[:2, :2]
+    integral = np.zeros(2)
+    if g.ki_path > 0:
+        near = np.linalg.norm(e_p) <= kernels.INTEGRATION_BAND
+        integral = _bounded(np.asarray(integral_in) + step * ease * near
+                            * R_path.T @ e_p,
+                            kernels.MAX_INTEGRAL_CORRECTION / g.ki_path)
+    v = (v_path + _bounded(ease * (g.kp_path * e_p + g.kd_path * e_v)
+                           + g.ki_path * R_path @ integral,
                            kernels.MAX_CORRECTION)
          - g.kp_velocity * lean_error - system.kd_velocity * relative)
     a_pd = _bounded(ease * (g.kp_torque * e_p + g.kd_torque * e_v),
@@ -102,7 +112,8 @@ def _expected(system, model, t, step, xy, x, ball):
     reference = np.zeros(12)
     reference[[0, 1, 2, 3, 4, 5, 6, 7, 11]] = [
         *xy, z + BODY_HEIGHT, roll, pitch, yaw, *v, yaw_rate]
-    return np.concatenate([reference, p, v_path, force, torque, xy])
+    return np.concatenate([reference, p, v_path, force, torque, xy,
+                           integral])
 
 
 def _random_states(rng):
@@ -122,19 +133,20 @@ def _random_states(rng):
     return x, ball
 
 
-@pytest.mark.parametrize("ablate, lean", [
-    ((), "com"), (("lean_feedforward",), "com"), (("relative_damping",),
-                                                   "com"),
-    (("rocking_schedule",), "com"), (("acceleration_feedforward",), "com"),
-    (("weight_torque",), "com"),
+@pytest.mark.parametrize("ablate, lean, ki", [
+    ((), "com", 0.0), (("lean_feedforward",), "com", 0.0),
+    (("relative_damping",), "com", 0.0), (("rocking_schedule",), "com", 0.0),
+    (("acceleration_feedforward",), "com", 0.0),
+    (("weight_torque",), "com", 0.0),
     (("acceleration_feedforward", "weight_torque", "lean_feedforward",
-      "relative_damping", "rocking_schedule"), "com"),
-    ((), "trunk"), (("lean_feedforward",), "trunk")])
-def test_reference_tick_is_the_formulas(model, ablate, lean):
+      "relative_damping", "rocking_schedule"), "com", 0.0),
+    ((), "trunk", 0.0), (("lean_feedforward",), "trunk", 0.0),
+    ((), "com", 0.4), ((), "trunk", 4.0)])
+def test_reference_tick_is_the_formulas(model, ablate, lean, ki):
     config = dc.replace(ReferenceConfig(), kind="circle", start_time=1.0,
                         ramp_time=2.0, radius=0.7, speed=0.3, lean=lean)
-    config = dc.replace(config, gains=dc.replace(config.gains, kp_path=0.5,
-                                                 kd_path=0.2))
+    config = dc.replace(config, gains=dc.replace(
+        config.gains, kp_path=0.5, kd_path=0.2, ki_path=ki))
     system = BallReference(config, ball=BALL, body_height=BODY_HEIGHT,
                            period=0.002, start_xy=START,
                            parts=dict.fromkeys(ablate, False))
@@ -144,10 +156,12 @@ def test_reference_tick_is_the_formulas(model, ablate, lean):
         t = float(rng.choice([0.0, 0.004, rng.uniform(0.0, 12.0)]))
         step = float(rng.choice([0.0, 0.002]))
         xy = x[4:6] + rng.normal(scale=0.1, size=2)
-        got = kernels.reference_tick(t, step, xy, x, ball,
+        # An integral within its bound, or (ki 4) beyond it.
+        integral = rng.normal(scale=0.05, size=2)
+        got = kernels.reference_tick(t, step, xy, integral, x, ball,
                                      *system.path.arrays(), system._settings)
         np.testing.assert_allclose(
-            got, _expected(system, model, t, step, xy, x, ball),
+            got, _expected(system, model, t, step, xy, x, ball, integral),
             rtol=1e-10, atol=1e-10)
 
 
@@ -175,12 +189,33 @@ def test_a_ball_that_gives_holds_the_support_at_its_rest_height():
         x, ball = _random_states(rng)
         t = float(rng.uniform(0.0, 12.0))
         xy = x[4:6]
-        got = kernels.reference_tick(t, 0.002, xy, x, ball,
+        got = kernels.reference_tick(t, 0.002, xy, np.zeros(2), x, ball,
                                      *system.path.arrays(), system._settings)
         at_rest = ball.copy()
         at_rest[6] = 0.77
-        expected = kernels.reference_tick(t, 0.002, xy, x, at_rest,
+        expected = kernels.reference_tick(t, 0.002, xy, np.zeros(2), x,
+                                          at_rest,
                                           *plain.path.arrays(),
                                           plain._settings)
         assert ball[6] != 0.77
         np.testing.assert_array_equal(got, expected)
+
+
+def test_the_path_integral_turns_with_the_heading_and_does_not_wind_up():
+    """The error integrated in the path's frame: an error to the left of a
+    path heading along +y is along -x in W, and its part across the path
+    grows; beyond INTEGRATION_BAND it is held; it is bounded where its
+    correction reaches MAX_INTEGRAL_CORRECTION; zero without the gain."""
+    ki, dt = 0.2, 0.5
+    along, across = kernels.path_integral(np.zeros(2), dt, -0.1, 0.0,
+                                          np.pi / 2, ki)
+    assert (along, across) == pytest.approx((0.0, 0.05), abs=1e-15)
+    far = kernels.INTEGRATION_BAND * 1.01
+    assert kernels.path_integral(np.array([0.01, 0.02]), dt, far, 0.0,
+                                 0.3, ki) == pytest.approx((0.01, 0.02))
+    bound = kernels.MAX_INTEGRAL_CORRECTION / ki
+    held = kernels.path_integral(np.array([bound, 0.0]), dt, 0.1, 0.0,
+                                 0.0, ki)
+    assert held == pytest.approx((bound, 0.0))
+    assert kernels.path_integral(np.ones(2), dt, 0.1, 0.1, 0.0,
+                                 0.0) == (0.0, 0.0)

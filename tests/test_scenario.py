@@ -430,6 +430,16 @@ def test_a_small_inflated_ball_gets_the_lower_stance():
     baseline = load_scenario(yoga, ["controller.kind=baseline"])
     assert baseline.controller.swing.velocity_gain not in (
         gain, SwingConfig().velocity_gain)
+    # And the path error's integral: the proposed controller's only.
+    from drake_ballbot.scenario import BallPdGains
+    ki = PROPOSED_SMALL_INFLATED_BALL_DEFAULTS["reference.gains.ki_path"]
+    assert ki > 0 and BallPdGains().ki_path == 0
+    assert load_scenario(yoga).reference.gains.ki_path == ki
+    assert load_scenario(
+        yoga, ["reference.gains.ki_path=0"]).reference.gains.ki_path == 0
+    for own in (large, rigid, fem, baseline,
+                load_scenario(yoga, ["controller.kind=paper"])):
+        assert own.reference.gains.ki_path == 0
 
 
 @pytest.mark.parametrize("kind", ["proposed", "baseline", "paper"])

@@ -13,7 +13,8 @@ more torque than the robot's lean can give):
     tau_b_ref = z x [rho (a + a_pd) + M g (d - lean)]
                                         (torque on the ball about G, W)
     f_ref     = M a - (rho / H) a_pd    (horizontal force on the robot)
-    v_b_cmd   = v_b_ref + sat(ease (kp_path e_p + kd_path e_v))
+    v_b_cmd   = v_b_ref + sat(ease (kp_path e_p + kd_path e_v)
+                              + ki_path R_path I)
     v_r_ref   = v_b_cmd - kp_v (d - lean) - kd_v (v_r - v_b)
 
 with d = p_Cm - p_b (xy) the offset of the robot's centre of mass from the
@@ -54,7 +55,13 @@ Departures from the paper, measured on the ball (README "Control design"):
     acceleration.
 `ease` fades the feedback in over `ramp_time` after `start_time`, so that a
 path that starts away from the ball (the paper's circle) is joined gently;
-`sat` bounds the path feedback at MAX_CORRECTION.  The robot's desired xy is
+`sat` bounds the path feedback at MAX_CORRECTION.  I is the eased position
+error integrated in the path's frame (R_path turns it by the path's
+heading: a bias fixed in the robot's frame, as on a circle, is a constant
+there), only while the ball is within INTEGRATION_BAND of its path, its
+part bounded at MAX_INTEGRAL_CORRECTION (ball_reference_kernels.py;
+ki_path 0 by default, 0.2 for the proposed controller on a small inflated
+ball).  The robot's desired xy is
 v_r_ref integrated (held within POSITION_LEASH of the trunk), its height the
 support under the hips plus `body_height`, yaw from the path, and roll and
 pitch from `reference.lean` (config.lean):
@@ -211,13 +218,14 @@ class BallReference(LeafSystem):
         self._ball = self.DeclareVectorInputPort("ball_state",
                                                  BALL_STATE_SIZE)
         self._xy = self.DeclareDiscreteState(2)
+        self._integral = self.DeclareDiscreteState(2)
         self._held = {name: self.DeclareDiscreteState(size) for name, size in
                       (("body_reference", 12), ("ball_path", 4),
                        ("force_reference", 3), ("ball_torque_reference", 3))}
         # Where each held vector sits in the kernel's output.
-        self._outputs = [
-            (self._xy if name == "xy" else self._held[name], (start, end))
-            for name, start, end in kernels.OUTPUTS]
+        indices = dict(self._held, xy=self._xy, integral=self._integral)
+        self._outputs = [(indices[name], (start, end))
+                         for name, start, end in kernels.OUTPUTS]
         declare_staged_update(self, period, "reference", self._update,
                               initialize=self._initialize)
         for name, index in self._held.items():
@@ -230,7 +238,8 @@ class BallReference(LeafSystem):
         settings = dict(
             start_time=self.config.start_time,
             ramp_time=self.config.ramp_time, kp_path=g.kp_path,
-            kd_path=g.kd_path, kp_torque=g.kp_torque, kd_torque=g.kd_torque,
+            kd_path=g.kd_path, ki_path=g.ki_path, kp_torque=g.kp_torque,
+            kd_torque=g.kd_torque,
             max_pd_acceleration=g.max_pd_acceleration,
             kp_velocity=g.kp_velocity, kd_velocity=self.kd_velocity,
             relative_damping=float(self.parts["relative_damping"]),
@@ -261,20 +270,23 @@ class BallReference(LeafSystem):
 
     def _initialize(self, context, discrete_state):
         state = RobotState.from_vector(self._robot.Eval(context))
-        self._compute(context, discrete_state, state.p_WB[:2], step=0.0)
+        self._compute(context, discrete_state, state.p_WB[:2], np.zeros(2),
+                      step=0.0)
 
     def _update(self, context, discrete_state):
         self._compute(context, discrete_state,
                       context.get_discrete_state(self._xy).value(),
+                      context.get_discrete_state(self._integral).value(),
                       step=self._period)
 
     @counted
-    def _compute(self, context, discrete_state, xy, step):
+    def _compute(self, context, discrete_state, xy, integral, step):
         t = tick_time(context.get_time(), self._period)
         # The kernel evaluates the path up to t + FINITE_DIFFERENCE_STEP.
         self.path.cover(t + FINITE_DIFFERENCE_STEP)
         out = kernels.reference_tick(
-            t, step, np.array(xy, dtype=float), self._robot.Eval(context),
+            t, step, np.array(xy, dtype=float),
+            np.array(integral, dtype=float), self._robot.Eval(context),
             self._ball.Eval(context), *self.path.arrays(), self._settings)
         for index, (start, end) in self._outputs:
             discrete_state.set_value(index, out[start:end])

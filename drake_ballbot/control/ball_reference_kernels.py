@@ -16,20 +16,27 @@ from drake_ballbot.control.paths_kernels import path_point
 
 POSITION_LEASH = 0.1  # m
 MAX_CORRECTION = 0.3  # m/s, bound on the path feedback velocity
+MAX_INTEGRAL_CORRECTION = 0.1  # m/s, bound on its integral part
+# The integral grows only while the ball is this close to its path: it is
+# for a bias of centimetres, and wound up while a far start is joined it
+# overshot the path (the yoga circle: 0.15 m at 6 s instead of 0.05).
+INTEGRATION_BAND = 0.15  # m
 MAX_ACCELERATION = 0.5  # m/s^2, bound on the feed-forward acceleration
 FINITE_DIFFERENCE_STEP = 0.01  # s, for the path's acceleration
 
 # The reference's numbers (BallReference builds them once), by name.
 # The four part switches are 1.0 (on) or 0.0 (ball_reference.py's
 # docstring, "Parts").
-SETTINGS = ("start_time", "ramp_time", "kp_path", "kd_path", "kp_torque",
+SETTINGS = ("start_time", "ramp_time", "kp_path", "kd_path", "ki_path",
+            "kp_torque",
             "kd_torque", "max_pd_acceleration", "kp_velocity", "kd_velocity",
             "relative_damping", "lean_feedforward",
             "acceleration_feedforward", "weight_torque", "rho", "com_height",
             "lean_per_acceleration", "robot_mass", "gravity", "body_height",
             "unloaded_radius", "p_BCm_x", "p_BCm_y", "p_BCm_z", "trunk_lean",
             "tilt_height", "centre_height")
-(START_TIME, RAMP_TIME, KP_PATH, KD_PATH, KP_TORQUE, KD_TORQUE, MAX_PD,
+(START_TIME, RAMP_TIME, KP_PATH, KD_PATH, KI_PATH, KP_TORQUE, KD_TORQUE,
+ MAX_PD,
  KP_VELOCITY, KD_VELOCITY, RELATIVE_DAMPING, LEAN_FEEDFORWARD,
  ACCELERATION_FEEDFORWARD, WEIGHT_TORQUE, RHO, COM_HEIGHT,
  LEAN_PER_ACCELERATION, ROBOT_MASS, GRAVITY, BODY_HEIGHT, UNLOADED_RADIUS,
@@ -37,11 +44,12 @@ SETTINGS = ("start_time", "ramp_time", "kp_path", "kd_path", "kp_torque",
  CENTRE_HEIGHT) = range(len(SETTINGS))
 
 # The tick's outputs, one vector: BodyReference (12), BallPath (4),
-# force_reference (3), ball_torque_reference (3), the desired trunk xy (2).
+# force_reference (3), ball_torque_reference (3), the desired trunk xy (2),
+# the path error's integral in the path's frame (2).
 OUTPUTS = (("body_reference", 0, 12), ("ball_path", 12, 16),
            ("force_reference", 16, 19), ("ball_torque_reference", 19, 22),
-           ("xy", 22, 24))
-OUTPUT_SIZE = 24
+           ("xy", 22, 24), ("integral", 24, 26))
+OUTPUT_SIZE = 26
 
 _NOMINAL_HIPS = np.ascontiguousarray(robot.p_BF_nominal_xy, dtype=float)
 _FOOT_RADIUS = robot.FOOT_RADIUS
@@ -76,12 +84,33 @@ def bounded(x, y, limit):
     return x, y
 
 
-@jit.kernel(jit.F8, jit.F8, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.I8,
-            jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_3D, jit.F8_1D)
-def reference_tick(t, step, xy, x_robot, x_ball, kind, path_parameters,
-                   table_s, table_a, knot_times, knots, settings):
+@jit.kernel(jit.F8_1D, jit.F8, jit.F8, jit.F8, jit.F8, jit.F8)
+def path_integral(integral, dt, e_x, e_y, heading, ki):
+    """The ball's position error (W) integrated over dt in the path's
+    frame (along its heading and across it): a bias that turns with the
+    robot, as on a circle, stays put there.  Held while the error is
+    beyond INTEGRATION_BAND and where its correction ki |I| reaches
+    MAX_INTEGRAL_CORRECTION (no wind-up); zero when ki is."""
+    if ki <= 0:
+        return 0.0, 0.0
+    if e_x * e_x + e_y * e_y > INTEGRATION_BAND * INTEGRATION_BAND:
+        dt = 0.0
+    c, s = math.cos(heading), math.sin(heading)
+    ix = integral[0] + dt * (c * e_x + s * e_y)
+    iy = integral[1] + dt * (c * e_y - s * e_x)
+    return bounded(ix, iy, MAX_INTEGRAL_CORRECTION / ki)
+
+
+@jit.kernel(jit.F8, jit.F8, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
+            jit.I8, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_3D,
+            jit.F8_1D)
+def reference_tick(t, step, xy, integral, x_robot, x_ball, kind,
+                   path_parameters, table_s, table_a, knot_times, knots,
+                   settings):
     """The reference at the tick t (OUTPUTS), the desired trunk xy moved
-    `step` seconds along the commanded velocity from `xy`.
+    `step` seconds along the commanded velocity from `xy`, and the path
+    error's integral (along and across the path's heading, m s) carried
+    `step` seconds on from `integral`.
 
     x_robot (37), x_ball (13): the plant states; the path: its kind and
     arrays (paths.Path.arrays); settings: SETTINGS."""
@@ -124,9 +153,17 @@ def reference_tick(t, step, xy, x_robot, x_ball, kind, path_parameters,
     lean_error_x = (cm_x - px_b) - S[LEAN_FEEDFORWARD] * lean_x
     lean_error_y = (cm_y - py_b) - S[LEAN_FEEDFORWARD] * lean_y
     # v_r_ref = v_b_ref + sat(path feedback) - kp_v (d - lean) - kd_v v_rel.
-    cx, cy = bounded(ease * (S[KP_PATH] * e_px + S[KD_PATH] * e_vx),
-                     ease * (S[KP_PATH] * e_py + S[KD_PATH] * e_vy),
-                     MAX_CORRECTION)
+    ix, iy = path_integral(integral, step * ease, e_px, e_py, point[4],
+                           S[KI_PATH])
+    out[24], out[25] = ix, iy
+    # Its correction back in W.
+    c, s = math.cos(point[4]), math.sin(point[4])
+    cx, cy = bounded(
+        ease * (S[KP_PATH] * e_px + S[KD_PATH] * e_vx)
+        + S[KI_PATH] * (c * ix - s * iy),
+        ease * (S[KP_PATH] * e_py + S[KD_PATH] * e_vy)
+        + S[KI_PATH] * (s * ix + c * iy),
+        MAX_CORRECTION)
     damped_x, damped_y = x_robot[22], x_robot[23]     # v_WB (xy)
     if S[RELATIVE_DAMPING] > 0:
         damped_x, damped_y = damped_x - vx_b, damped_y - vy_b

@@ -388,9 +388,16 @@ SMALL_INFLATED_BALL_DEFAULTS = {
 # (controller.swing.velocity_gain 0 instead of 0.03): with the estimator
 # the velocity's error moved every foothold, and the circle's falls one
 # lap in stopped: 9 of 10 held instead of 6, the line 5 of 5 instead of 4,
-# the hold 4 of 5 as before, the true state as before.
+# the hold 4 of 5 as before, the true state as before.  And an integral of
+# the ball's position error in the path's frame (reference.gains.ki_path,
+# ball_reference_kernels.path_integral): with the estimator the ball ran
+# 6-10 cm outside the circle, the estimated offset of the centre of mass
+# from the ball some 3-5 mm off in the trunk's frame; the circle's 30 s
+# RMSE went from 0.079-0.105 m (9 of 10 seeds held) to 0.032-0.053 m
+# (10 of 10), the true state's from 0.022 to 0.017 m (docs/limits.md).
 PROPOSED_SMALL_INFLATED_BALL_DEFAULTS = {
     "controller.swing.velocity_gain": 0.0,
+    "reference.gains.ki_path": 0.2,
 }
 
 

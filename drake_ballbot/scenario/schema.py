@@ -159,6 +159,11 @@ class BallPdGains:
             paper's 2 kg, 1 m ball).
         kp_path, kd_path: feedback of the ball's position and velocity error
             into the reference ball velocity (1/s, -).
+        ki_path: feedback of the position error's integral, taken in the
+            path's frame (along and across its heading, so that a bias
+            that turns with the robot, as on a circle, is integrated as
+            the constant it is there), into the same velocity (1/s^2;
+            its part bounded at 0.1 m/s).
         max_pd_acceleration: bound on the PD's acceleration
             |kp e_p + kd e_v| (m/s^2; 0: none).  The paper's circle peaks
             at 2.4 as its 0.7 m start error fades in, so 2.5 leaves it as
@@ -171,6 +176,7 @@ class BallPdGains:
     kd_torque: float = 1.8
     kp_path: float = 0.5
     kd_path: float = 0.0
+    ki_path: float = 0.0
     max_pd_acceleration: float = 2.5
 
 
