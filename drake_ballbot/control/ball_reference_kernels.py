@@ -19,7 +19,8 @@ MAX_CORRECTION = 0.3  # m/s, bound on the path feedback velocity
 MAX_INTEGRAL_CORRECTION = 0.1  # m/s, bound on its integral part
 # The integral grows only while the ball is this close to its path: it is
 # for a bias of centimetres, and wound up while a far start is joined it
-# overshot the path (the yoga circle: 0.15 m at 6 s instead of 0.05).
+# overshot the path (the yoga circle, true state: 0.15 m off at 7 s, 0.04
+# without the integral).
 INTEGRATION_BAND = 0.15  # m
 MAX_ACCELERATION = 0.5  # m/s^2, bound on the feed-forward acceleration
 FINITE_DIFFERENCE_STEP = 0.01  # s, for the path's acceleration
