@@ -1,6 +1,6 @@
 """Acceptance runs: the figures the issues ask for, on full-length runs.
 
-Slow (about 15 minutes on a 2-core machine): `make acceptance` or
+Slow (about 25 minutes on a 2-core machine): `make acceptance` or
 `pytest -m slow tests/test_acceptance.py`.  Each test runs one scenario from
 diagrams/ with the issue's overrides and checks the issue's thresholds; the
 measured figures are printed (`pytest -s`) so that a run doubles as the
@@ -177,3 +177,28 @@ def test_circle_contact_force_error_proposed_below_baseline():
           f", baseline with the moving support "
           f"{moving['contact_force_mse_n2']:.1f} N^2 ({_describe(moving)})")
     assert proposed["contact_force_mse_n2"] < baseline["contact_force_mse_n2"]
+
+
+# ------------------------------------------------ a real exercise ball (#20)
+
+
+@pytest.mark.parametrize("estimation", ["true_state", "estimator"])
+@pytest.mark.parametrize("name,duration", [("yoga_ball_hold", 30.0),
+                                           ("yoga_ball_line", 20.0),
+                                           ("yoga_ball_circle", 30.0)])
+def test_inflated_yoga_ball(name, duration, estimation):
+    """Issue 20: the 65 cm, 1 kg inflated ball held 30 s, the line 20 s
+    and the circle 30 s, position RMSE <= 0.10 m, with the true state and
+    with the estimator (the default seed)."""
+    s = run(name, duration, f"estimation.kind={estimation}").summary
+    assert s["on_ball"], (s["fall_time_s"], s["fall_reason"])
+    assert s["ball_position_rmse_m"] <= 0.10
+
+
+@pytest.mark.parametrize("overrides", [
+    (), ("reference.kind=line", "reference.speed=0.2")])
+def test_deformable_yoga_ball(overrides):
+    """Issue 20: the FEM ball's hold and line, 10 s each, on the ball."""
+    s = run("yoga_ball_deformable", 10.0, *overrides).summary
+    assert s["on_ball"], (s["fall_time_s"], s["fall_reason"])
+    print(f"\nreal-time factor {s['real_time_factor']:.2f}")
