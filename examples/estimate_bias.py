@@ -19,6 +19,7 @@ from drake_ballbot.control.robot_model import (
     quaternion_to_rotation,
 )
 from drake_ballbot.logs import quiet_drake_logs
+from drake_ballbot.metrics import trunk_kinematics
 from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 from drake_ballbot.simulation import simulate
 
@@ -26,13 +27,10 @@ from drake_ballbot.simulation import simulate
 def in_heading_frame(vectors_W, robot_states):
     """Horizontal vectors (n x 2, W) along the trunk's heading and to its
     left (n x 2)."""
-    out = np.empty_like(vectors_W)
-    for k, (v, x) in enumerate(zip(vectors_W, robot_states)):
-        R_WB = quaternion_to_rotation(x[:4])
-        yaw = np.arctan2(R_WB[1, 0], R_WB[0, 0])
-        c, s = np.cos(yaw), np.sin(yaw)
-        out[k] = [c * v[0] + s * v[1], c * v[1] - s * v[0]]
-    return out
+    yaw = trunk_kinematics(robot_states)["rpy"][:, 2]
+    c, s = np.cos(yaw), np.sin(yaw)
+    x, y = vectors_W[:, 0], vectors_W[:, 1]
+    return np.column_stack([c * x + s * y, c * y - s * x])
 
 
 def com_ball_offset(robot_states, ball_states, p_BCm):

@@ -208,14 +208,16 @@ def test_the_path_integral_turns_with_the_heading_and_does_not_wind_up():
     correction reaches MAX_INTEGRAL_CORRECTION; zero without the gain."""
     ki, dt = 0.2, 0.5
     along, across = kernels.path_integral(np.zeros(2), dt, -0.1, 0.0,
-                                          np.pi / 2, ki)
+                                          np.cos(np.pi / 2),
+                                          np.sin(np.pi / 2), ki)
     assert (along, across) == pytest.approx((0.0, 0.05), abs=1e-15)
     far = kernels.INTEGRATION_BAND * 1.01
     assert kernels.path_integral(np.array([0.01, 0.02]), dt, far, 0.0,
-                                 0.3, ki) == pytest.approx((0.01, 0.02))
+                                 np.cos(0.3), np.sin(0.3),
+                                 ki) == pytest.approx((0.01, 0.02))
     bound = kernels.MAX_INTEGRAL_CORRECTION / ki
     held = kernels.path_integral(np.array([bound, 0.0]), dt, 0.1, 0.0,
-                                 0.0, ki)
+                                 1.0, 0.0, ki)
     assert held == pytest.approx((bound, 0.0))
-    assert kernels.path_integral(np.ones(2), dt, 0.1, 0.1, 0.0,
+    assert kernels.path_integral(np.ones(2), dt, 0.1, 0.1, 1.0, 0.0,
                                  0.0) == (0.0, 0.0)

@@ -85,18 +85,18 @@ def bounded(x, y, limit):
     return x, y
 
 
-@jit.kernel(jit.F8_1D, jit.F8, jit.F8, jit.F8, jit.F8, jit.F8)
-def path_integral(integral, dt, e_x, e_y, heading, ki):
+@jit.kernel(jit.F8_1D, jit.F8, jit.F8, jit.F8, jit.F8, jit.F8, jit.F8)
+def path_integral(integral, dt, e_x, e_y, c, s, ki):
     """The ball's position error (W) integrated over dt in the path's
-    frame (along its heading and across it): a bias that turns with the
-    robot, as on a circle, stays put there.  Held while the error is
-    beyond INTEGRATION_BAND and where its correction ki |I| reaches
-    MAX_INTEGRAL_CORRECTION (no wind-up); zero when ki is."""
+    frame (along its heading, at cos c and sin s, and across it): a bias
+    that turns with the robot, as on a circle, stays put there.  Held
+    while the error is beyond INTEGRATION_BAND and where its correction
+    ki |I| reaches MAX_INTEGRAL_CORRECTION (no wind-up); zero when ki
+    is."""
     if ki <= 0:
         return 0.0, 0.0
     if e_x * e_x + e_y * e_y > INTEGRATION_BAND * INTEGRATION_BAND:
         dt = 0.0
-    c, s = math.cos(heading), math.sin(heading)
     ix = integral[0] + dt * (c * e_x + s * e_y)
     iy = integral[1] + dt * (c * e_y - s * e_x)
     return bounded(ix, iy, MAX_INTEGRAL_CORRECTION / ki)
@@ -154,11 +154,12 @@ def reference_tick(t, step, xy, integral, x_robot, x_ball, kind,
     lean_error_x = (cm_x - px_b) - S[LEAN_FEEDFORWARD] * lean_x
     lean_error_y = (cm_y - py_b) - S[LEAN_FEEDFORWARD] * lean_y
     # v_r_ref = v_b_ref + sat(path feedback) - kp_v (d - lean) - kd_v v_rel.
-    ix, iy = path_integral(integral, step * ease, e_px, e_py, point[4],
+    # The path's heading, for its frame here and the trunk's lean below.
+    c, s = math.cos(point[4]), math.sin(point[4])
+    ix, iy = path_integral(integral, step * ease, e_px, e_py, c, s,
                            S[KI_PATH])
     out[24], out[25] = ix, iy
     # Its correction back in W.
-    c, s = math.cos(point[4]), math.sin(point[4])
     cx, cy = bounded(
         ease * (S[KP_PATH] * e_px + S[KD_PATH] * e_vx)
         + S[KI_PATH] * (c * ix - s * iy),
@@ -205,7 +206,7 @@ def reference_tick(t, step, xy, integral, x_robot, x_ball, kind,
         # feed-forward).
         tilt_x = S[LEAN_FEEDFORWARD] * lean_x
         tilt_y = S[LEAN_FEEDFORWARD] * lean_y
-        c, s, h = math.cos(point[4]), math.sin(point[4]), S[TILT_HEIGHT]
+        h = S[TILT_HEIGHT]
         forward, left = c * tilt_x + s * tilt_y, c * tilt_y - s * tilt_x
         out[_PITCH] = math.atan2(forward, h)
         out[_ROLL] = -math.atan2(left, math.hypot(forward, h))

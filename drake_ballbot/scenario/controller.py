@@ -392,7 +392,8 @@ SMALL_INFLATED_BALL_DEFAULTS = {
 # the ball's position error in the path's frame (reference.gains.ki_path,
 # ball_reference_kernels.path_integral): with the estimator the ball ran
 # 6-10 cm outside the circle, the estimated offset of the centre of mass
-# from the ball some 3-5 mm off in the trunk's frame; the circle's 30 s
+# from the ball 3.5-6.5 mm back and up to 4.2 mm sideways in the trunk's
+# frame (examples/estimate_bias.py); the circle's 30 s
 # RMSE went from 0.079-0.105 m (9 of 10 seeds held) to 0.032-0.053 m
 # (10 of 10), the true state's from 0.022 to 0.017 m (docs/limits.md).
 PROPOSED_SMALL_INFLATED_BALL_DEFAULTS = {
