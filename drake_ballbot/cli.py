@@ -111,7 +111,9 @@ def _run(args):
 
     # Imported here: `ballbot list` and bad input need none of it.
     from drake_ballbot.outputs import write_outputs
-    from drake_ballbot.simulation import make_meshcat, simulate
+    from drake_ballbot.simulation import check_parts, make_meshcat, simulate
+
+    check_parts(scenario)   # before the progress bar: bad input, exit 2
 
     meshcat = None
     if args.meshcat or scenario.output.replay:

@@ -114,6 +114,20 @@ def ball_parameters(scenario):
         centre_height=centre_height, foothold_scale=foothold_scale)
 
 
+def check_parts(scenario):
+    """Raises ScenarioError when the scenario's `controller.add` or
+    `controller.ablate` asks for a part that cannot act there
+    (control/controller.py, check_requested_parts)."""
+    from drake_ballbot.control.controller import (
+        check_requested_parts,
+        controller_parts,
+    )
+    if scenario.controller.kind == "stand":
+        return
+    check_requested_parts(scenario, ball_parameters(scenario),
+                          controller_parts(scenario))
+
+
 def _set_joint_pd(plant, robot_instance, kp, kd):
     names = [f"{leg}_{joint}" for leg in robot.LEGS for joint in robot.JOINTS]
     for k, name in enumerate(names):

@@ -53,6 +53,9 @@ BAD_INPUT = [
     ([], ["command"]),
     (["run", BALL, "--set", "reference.lean=sideways"],
      ["reference.lean", "sideways", "com", "trunk"]),
+    # A part that cannot act where it is asked for (test_part_switches.py).
+    (["run", BALL, "--set", "controller.add=[ball_task]"],
+     ["controller.add", "ball_task", "changes nothing", "rolling_contact"]),
 ]
 IDS = [" ".join(a[1:] if len(a) > 1 else a).replace(str(DIAGRAMS) + "/", "")
        for a, _ in BAD_INPUT]

@@ -327,14 +327,17 @@ def test_ball_torque_map_is_the_cross_product():
                                atol=1e-12)
 
 
-def _rmpc_on_a_sphere(config, tau_ref, f_ref=(0.0, 0.0, 0.0)):
+def _rmpc_on_a_sphere(config, tau_ref, f_ref=(0.0, 0.0, 0.0),
+                      horizontal_force_weight=True, use_force_reference=True):
     """First-step ball torque (xy) and total force of the R-MPC's plan for
     a robot standing on a 1 m ball with the diagonal pair FR, HL in stance
     over the whole horizon, driven through the system's ports."""
     N = config.horizon
     # The paper's ball: 2 kg, 1 m, solid: rho = m R + I / R = 2.8 kg m.
     system = ConvexMpc(config, ball_radius=1.0, ball_rolling_inertia=2.8,
-                       use_force_reference=True, track_ball_torque=True)
+                       use_force_reference=use_force_reference,
+                       horizontal_force_weight=horizontal_force_weight,
+                       track_ball_torque=True)
     context = system.CreateDefaultContext()
     x = _standing_robot_state()
     state = RobotState.from_vector(x)
@@ -373,13 +376,35 @@ def test_rmpc_follows_the_ball_torque_reference(config, axis):
 
 
 def test_rmpc_follows_the_force_reference(config):
-    config = dc.replace(config, mu=0.9, force_reference_weight=1e-3,
+    config = dc.replace(config, mu=0.9, horizontal_force_weight=1e-3,
                         torque_weight=0.0)
     _, base = _rmpc_on_a_sphere(config, [0.0, 0.0, 0.0])
     _, pushed = _rmpc_on_a_sphere(config, [0.0, 0.0, 0.0],
                                   f_ref=[4.0, -2.0, 0.0])
     moved = pushed[:2] - base[:2]
     assert moved @ np.array([4.0, -2.0]) > 0.5 * 20.0
+    # With R = alpha I alone (MIT's 4e-5) the reference still pulls, far
+    # less.
+    _, alone = _rmpc_on_a_sphere(config, [0.0, 0.0, 0.0],
+                                 f_ref=[4.0, -2.0, 0.0],
+                                 horizontal_force_weight=False)
+    _, alone_base = _rmpc_on_a_sphere(config, [0.0, 0.0, 0.0],
+                                      horizontal_force_weight=False)
+    pull = (alone[:2] - alone_base[:2]) @ np.array([4.0, -2.0])
+    assert 0.0 < pull < moved @ np.array([4.0, -2.0])
+
+
+def test_the_horizontal_weight_alone_pulls_horizontal_forces_to_zero(config):
+    # Without the force reference, the extra weight is about zero: a plan
+    # asked for a ball torque (which takes horizontal forces) plans
+    # smaller horizontal forces with it than without.
+    config = dc.replace(config, mu=0.9, horizontal_force_weight=3e-2)
+    torque = [0.0, 3.0, 0.0]
+    _, weighted = _rmpc_on_a_sphere(config, torque,
+                                    use_force_reference=False)
+    _, free = _rmpc_on_a_sphere(config, torque, use_force_reference=False,
+                                horizontal_force_weight=False)
+    assert np.linalg.norm(weighted[:2]) < np.linalg.norm(free[:2])
 
 
 # --------------------------------------------------------------------------

@@ -152,7 +152,8 @@ BAD_OVERRIDES = [
     (["controller.ablate=[foot_placement,wings]"],
      ["controller.ablate[1]", "wings", "equivalent_mass", "force_reference",
       "torque_tracking", "foot_placement", "rolling_contact", "force_split",
-      "ball_task", "wbic_mode_switch", "rolling_lever_arms",
+      "ball_task", "zero_torque_projection", "ball_bias",
+      "horizontal_force_weight", "stance_damping", "rolling_lever_arms",
       "surface_raibert", "landing_velocity", "lean_feedforward",
       "relative_damping", "rocking_schedule", "acceleration_feedforward",
       "weight_torque", "moving_support"]),
@@ -187,14 +188,14 @@ def test_every_ablation_is_accepted_and_switches_its_part_off():
 
 
 def test_the_parts_off_by_default_are_the_ones_the_monte_carlo_cleared():
-    # docs/results.md "Which parts are on": the paired Monte Carlo found
-    # these seven to change nothing or to harm; `add` restores each.
+    # docs/results.md "Which parts are on": the parts the proposed
+    # controller leaves off; `add` restores each.
     from drake_ballbot.control.controller import controller_parts
     from drake_ballbot.scenario import DEFAULT_PARTS, PART_NAMES
     off = set(PART_NAMES) - set(DEFAULT_PARTS)
-    assert off == {"equivalent_mass", "force_reference", "foot_placement",
-                   "rolling_contact", "ball_task", "rolling_lever_arms",
-                   "weight_torque"}
+    assert off == {"force_reference", "horizontal_force_weight",
+                   "foot_placement", "stance_damping", "rolling_contact",
+                   "ball_task", "rolling_lever_arms", "weight_torque"}
     for part in off:
         parts = controller_parts(load_scenario(
             BALL_FILE, [f"controller.add=[{part}]"]))
@@ -216,22 +217,20 @@ def test_a_tilting_trunk_gets_the_rolling_lever_arms():
 
 def test_each_kind_has_its_parts_and_add_switches_one_on():
     from drake_ballbot.control.controller import controller_parts
-    from drake_ballbot.scenario import PAPER_PARTS, REFERENCE_PARTS
+    from drake_ballbot.scenario import PAPER_PARTS
+    paper_set = {"equivalent_mass", "force_reference", "foot_placement",
+                 "stance_damping"}
     paper = controller_parts(load_scenario(BALL_FILE,
                                            ["controller.kind=paper"]))
-    assert {name for name, on in paper.items() if on} == {
-        "equivalent_mass", "force_reference", "foot_placement"}
-    assert set(PAPER_PARTS) == {"equivalent_mass", "force_reference",
-                                "foot_placement"}
+    assert {name for name, on in paper.items() if on} == paper_set
+    assert set(PAPER_PARTS) == paper_set
     baseline = controller_parts(load_scenario(
         BALL_FILE, ["controller.kind=baseline"]))
-    assert {name for name, on in baseline.items() if on} == set(
-        REFERENCE_PARTS) - {"weight_torque"}
-    assert baseline["lean_feedforward"] and baseline["relative_damping"]
+    assert {name for name, on in baseline.items() if on} == {
+        "lean_feedforward", "relative_damping", "rocking_schedule"}
     plus = controller_parts(load_scenario(BALL_FILE, [
         "controller.kind=paper", "controller.add=[moving_support]"]))
-    assert {name for name, on in plus.items() if on} == {
-        "equivalent_mass", "force_reference", "foot_placement",
+    assert {name for name, on in plus.items() if on} == paper_set | {
         "rolling_lever_arms", "surface_raibert", "landing_velocity"}
     flat = controller_parts(load_scenario(FLAT_FILE))
     assert not any(flat.values())

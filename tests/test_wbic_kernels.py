@@ -235,8 +235,10 @@ def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
     wbic.py's docstring, level by level: (J, b) of each level, the contact
     level as P J_c and -P a_c with rolling_contact (P from the numpy
     model).  parts: (equivalent_mass, rolling_contact, force_split,
-    ball_task)."""
-    rolling, with_ball_task = parts[1], parts[3]
+    ball_task, zero_torque_projection, ball_bias), wbic_task_kernels'
+    BALL_PARTS.  The a_c returned is the ball's reaction's velocity term:
+    a_c less the ball's bias with ball_bias, zero without."""
+    rolling, with_ball_task, with_bias = parts[1], parts[3], parts[5]
     plant, context = model.plant, model.context
     plant.SetPositionsAndVelocities(context, x)
     J_feet = np.array([model.foot_jacobian(i) for i in range(4)])
@@ -282,23 +284,31 @@ def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
         levels.append((coupling.J_b_pinv @ J_c,
                        coupling.ball_acceleration(f_mpc)
                        - coupling.J_b_pinv @ a_c))
-    return levels, J_c, a_c, coupling, p_WF
+    a_reaction = a_c if coupling is not None and with_bias else 0 * a_c
+    return levels, J_c, a_reaction, coupling, p_WF
 
 
-ALL_PARTS, NO_PARTS = (True,) * 4, (False,) * 4
+ALL_PARTS, NO_PARTS = (True,) * 6, (False,) * 6
+
+
+def _parts(mass=False, rolling=False, split=False, task=False,
+           projection=False, bias=False):
+    return (mass, rolling, split, task, projection, bias)
 
 
 @pytest.mark.parametrize("contact, with_ball, parts", [
     ([1, 1, 1, 1], False, NO_PARTS), ([1, 0, 0, 1], False, NO_PARTS),
     ([0, 0, 0, 0], False, NO_PARTS), ([1, 0, 0, 1], True, ALL_PARTS),
-    ([1, 1, 1, 1], True, (True, True, True, False)),
+    ([1, 1, 1, 1], True, _parts(True, True, True, False, True, True)),
     ([0, 1, 0, 0], True, ALL_PARTS), ([0, 0, 0, 0], True, ALL_PARTS),
     ([1, 0, 0, 1], True, NO_PARTS),
     # The paper's WBIC: A~ and no other change.
-    ([1, 0, 0, 1], True, (True, False, False, False)),
-    ([1, 1, 1, 1], True, (False, True, False, False)),
-    ([0, 1, 1, 0], True, (False, False, True, False)),
-    ([1, 1, 0, 1], True, (False, False, False, True))])
+    ([1, 0, 0, 1], True, _parts(mass=True)),
+    ([1, 1, 1, 1], True, _parts(rolling=True)),
+    ([0, 1, 1, 0], True, _parts(mass=True, split=True)),
+    ([1, 1, 0, 1], True, _parts(task=True)),
+    ([1, 0, 1, 1], True, _parts(projection=True)),
+    ([1, 1, 1, 0], True, _parts(mass=True, bias=True))])
 def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
                                                 parts):
     rng = np.random.default_rng(20 + sum(contact) + 5 * with_ball)
@@ -349,8 +359,11 @@ def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
     np.testing.assert_array_equal(f_mpc, forces.reshape(4, 3)[stance].ravel())
     assert with_mass == (coupling is not None and parts[0])
     assert with_split == (coupling is not None and parts[2])
-    if coupling is not None:
+    if coupling is not None and parts[4]:
         np.testing.assert_allclose(P, coupling.P, atol=1e-12)
+    else:
+        np.testing.assert_array_equal(P, np.eye(P.shape[0]))
+    if coupling is not None:
         np.testing.assert_allclose(K, coupling.K, rtol=1e-9, atol=1e-9)
     if ball is not None:
         n = p_WF[stance] - ball[4:7]
@@ -363,3 +376,41 @@ def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
     np.testing.assert_allclose(
         targets, wk.joint_targets(x, reference, swing, contact, p_WF, v_WF),
         rtol=1e-12, atol=1e-12)
+
+
+# -- MIT's stance-leg Cartesian damping ---------------------------------------
+
+def test_stance_damping_is_mits_cartesian_damping_in_the_body_frame(model):
+    # LocomotionControlStep: tau_leg += J_leg^T Kd (v_des,leg - v_leg), in
+    # the leg's (body) frame, v_des,leg = R_WB^T (0 - v_B), v_leg = J_leg
+    # qd_leg; written here from Drake's foot Jacobian in the body frame.
+    from drake_ballbot.control import wbic_kernels as wkern
+    rng = np.random.default_rng(71)
+    x = _random_state(rng)
+    contact = np.array([1.0, 0.0, 1.0, 1.0])
+    kd = 7.0
+    tau = rng.normal(scale=2.0, size=12)
+    limits = np.full(12, 1e3)
+    _, _, J_feet, _, _, _ = wk.tick_kinematics(
+        x, np.zeros(12), np.zeros(36), contact)
+    out = wkern.add_stance_damping(x, contact, J_feet, kd, tau, limits)
+    plant, context = model.plant, model.context
+    plant.SetPositionsAndVelocities(context, x)
+    R_WB = RotationMatrix(Quaternion(x[0:4] / np.linalg.norm(x[0:4])))
+    expected = tau.copy()
+    for leg in np.flatnonzero(contact):
+        J_W = model.foot_jacobian(leg)
+        joints = slice(6 + 3 * leg, 9 + 3 * leg)
+        J_leg_B = R_WB.inverse().matrix() @ J_W[:, joints]
+        v_leg = J_leg_B @ x[19:][joints]
+        v_des = R_WB.inverse().matrix() @ (-x[22:25])
+        expected[3 * leg:3 * leg + 3] += J_leg_B.T @ (kd * (v_des - v_leg))
+    np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-9)
+    # The swing leg is untouched; no damping adds nothing; the limits clip.
+    np.testing.assert_array_equal(out[3:6], tau[3:6])
+    np.testing.assert_array_equal(
+        wkern.add_stance_damping(x, contact, J_feet, 0.0, tau, limits), tau)
+    tight = np.full(12, 0.5)
+    clipped = wkern.add_stance_damping(x, contact, J_feet, kd, tau, tight)
+    np.testing.assert_allclose(clipped, np.clip(expected, -0.5, 0.5),
+                               atol=1e-12)

@@ -133,42 +133,48 @@ def test_a_matrix_that_is_not_positive_definite_gives_nan():
     assert np.isnan(wp.hierarchical_accelerations(A, J, b, levels)).all()
 
 
-def _qp_inputs(rng, n, coupled):
+def _qp_inputs(rng, n, coupled, projected=None):
+    """The relaxation's inputs; P the ball's projector when coupled or
+    `projected` (the zero-torque projection without the split), else the
+    identity; K the ball's reaction when coupled."""
+    projected = coupled if projected is None else projected
     A = _spd(rng, NV)
     nle = rng.normal(size=NV)
     qdd = rng.normal(size=NV)
     J_c = rng.normal(size=(3 * n, NV))
     a_c = rng.normal(size=3 * n)
-    P = K = np.zeros((3 * n, 3 * n))
-    if coupled:
+    P, K = np.eye(3 * n), np.zeros((3 * n, 3 * n))
+    if coupled or projected:
         ball = ball_model.BallParameters(radius=0.3, mass=2.0, inertia=0.1)
         p_WF = ball_model.drop_onto_sphere(
             rng.uniform(-0.2, 0.2, size=(n, 3)), np.zeros(3), ball.radius)
         coupling = ball_model.BallCoupling.compute(
             ball, np.zeros(3), np.zeros(3), np.zeros(3), p_WF,
             np.zeros((n, 3)))
-        P, K = coupling.P, coupling.K
+        P = coupling.P if projected else P
+        K = coupling.K if coupled else K
     normals = rng.normal(size=(n, 3)) + [0.0, 0.0, 3.0]
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     f_mpc = rng.normal(scale=10.0, size=3 * n)
     return A, nle, qdd, J_c, a_c, P, K, f_mpc, normals
 
 
-@pytest.mark.parametrize("n, coupled", [(4, False), (2, False), (1, True),
-                                        (3, True)])
-def test_force_qp_is_the_relaxation_it_describes(n, coupled):
+@pytest.mark.parametrize("n, coupled, projected", [
+    (4, False, False), (2, False, False), (3, False, True), (1, True, True),
+    (3, True, True), (2, True, False)])
+def test_force_qp_is_the_relaxation_it_describes(n, coupled, projected):
     rng = np.random.default_rng(33 + n)
-    A, nle, qdd, J_c, a_c, P, K, f_mpc, normals = _qp_inputs(rng, n,
-                                                             coupled)
+    A, nle, qdd, J_c, a_c, P, K, f_mpc, normals = _qp_inputs(
+        rng, n, coupled, projected)
     mu, f_max, w_fb, w_rf = 0.5, 200.0, 1.5, 0.7
     H, g, E, e, C, c, f0, F = wq.force_qp(A, nle, qdd, J_c, a_c, P, K,
                                           coupled, f_mpc, normals, mu,
                                           f_max, w_fb, w_rf)
-    # The forces as a function of z: f_mpc + d_f, or on the ball
-    # P (f_mpc + d_f) - K a_F(qdd + [d_fb; 0]).
+    # The forces as a function of z: P (f_mpc + d_f), and with the split
+    # less K a_F(qdd + [d_fb; 0]).
     def forces(z):
         if not coupled:
-            return f_mpc + z[6:]
+            return P @ (f_mpc + z[6:])
         qdd_z = qdd.copy()
         qdd_z[:6] += z[:6]
         return P @ (f_mpc + z[6:]) - K @ (J_c @ qdd_z + a_c)

@@ -16,6 +16,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_ballbot.control.ball_reference import (
+    PAPER_BALL_ROLLING_INERTIA,
     BallReference,
     rolling_inertia,
 )
@@ -30,11 +31,12 @@ from drake_ballbot.control.wbic import Wbic
 from drake_ballbot.estimation.noise import stream_seed
 from drake_ballbot.jit import compile_kernels
 from drake_ballbot.scenario import (
+    BASELINE_PARTS,
     DEFAULT_PARTS,
     PAPER_PARTS,
     PART_GROUPS,
     PART_NAMES,
-    REFERENCE_PARTS,
+    ScenarioError,
     expand_parts,
     waypoints_path,
 )
@@ -121,18 +123,30 @@ def _make_reference(scenario, ball, parts):
 
 def controller_parts(scenario):
     """{part: on} for every name of PART_NAMES.  On the ball: the kind's
-    parts (proposed: DEFAULT_PARTS; paper: PAPER_PARTS; baseline: the
-    REFERENCE_PARTS among DEFAULT_PARTS, the ball-tracking reference the
-    paper gives both controllers; the proposed one with `reference.lean:
-    trunk` also rolling_lever_arms), with
-    `controller.moving_support` (when set) forcing its three parts, plus
-    `controller.add`, less `controller.ablate`.  On flat ground: none."""
+    parts (proposed: DEFAULT_PARTS; paper: PAPER_PARTS; baseline:
+    BASELINE_PARTS, the ball-tracking reference the paper gives both
+    controllers; the proposed one with `reference.lean: trunk` also
+    rolling_lever_arms), with `controller.moving_support` (when set)
+    forcing its three parts, plus `controller.add`, less
+    `controller.ablate`.  On flat ground: none."""
     c = scenario.controller
     if scenario.ball is None:
         return dict.fromkeys(PART_NAMES, False)
-    kind_parts = {"proposed": DEFAULT_PARTS, "paper": PAPER_PARTS}.get(
-        c.kind, tuple(p for p in REFERENCE_PARTS if p in DEFAULT_PARTS))
-    parts = {name: name in kind_parts for name in PART_NAMES}
+    parts = kind_parts(scenario)
+    for name in expand_parts(c.add):
+        parts[name] = True
+    for name in expand_parts(c.ablate):
+        parts[name] = False
+    return parts
+
+
+def kind_parts(scenario):
+    """{part: on} of the scenario's controller kind on the ball, before
+    `controller.add` and `controller.ablate`."""
+    c = scenario.controller
+    kind_set = {"proposed": DEFAULT_PARTS, "paper": PAPER_PARTS}.get(
+        c.kind, BASELINE_PARTS)
+    parts = {name: name in kind_set for name in PART_NAMES}
     if c.kind == "proposed" and scenario.reference.lean == "trunk":
         # A tilting trunk needs the loaded feet carried by the rolling ball
         # over the MPC's horizon: without it the circle falls at 1.56 s
@@ -141,23 +155,120 @@ def controller_parts(scenario):
     if c.moving_support is not None:
         for name in PART_GROUPS["moving_support"]:
             parts[name] = c.moving_support
-    for name in expand_parts(c.add):
-        parts[name] = True
-    for name in expand_parts(c.ablate):
-        parts[name] = False
     return parts
 
 
-def planned_ball_contact(wbic_config, ball, parts):
+# The parts a part works through: without one of them it changes nothing.
+NEEDS = {
+    "force_split": (("equivalent_mass",), "it carries A~'s reaction in the "
+                    "forces"),
+    "ball_bias": (("equivalent_mass",), "it is a term of A~'s reaction"),
+    "ball_task": (("rolling_contact",), "it is the last task, and stance "
+                  "feet pinned in world leave it no freedom"),
+}
+# Parts that act through what they feed: one of these must be on.
+FEEDS = {
+    "weight_torque": (("torque_tracking", "foot_placement"),
+                      "it adds to tau_b_ref"),
+    "acceleration_feedforward": (("force_reference", "torque_tracking",
+                                  "foot_placement"),
+                                 "it adds to f_ref and tau_b_ref"),
+}
+# Paths whose point never accelerates.
+STILL_PATHS = ("hold", "turn")
+
+
+def idle_parts(scenario, ball, parts):
+    """{part: why} for each part that is on in `parts` but cannot change
+    anything in this scenario: a part it works through is off, the number
+    it scales is zero, the path never accelerates, or this ball leaves it
+    nothing to do.  (A part that can act may still change little: that is
+    for a run to show.)"""
+    c, r = scenario.controller, scenario.reference
+    why = {}
+
+    def idle(name, reason):
+        if parts.get(name):
+            why.setdefault(name, reason)
+
+    for name, (needed, what) in NEEDS.items():
+        missing = [n for n in needed if not parts[n]]
+        if missing:
+            idle(name, f"{what}: needs {' and '.join(missing)}")
+    for name, (fed, what) in FEEDS.items():
+        if not any(parts[n] for n in fed):
+            idle(name, f"{what}, which only {', '.join(fed)} use (all off)")
+    if ball is not None and not planned_ball_contact(c.wbic, ball, parts):
+        idle("ball_task", "this ball's WBIC mode is reaction "
+             "(controller.wbic.ball_contact, or the mode switch on a ball "
+             "lighter than controller.wbic.planned_min_effective_mass)")
+    if c.mpc.horizontal_force_weight == 0:
+        idle("horizontal_force_weight",
+             "controller.mpc.horizontal_force_weight is 0")
+    if c.wbic.stance_damping == 0:
+        idle("stance_damping", "controller.wbic.stance_damping is 0")
+    if c.mpc.torque_weight == 0:
+        idle("torque_tracking", "controller.mpc.torque_weight is 0")
+    if r.kind in STILL_PATHS:
+        for name in ("lean_feedforward", "acceleration_feedforward"):
+            idle(name, f"a {r.kind} path never accelerates")
+    if r.gains.kd_velocity == 0:
+        for name in ("relative_damping", "rocking_schedule"):
+            idle(name, "reference.gains.kd_velocity is 0")
+    if (ball is not None and r.kd_velocity_schedule == "rocking"
+            and abs(rolling_inertia(ball) / PAPER_BALL_ROLLING_INERTIA - 1)
+            < 1e-9):
+        idle("rocking_schedule", "on a ball of the paper ball's rolling "
+             "inertia its factor is 1")
+    if r.kd_velocity_schedule == "constant":
+        idle("rocking_schedule", "reference.kd_velocity_schedule is constant")
+    return why
+
+
+def check_requested_parts(scenario, ball, parts):
+    """Raises ScenarioError when `controller.add` or `controller.ablate`
+    asks for a part that cannot act here, or leaves on a part that cannot
+    act without one it removed (a switch that would change nothing)."""
+    c = scenario.controller
+    if scenario.ball is None:
+        for key in ("add", "ablate"):
+            if getattr(c, key):
+                raise ScenarioError(
+                    f"{scenario.name}: controller.{key} = "
+                    f"{getattr(c, key)}: the parts act "
+                    "on the ball only; on flat ground none is on")
+        return
+    before = idle_parts(scenario, ball, kind_parts(scenario))
+    added = dict(kind_parts(scenario),
+                 **dict.fromkeys(expand_parts(c.add), True))
+    for key, base in (("add", parts), ("ablate", added)):
+        # An added part must act with everything else as it ends up; an
+        # ablated one must have acted before the ablations.
+        for name in expand_parts(getattr(c, key)):
+            trial = dict(base, **{name: True})
+            reason = idle_parts(scenario, ball, trial).get(name)
+            if reason:
+                verb = "adding" if key == "add" else "ablating"
+                raise ScenarioError(
+                    f"{scenario.name}: controller.{key}: {name}: {verb} it "
+                    "changes nothing "
+                    f"here: {reason}")
+    for name, reason in idle_parts(scenario, ball, parts).items():
+        if name not in before:
+            raise ScenarioError(
+                f"{scenario.name}: controller.ablate = {c.ablate}: leaves "
+                f"{name} on with "
+                f"nothing to do ({reason}); switch it off too")
+
+
+def planned_ball_contact(wbic_config, ball, parts=None):
     """Whether this ball's mode has the WBIC's ball task (which also needs
-    the `ball_task` part, Wbic): `controller.wbic.ball_contact`, auto: with
-    the `wbic_mode_switch` part, only on balls of effective mass m_b + I_b /
-    R^2 of at least planned_min_effective_mass; without it, on every
-    ball."""
+    the `ball_task` part, Wbic): `controller.wbic.ball_contact`; auto:
+    only on balls of effective mass m_b + I_b / R^2 of at least
+    planned_min_effective_mass."""
     if ball is None or wbic_config.ball_contact == "reaction":
         return False
-    if wbic_config.ball_contact == "planned" or not parts[
-            "wbic_mode_switch"]:
+    if wbic_config.ball_contact == "planned":
         return True
     effective_mass = ball.mass + ball.inertia / ball.radius**2
     return effective_mass >= wbic_config.planned_min_effective_mass
@@ -166,6 +277,7 @@ def planned_ball_contact(wbic_config, ball, parts):
 def _locomotion_controller(builder, scenario, ball, replace):
     c = scenario.controller
     on = controller_parts(scenario)
+    check_requested_parts(scenario, ball, on)
     mu = friction_coefficient(scenario)
     mpc_cfg = dc.replace(c.mpc, mu=mu)
     gait = Gait.named(c.gait, cycle=c.gait_cycle, start=c.gait_start)
@@ -178,6 +290,7 @@ def _locomotion_controller(builder, scenario, ball, replace):
             mpc_cfg, ball_radius=ball.radius if has_ball else None,
             ball_rolling_inertia=rolling_inertia(ball) if has_ball else None,
             use_force_reference=on["force_reference"],
+            horizontal_force_weight=on["horizontal_force_weight"],
             track_ball_torque=on["torque_tracking"],
             moving_support=on["rolling_lever_arms"],
             failure_rate=scenario.faults.mpc_failure_rate,

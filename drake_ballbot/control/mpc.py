@@ -105,7 +105,11 @@ class ConvexMpc(LeafSystem):
         contact_table (4 * horizon): the scheduled contacts over the horizon.
         footholds (12): each leg's next touch-down point (W).
         force_reference (3): total horizontal force reference f_ref on the
-            robot (R-MPC: `use_force_reference`; ignored otherwise).
+            robot (R-MPC: `use_force_reference`; ignored otherwise).  The
+            planned forces are weighted about it with R = alpha I
+            (config.force_weight) and, with `horizontal_force_weight`, an
+            extra config.horizontal_force_weight on their horizontal parts
+            (about zero without the force reference).
         ball_torque_reference (3): tau_b_ref on the ball about its ground
             point (R-MPC: `track_ball_torque`, with a ball whose rolling
             inertia is given; ignored otherwise).
@@ -127,8 +131,9 @@ class ConvexMpc(LeafSystem):
     """
 
     def __init__(self, config, *, ball_radius=None, ball_rolling_inertia=None,
-                 use_force_reference=False, track_ball_torque=False,
-                 moving_support=False, failure_rate=0.0, failure_seed=0):
+                 use_force_reference=False, horizontal_force_weight=False,
+                 track_ball_torque=False, moving_support=False,
+                 failure_rate=0.0, failure_seed=0):
         super().__init__()
         self._failure_rate = failure_rate
         self._failure_seed = failure_seed
@@ -146,6 +151,8 @@ class ConvexMpc(LeafSystem):
         self.evaluations, self.compute_seconds = 0, 0.0
         self.solve_seconds = 0.0   # the sum of diagnostics' solve_ms (s)
         self._use_force_reference = use_force_reference
+        self._horizontal_weight = (config.horizontal_force_weight
+                                   if horizontal_force_weight else 0.0)
         # A light ball turns fast under a small torque: the torque term is
         # weighted by rho / (m g), the square of the ball's time scale, so
         # that on it the plan stays free to move the ball under the robot.
@@ -215,8 +222,7 @@ class ConvexMpc(LeafSystem):
         plan, result = self.problem.solve(
             x0, x_ref, r, table, normals,
             force_reference=force_reference,
-            force_reference_weight=(cfg.force_reference_weight
-                                    if self._use_force_reference else 0.0),
+            force_reference_weight=self._horizontal_weight,
             ball_torque=ball_torque, initial_guess=guess)
         if plan is not None and self.injected_failure(solves):
             plan = None  # a fault: this solve counts as failed

@@ -156,6 +156,10 @@ class Wbic(LeafSystem):
                       for name in wbic_task_kernels.BALL_PARTS}
         self._ball_parts = np.array(
             [self.parts[name] for name in wbic_task_kernels.BALL_PARTS])
+        # MIT's stance-leg Cartesian damping (N s/m), part stance_damping.
+        self._stance_kd = (float(config.stance_damping)
+                           if bool((parts or {}).get("stance_damping"))
+                           else 0.0)
         self.model = RobotModel()
         self.evaluations, self.compute_seconds = 0, 0.0
         self._robot = self.DeclareVectorInputPort("robot_state",
@@ -237,7 +241,7 @@ class Wbic(LeafSystem):
         command, wbic_forces, status, qdd = wbic_kernels.wbic_tick(
             x, A, nle, contact, forces, reference, swing, ball, self._gains,
             self._ball_parameters, self.ball is not None, self._ball_parts,
-            *relaxation, EFFORT_LIMITS)
+            *relaxation, EFFORT_LIMITS, self._stance_kd)
         if status == wbic_kernels.SOLVED:
             return command, wbic_forces, False
         # The tick's task stack again, for the rare cases.
@@ -250,6 +254,8 @@ class Wbic(LeafSystem):
             self._ball_parameters, self.ball is not None, self._ball_parts,
             p_WF, v_WF, J_feet, Jdv_feet, e_R)
         A_task = wbic_priority_kernels.task_mass(A, J_c, K, with_mass)
+        nle = wbic_kernels.dynamics_bias(nle, J_c, K, a_c, with_mass,
+                                         with_split)
         A = wbic_kernels.dynamics_mass(A, A_task, with_mass, with_split)
         if status == wbic_kernels.DEGENERATE:
             # A degenerate level: the pass level by level, then the QP at
@@ -261,6 +267,9 @@ class Wbic(LeafSystem):
                     A, nle, contact, qdd, J_c, a_c, P, K, with_split, f_mpc,
                     normals, *relaxation, EFFORT_LIMITS))
             if not bound_violated:
+                command[:12] = wbic_kernels.add_stance_damping(
+                    x, contact, J_feet, self._stance_kd, command[:12],
+                    EFFORT_LIMITS)
                 return command, wbic_forces, False
         # A bound is violated at the equality-only optimum (or that was
         # singular): the full QP.
@@ -274,4 +283,6 @@ class Wbic(LeafSystem):
             return command, wbic_forces, True
         command[:12], wbic_forces = wbic_qp_kernels.relaxed_command(
             A, nle, contact, qdd, J_c, f0, F, z, EFFORT_LIMITS)
+        command[:12] = wbic_kernels.add_stance_damping(
+            x, contact, J_feet, self._stance_kd, command[:12], EFFORT_LIMITS)
         return command, wbic_forces, True

@@ -112,9 +112,13 @@ def force_qp(A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals, mu,
     """The relaxation QP  min 1/2 z'Hz + g'z  s.t.  E z = e,  C z >= c,
     with the stance forces f(z) = f0 + F z (n_c >= 1 stance feet):
 
-        flat:      f0 = f_mpc,                   F = [0, I]
-        the ball:  f0 = P f_mpc - K a_F,         F = [-K J_fb, P],
-                   a_F = J_c qdd + a_c (a_c = Jdot_c v - Jdot_b w_b);
+        A in the dynamics (A~ or flat ground):
+                   f0 = P f_mpc,                 F = [0, P]
+        the split: f0 = P f_mpc - K a_F,         F = [-K J_fb, P],
+                   a_F = J_c qdd + a_c (a_c = Jdot_c v - Jdot_b w_b, or
+                   zero without the ball's bias term);
+        P the projector onto zero torque about the ball's ground point, or
+        the identity;
         E z = e:   A_fb (qdd + [d_fb; 0]) + nle_fb = J_fb^T f(z);
         cost:      w_fb |d_fb|^2 + w_rf |f(z) - f_mpc|^2 (+ 1e-9 |z|^2);
         C z >= c:  friction_rows of each foot on f(z).
@@ -132,9 +136,8 @@ def force_qp(A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals, mu,
         place(F, 0, 0, matmul(K, J_fb), -1.0)
         place(F, 0, 6, P, 1.0)
     else:
-        f0 = f_mpc.copy()
-        for i in range(n3):
-            F[i, 6 + i] = 1.0
+        f0 = matvec(P, f_mpc)
+        place(F, 0, 6, P, 1.0)
     E = -matmul(J_fb.T, F)
     e = matvec(J_fb.T, f0) - matvec(A[:6], qdd)
     for i in range(6):

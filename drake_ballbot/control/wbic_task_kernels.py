@@ -213,8 +213,9 @@ def ball_coupling(p_WF, v_WF, p_WC, v_WC, w_WC, radius, mass, inertia):
 
 # The ball variant's mechanisms, in the order of tick_tasks' ball_parts.
 BALL_PARTS = ("equivalent_mass", "rolling_contact", "force_split",
-              "ball_task")
-EQUIVALENT_MASS, ROLLING_CONTACT, FORCE_SPLIT, BALL_TASK = range(4)
+              "ball_task", "zero_torque_projection", "ball_bias")
+(EQUIVALENT_MASS, ROLLING_CONTACT, FORCE_SPLIT, BALL_TASK,
+ ZERO_TORQUE_PROJECTION, BALL_BIAS) = range(len(BALL_PARTS))
 
 
 @jit.kernel(jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
@@ -236,18 +237,24 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
         on_ball: the contact normals point away from the ball's centre
             (world z otherwise).
         ball_parts (BALL_PARTS): the ball variant's mechanisms, each on
-            its own: A~ as the projections' metric (equivalent_mass), the
-            contact task of the rolling ball (rolling_contact), the force
-            split (force_split), the last task turning the ball as the MPC
-            forces would (ball_task).
+            its own: A~ in place of A (equivalent_mass), the contact task
+            of the rolling ball (rolling_contact), the ball's reaction
+            carried in the forces rather than in A~ (force_split), the last
+            task turning the ball as the MPC forces would (ball_task), the
+            forces projected onto zero torque about the ball's ground point
+            (zero_torque_projection) and the velocity-product term of the
+            ball's reaction (ball_bias).
         p_WF ... e_R: the feet and the orientation error (tick_kinematics).
     Returns:
         J (m x 18), b (m), levels (sizes, highest priority first): the
             stacked tasks, J qdd = b at each level (wbic.py's docstring):
             contact, body orientation, body position, swing feet, ball.
-        J_c (3n x 18), a_c (3n): the stance feet's Jacobian and their bias
-            Jdot_c v, less Jdot_b w_b on the ball.
-        P, K (3n x 3n): the ball coupling (zeros when not computed);
+        J_c (3n x 18), a_c (3n): the stance feet's Jacobian and the
+            velocity-product term of the ball's reaction, Jdot_c v -
+            Jdot_b w_b (with ball_bias; zeros otherwise).
+        P (3n x 3n): the projector the forces pass through (onto
+            null(J_b^T) with zero_torque_projection, else the identity);
+            K (3n x 3n): the ball's reaction (zeros when not computed);
         with_mass, with_split: A~ and the force split are used.
         f_mpc (3n): the stance feet's MPC forces; normals (n x 3).
     """
@@ -292,14 +299,19 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
     with_rolling = on and ball_parts[ROLLING_CONTACT]
     with_split = on and ball_parts[FORCE_SPLIT]
     with_ball_task = on and ball_parts[BALL_TASK]
-    P = np.zeros((3 * n, 3 * n))
+    with_projection = on and ball_parts[ZERO_TORQUE_PROJECTION]
+    with_bias = on and ball_parts[BALL_BIAS]
+    P = np.eye(3 * n)
     K = np.zeros((3 * n, 3 * n))
     contact_J, contact_b = J_c, -a_c
     J_b, J_b_pinv, A_b = np.zeros((3 * n, 3)), np.zeros((3, 3 * n)), np.ones(3)
-    if with_mass or with_rolling or with_split or with_ball_task:
-        J_b, J_b_pinv, N, P, K, bias, A_b = ball_coupling(
+    if (with_mass or with_rolling or with_split or with_ball_task
+            or with_projection):
+        J_b, J_b_pinv, N, P_ball, K, bias, A_b = ball_coupling(
             p_c, v_c, ball[4:7], ball[10:13], ball[7:10],
             ball_parameters[0], ball_parameters[1], ball_parameters[2])
+        if with_projection:
+            P = P_ball
         # The feet's accelerations relative to the turning ball (the pinned
         # task keeps contact_b, taken before this).
         for i in range(3 * n):
@@ -351,5 +363,8 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
         for i in range(3):
             b[row + i] = -alpha_mpc[i] / A_b[i] - J_b_pinv_a_c[i]
         levels[-1] = 3
-    return (J, b, levels, J_c, a_c, P, K, with_mass, with_split, f_mpc,
-            normals)
+    # The ball's reaction -K (J_c qdd + a_c) keeps a_c only with ball_bias
+    # (the paper's A~ has no velocity-product term).
+    a_reaction = a_c if with_bias else np.zeros(3 * n)
+    return (J, b, levels, J_c, a_reaction, P, K, with_mass, with_split,
+            f_mpc, normals)

@@ -190,7 +190,7 @@ class Variant:
 ABLATION_ORDER = ("force_split", "relative_damping", "lean_feedforward",
                   "acceleration_feedforward", "rocking_schedule",
                   "surface_raibert", "torque_tracking", "landing_velocity",
-                  "wbic_mode_switch", "force_reference", "foot_placement",
+                  "force_reference", "foot_placement",
                   "equivalent_mass", "rolling_contact", "ball_task",
                   "rolling_lever_arms", "weight_torque")
 

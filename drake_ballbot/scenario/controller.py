@@ -29,8 +29,12 @@ class Part:
         where: module and function that implement it.
         removes: what switching it off takes away.
         default: on in the proposed controller unless the scenario says
-            otherwise; off where the paired Monte Carlo found that it does
-            nothing or harm (docs/results.md, "Which parts are on").
+            otherwise (docs/results.md, "Which parts are on").
+        shown_on: (scenario, overrides, seconds): where it acts, as the
+            switch test shows (tests/test_part_switches.py): switched from
+            the proposed controller of that scenario with those overrides
+            (added when off there, ablated when on), the state differs
+            within those seconds.
     """
     name: str
     in_paper: bool
@@ -38,6 +42,7 @@ class Part:
     where: str
     removes: str
     default: bool = True
+    shown_on: tuple = ("ball_circle", (), 1.0)
 
 
 # Every mechanism, one per switch (docs/design.md "Mechanisms").  The
@@ -47,31 +52,59 @@ class Part:
 # gives both controllers the same ball-tracking PD).
 PARTS = (
     Part("equivalent_mass", True, "wbic",
-         "wbic_priority_kernels.task_mass",
-         "A~ in the WBIC's projections (the robot's own A instead)",
-         default=False),
+         "wbic_kernels.dynamics_mass, wbic_priority_kernels.task_mass",
+         "A~ = A_r + J_r^T (J_b^T)^+ A_b J_b^+ J_r in place of the robot's "
+         "own A_r in the WBIC (its projections, floating-base equation and "
+         "torques): the ball's reaction to the stance feet's acceleration",
+         shown_on=("ball_circle",
+                   ("controller.ablate=[force_split,ball_bias]",), 1.0)),
     Part("force_reference", True, "mpc", "mpc_program.MpcProblem.solve",
-         "the ‖f − f_ref‖ term of the R-MPC",
+         "the R-MPC's force reference: ||f - f_ref||_R with f_ref from the "
+         "ball's PD (||f - m g||_R, horizontal part zero, instead)",
+         default=False,
+         shown_on=("ball_circle", (), 2.0)),
+    Part("horizontal_force_weight", False, "mpc",
+         "mpc_kernels.qp_data",
+         "the extra weight controller.mpc.horizontal_force_weight on the "
+         "planned forces' horizontal parts (about f_ref with "
+         "force_reference, about zero without; R = alpha I alone instead)",
          default=False),
     Part("foot_placement", True, "footholds", "footstep.foot_placement_qp",
          "the foot placement QP (the Raibert footholds alone)",
+         default=False),
+    Part("stance_damping", True, "wbic",
+         "wbic_kernels.stance_damping_torques",
+         "MIT's Cartesian damping of each stance foot toward rest in world "
+         "(controller.wbic.stance_damping N s/m, added to the WBIC's "
+         "torques)",
          default=False),
     Part("rolling_contact", False, "wbic", "wbic_task_kernels.tick_tasks",
          "stance feet as points of the rolling ball (pinned in world "
          "instead, as on flat ground)",
          default=False),
     Part("force_split", False, "wbic", "wbic_qp_kernels.force_qp",
-         "forces split into the part the ground takes through the ball and "
-         "the ball's reaction (f = f_mpc + d_f instead)"),
+         "the ball's reaction carried in the forces (f = f_mpc - K a_F, "
+         "the relaxation about the ground's share, A in the dynamics) "
+         "instead of in the mass matrix A~; needs equivalent_mass"),
+    Part("zero_torque_projection", False, "wbic", "wbic_qp_kernels.force_qp",
+         "the planned forces and their relaxation projected onto those "
+         "that put no torque on the ball about its ground point (P f "
+         "instead of f)"),
+    Part("ball_bias", False, "wbic", "wbic_task_kernels.tick_tasks",
+         "the velocity-product term of the ball's reaction, K (Jdot_c v - "
+         "Jdot_b w_b), beside A~'s (A~ alone, as the paper writes it); "
+         "needs equivalent_mass"),
     Part("ball_task", False, "wbic", "wbic_task_kernels.tick_tasks",
-         "the last task, the ball turning as the MPC's forces would turn it",
-         default=False),
-    Part("wbic_mode_switch", False, "wbic",
-         "controller.planned_ball_contact",
-         "the ball task only on balls of effective mass >= "
-         "planned_min_effective_mass (off: on every ball)"),
+         "the last task, the ball turning as the MPC's forces would turn "
+         "it (on the balls controller.wbic.ball_contact picks); needs "
+         "rolling_contact",
+         default=False,
+         shown_on=("ball_circle", ("controller.add=[rolling_contact]",),
+                   1.0)),
     Part("torque_tracking", False, "mpc", "mpc_program.MpcProblem.solve",
-         "the ball-torque term of the R-MPC"),
+         "the ball-torque term of the R-MPC",
+         shown_on=("ball_circle",
+                   ("controller.ablate=[acceleration_feedforward]",), 1.0)),
     Part("rolling_lever_arms", False, "mpc",
          "mpc_horizon_kernels.horizon_data",
          "loaded feet carried by the rolling ball over the MPC horizon "
@@ -88,7 +121,8 @@ PARTS = (
     Part("lean_feedforward", False, "reference",
          "ball_reference_kernels.reference_tick",
          "the lean for the path's acceleration in the robot's velocity "
-         "command (f_ref and tau_b_ref unchanged)"),
+         "command (f_ref and tau_b_ref unchanged)",
+         shown_on=("ball_circle", (), 2.0)),
     Part("relative_damping", False, "reference",
          "ball_reference_kernels.reference_tick",
          "damping of the robot-ball relative velocity (of the robot's own "
@@ -96,11 +130,13 @@ PARTS = (
     Part("rocking_schedule", False, "reference",
          "ball_reference.relative_damping_gain",
          "the damping gain in proportion to the ball's rocking frequency "
-         "(kd_velocity as it is instead)"),
+         "(kd_velocity as it is instead)",
+         shown_on=("ball_hold", ("ball.mass=0.5", "ball.radius=0.5"), 1.0)),
     Part("acceleration_feedforward", False, "reference",
          "ball_reference_kernels.reference_tick",
          "the path's acceleration in f_ref (M a) and tau_b_ref (rho a): the "
-         "paper's PD terms alone"),
+         "paper's PD terms alone",
+         shown_on=("ball_circle", (), 2.0)),
     Part("weight_torque", False, "reference",
          "ball_reference_kernels.reference_tick",
          "the robot's weight torque beyond the reference lean, "
@@ -112,6 +148,11 @@ PAPER_PARTS = tuple(part.name for part in PARTS if part.in_paper)
 DEFAULT_PARTS = tuple(part.name for part in PARTS if part.default)
 REFERENCE_PARTS = tuple(part.name for part in PARTS
                         if part.layer == "reference")
+# The baseline's: the ball-tracking reference the paper gives both
+# controllers, as the proposed controller's reference has it (its
+# acceleration feed-forward feeds f_ref and tau_b_ref, which the baseline's
+# MPC does not use).
+BASELINE_PARTS = ("lean_feedforward", "relative_damping", "rocking_schedule")
 # Names that stand for several parts (what `ablate` took before the parts
 # were split).
 PART_GROUPS = {"moving_support": ("rolling_lever_arms", "surface_raibert",
@@ -143,9 +184,10 @@ class MpcConfig:
         inertia: lumped body inertia diag in body axes (kg m^2).
         state_weights: Q for [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy,
             vz].
-        force_weight: alpha of R = alpha I on the forces.
-        force_reference_weight: extra weight of ||f - f_ref||^2 on the
-            horizontal forces, on the ball (proposed controller only).
+        force_weight: alpha of R = alpha I on the forces (MIT's 4e-5).
+        horizontal_force_weight: extra weight on the planned forces'
+            horizontal parts (about f_ref with the force reference, about
+            zero without), with the part horizontal_force_weight only.
         torque_weight: weight of the ball-torque tracking term, per unit of
             the ball's time scale: w_tau = torque_weight rho / (m g) on
             |tau_b - tau_b_ref|^2, rho = m_b R + I_b / R (proposed
@@ -162,7 +204,7 @@ class MpcConfig:
     state_weights: list[float] = dc.field(default_factory=lambda: [
         0.25, 0.25, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1])
     force_weight: float = 4e-5
-    force_reference_weight: float = 1e-3
+    horizontal_force_weight: float = 1e-3
     torque_weight: float = 9.5e-3
     eps_abs: float = 1e-4
     eps_rel: float = 1e-4
@@ -199,13 +241,17 @@ class WbicConfig:
             needs and flat ground tolerates).
         reaction_force_weight: Q of the reaction-force relaxation.
         f_max: normal-force bound in the QP (N).
-        ball_contact: how the proposed WBIC treats the ball under the
-            stance feet: planned (a last task turns the ball as the MPC's
-            forces would, so that their tangential parts are applied),
-            reaction (the ball's reaction follows from the body tasks), or
-            auto: planned on balls whose effective mass m_b + I_b / R^2 is
-            at least planned_min_effective_mass, reaction on lighter ones,
-            which the planned forces throw around (docs/design.md).
+        stance_damping: MIT's stance-leg Cartesian damping (N s/m), added
+            to the torques of each stance leg with the part stance_damping
+            (diag(7, 7, 7) in Cheetah-Software's LocomotionControlStep).
+        ball_contact: how the WBIC with the part ball_task treats the ball
+            under the stance feet: planned (a last task turns the ball as
+            the MPC's forces would, so that their tangential parts are
+            applied), reaction (the ball's reaction follows from the body
+            tasks), or auto: planned on balls whose effective mass m_b +
+            I_b / R^2 is at least planned_min_effective_mass, reaction on
+            lighter ones, which the planned forces throw around
+            (docs/design.md).
         planned_min_effective_mass: the threshold of `auto` (kg).
     """
     period: float = 0.002
@@ -220,6 +266,7 @@ class WbicConfig:
     floating_base_weight: float = 1.0
     reaction_force_weight: float = 1.0
     f_max: float = 1500.0
+    stance_damping: float = 7.0
     ball_contact: str = "auto"
     planned_min_effective_mass: float = 2.0
 
@@ -345,6 +392,16 @@ BASELINE_TASK_DEFAULTS = {
 BASELINE_TASK_DEFAULTS["ramp"] = dict(BASELINE_TASK_DEFAULTS["hold"])
 
 
+# The paper's controller (controller.kind paper): what the paper leaves
+# open, from the MIT stack it builds on (docs/design.md "The paper's
+# controller", the table of its settings).  MIT's WBIC weights its
+# floating-base relaxation 0.1 (WBC_Ctrl.cpp) where the proposed controller
+# and the baseline use 1.0 and their searched values.
+PAPER_DEFAULTS = {
+    "controller.wbic.floating_base_weight": 0.1,
+}
+
+
 def baseline_defaults(reference_kind):
     """The baseline's default gains on the ball for this reference.kind
     ("" is the hold)."""
@@ -449,6 +506,8 @@ def with_kind_defaults(data):
                 if kind == "proposed":
                     _fill_defaults(data,
                                    PROPOSED_SMALL_INFLATED_BALL_DEFAULTS)
+    if isinstance(controller, dict) and controller.get("kind") == "paper":
+        _fill_defaults(data, PAPER_DEFAULTS)
     if isinstance(controller, dict) and controller.get("kind") == "baseline":
         reference = data.get("reference")
         kind = (reference.get("kind", "") if isinstance(reference, dict)

@@ -339,8 +339,8 @@ def _validate_controller(c, origin):
     _require(min(m.state_weights) >= 0, origin, "controller.mpc.state_weights",
              m.state_weights, "must be >= 0")
     _positive(m.force_weight, origin, "controller.mpc.force_weight")
-    _non_negative(m.force_reference_weight, origin,
-                  "controller.mpc.force_reference_weight")
+    _non_negative(m.horizontal_force_weight, origin,
+                  "controller.mpc.horizontal_force_weight")
     _non_negative(m.torque_weight, origin, "controller.mpc.torque_weight")
     _positive(m.eps_abs, origin, "controller.mpc.eps_abs")
     _positive(m.eps_rel, origin, "controller.mpc.eps_rel")
