@@ -143,7 +143,7 @@ def print_stage(title, tasks, ranked, file=sys.stdout):
 
 def current_defaults(kind):
     """The kind's values of RANGES' keys as the scenario gives them now."""
-    from drake_ballbot.resources import resolve_scenario_path
+    from drake_ballbot.scenario.names import resolve_scenario_path
     from drake_ballbot.scenario import load_scenario
     scenario = load_scenario(resolve_scenario_path("ball_hold"),
                              [f"controller.kind={kind}"])
