@@ -59,8 +59,8 @@ PARTS = (
          shown_on=("ball_circle",
                    ("controller.ablate=[force_split,ball_bias]",), 1.0)),
     Part("force_reference", True, "mpc", "mpc_program.MpcProblem.solve",
-         "the R-MPC's force reference: ||f - f_ref||_R with f_ref from the "
-         "ball's PD (||f - m g||_R, horizontal part zero, instead)",
+         "the R-MPC's force reference: ‖f − f_ref‖_R with f_ref from the "
+         "ball's PD (‖f − m g‖_R, horizontal part zero, instead)",
          default=False,
          shown_on=("ball_circle", (), 2.0)),
     Part("horizontal_force_weight", False, "mpc",
@@ -73,7 +73,7 @@ PARTS = (
          "the foot placement QP (the Raibert footholds alone)",
          default=False),
     Part("stance_damping", True, "wbic",
-         "wbic_kernels.stance_damping_torques",
+         "wbic_kernels.add_stance_damping",
          "MIT's Cartesian damping of each stance foot toward rest in world "
          "(controller.wbic.stance_damping N s/m, added to the WBIC's "
          "torques)",
@@ -90,7 +90,8 @@ PARTS = (
          "the planned forces and their relaxation projected onto those "
          "that put no torque on the ball about its ground point (P f "
          "instead of f)"),
-    Part("ball_bias", False, "wbic", "wbic_task_kernels.tick_tasks",
+    Part("ball_bias", False, "wbic",
+         "wbic_task_kernels.tick_tasks, wbic_kernels.dynamics_bias",
          "the velocity-product term of the ball's reaction, K (Jdot_c v - "
          "Jdot_b w_b), beside A~'s (A~ alone, as the paper writes it); "
          "needs equivalent_mass"),
@@ -397,9 +398,46 @@ BASELINE_TASK_DEFAULTS["ramp"] = dict(BASELINE_TASK_DEFAULTS["hold"])
 # controller", the table of its settings).  MIT's WBIC weights its
 # floating-base relaxation 0.1 (WBC_Ctrl.cpp) where the proposed controller
 # and the baseline use 1.0 and their searched values.
+#
+# Its gains: the baseline's two searches (the same 97 configurations'
+# budget, keys, ranges, scenarios and objective; examples/gain_search.py,
+# results in docs/studies/gain_search_paper), with the paper's printed
+# damping of the robot's own velocity.  None of the 97 held any task; the
+# defaults are the best of the first search's harder tasks (the
+# baseline's defaults came from that stage), with MIT's floating-base
+# weight replaced by the searched one, as for the baseline.
 PAPER_DEFAULTS = {
-    "controller.wbic.floating_base_weight": 0.1,
+    "controller.wbic.floating_base_weight": 4.699883959551435,
+    "reference.gains.kp_velocity": 4.793681015899891,
+    "reference.gains.kd_velocity": 2.3896383314052914,
+    "reference.gains.kp_path": 0.6715876339807033,
+    "controller.swing.velocity_gain": 0.12675346373525195,
+    "controller.gait_cycle": 0.20361883662192046,
 }
+# The best of the second search (the ramp and the light hold, then the
+# whole map and the circle), for the hold and the ramp, as the baseline's
+# BASELINE_TASK_DEFAULTS.
+PAPER_TASK_DEFAULTS = {
+    "hold": {
+        "controller.wbic.floating_base_weight": 0.3903330474929677,
+        "reference.gains.kp_velocity": 2.784975063351575,
+        "reference.gains.kd_velocity": 2.614018130078642,
+        "reference.gains.kp_path": 0.3612640590141576,
+        "controller.swing.velocity_gain": 0.08972761008108196,
+        "controller.gait_cycle": 0.2620210881777166,
+    },
+}
+PAPER_TASK_DEFAULTS["ramp"] = dict(PAPER_TASK_DEFAULTS["hold"])
+# MIT's WBIC weights its floating-base relaxation 0.1 (WBC_Ctrl.cpp): the
+# value the searches started from, ranked last of B3's four finalists.
+MIT_FLOATING_BASE_WEIGHT = 0.1
+
+
+def paper_defaults(reference_kind):
+    """The paper's controller's default gains on the ball for this
+    reference.kind ("" is the hold)."""
+    return {**PAPER_DEFAULTS,
+            **PAPER_TASK_DEFAULTS.get(reference_kind or "hold", {})}
 
 
 def baseline_defaults(reference_kind):
@@ -507,7 +545,10 @@ def with_kind_defaults(data):
                     _fill_defaults(data,
                                    PROPOSED_SMALL_INFLATED_BALL_DEFAULTS)
     if isinstance(controller, dict) and controller.get("kind") == "paper":
-        _fill_defaults(data, PAPER_DEFAULTS)
+        reference = data.get("reference")
+        kind = (reference.get("kind", "") if isinstance(reference, dict)
+                else "")
+        _fill_defaults(data, paper_defaults(kind))
     if isinstance(controller, dict) and controller.get("kind") == "baseline":
         reference = data.get("reference")
         kind = (reference.get("kind", "") if isinstance(reference, dict)
