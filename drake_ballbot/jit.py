@@ -11,29 +11,40 @@ Each kernel declares its argument types (the aliases below), and
 types before a simulation starts: on a fresh machine that takes a while and
 says so on one line; afterwards numba's on-disk cache (`cache=True`) loads
 them in a fraction of a second, in every process, sweep workers included.
-numba keeps the cache in `__pycache__` beside each module when that is
-writable and in the user's cache folder otherwise; `NUMBA_CACHE_DIR` moves
-it anywhere.
+The cache is kept in `__pycache__` beside each kernel module when that is
+writable and in the user's cache folder (~/.cache/drake_ballbot/numba, or
+under XDG_CACHE_HOME) otherwise; `NUMBA_CACHE_DIR` moves it anywhere.
 
 numba checks a cached kernel against its own source file only, while the
 compiled code holds copies of the kernels it calls and the constants it
 read from other modules: after a change there, the cache would still run
-the old code.  So each kernel's cache is stamped with a digest of its module
-and of every package module it imports, through kernel modules
-recursively (`source_stamp`): a change to any of them compiles it again.
+the old code.  So each kernel module's cache lives in a folder named after
+a digest of its module and of every package module it imports, through
+kernel modules recursively (`source_stamp`, `cache_dir`): a change to any
+of them points numba at a new, empty folder, and it compiles again.  The
+folder is given to numba through `numba.config.CACHE_DIR` (the module
+form of NUMBA_CACHE_DIR, which numba reads as it sets up a function's
+cache) while each kernel is declared; no attribute of numba's objects is
+written.  In the package's own `__pycache__` folders the stale stamps'
+folders are removed once the current ones are compiled (`prune_caches`);
+under NUMBA_CACHE_DIR, which other checkouts may share, they are kept.
 
 Debugging: `NUMBA_DISABLE_JIT=1` runs every kernel as the plain Python
 function it is (breakpoints, coverage, tracebacks into the kernel), slower.
 """
 
 import ast
+import contextlib
 import functools
+import glob
 import hashlib
 import importlib
 import importlib.util
 import os
 import pkgutil
+import shutil
 import sys
+import tempfile
 import time
 
 import numba
@@ -66,21 +77,81 @@ _KERNELS = []  # (dispatcher, argument types), in declaration order
 _compiled = set()  # id() of the dispatchers compiled
 
 JIT_DISABLED = bool(numba.config.DISABLE_JIT)
+# NUMBA_CACHE_DIR as numba read it at import (the kernels' folders go
+# below it); kernel() changes numba.config.CACHE_DIR only while it declares.
+USER_CACHE_DIR = numba.config.CACHE_DIR
+CACHE_PREFIX = "numba-"   # a kernel module's folder: numba-<module>-<stamp>
+STAMP_LENGTH = 16         # hex digits of the stamp in the folder's name
 
 
 def kernel(*argument_types):
     """Declares a kernel compiled for `argument_types` (numba types), cached
-    on disk.  Returns numba's dispatcher (the plain function when
-    NUMBA_DISABLE_JIT=1)."""
+    on disk in `cache_dir` of its module.  Returns numba's dispatcher (the
+    plain function when NUMBA_DISABLE_JIT=1)."""
     def wrap(function):
-        dispatcher = numba.njit(cache=True)(function)
-        if not JIT_DISABLED:
-            # Read by numba when it first looks at the cache index.
-            dispatcher._cache._cache_file._source_stamp = source_stamp(
-                function.__module__)
-            _KERNELS.append((dispatcher, tuple(argument_types)))
+        if JIT_DISABLED:
+            return numba.njit(cache=True)(function)
+        # numba picks the cache's folder as it sets the cache up, here.
+        with _numba_cache_dir(cache_dir(function.__module__)):
+            dispatcher = numba.njit(cache=True)(function)
+        _KERNELS.append((dispatcher, tuple(argument_types)))
         return dispatcher
     return wrap
+
+
+@contextlib.contextmanager
+def _numba_cache_dir(path):
+    """numba.config.CACHE_DIR set to `path` for the duration (numba's
+    config module takes direct changes; its reload from the environment
+    keeps them unless a NUMBA_ variable changed)."""
+    before = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = path
+    try:
+        yield
+    finally:
+        numba.config.CACHE_DIR = before
+
+
+def cache_dir(module_name):
+    """The folder of a kernel module's cache: numba-<module>-<stamp> (the
+    stamp: source_stamp's first STAMP_LENGTH hex digits) in cache_base;
+    numba adds a subfolder named after the module's folder."""
+    leaf = module_name.rsplit(".", 1)[-1]
+    stamp = source_stamp(module_name)[:STAMP_LENGTH]
+    return os.path.join(cache_base(module_name),
+                        f"{CACHE_PREFIX}{leaf}-{stamp}")
+
+
+def cache_base(module_name):
+    """Where a kernel module's cache folders go: under NUMBA_CACHE_DIR when
+    set, else the `__pycache__` beside the module when it can be written,
+    else the user's cache folder."""
+    if USER_CACHE_DIR:
+        return os.path.join(USER_CACHE_DIR, "drake_ballbot")
+    beside = os.path.join(os.path.dirname(_origin(module_name)),
+                          "__pycache__")
+    if _writable(beside):
+        return beside
+    home = os.environ.get("XDG_CACHE_HOME") or os.path.join(
+        os.path.expanduser("~"), ".cache")
+    return os.path.join(home, "drake_ballbot", "numba")
+
+
+def _writable(folder):
+    """Whether `folder` exists or can be made, and takes a file."""
+    try:
+        os.makedirs(folder, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError:
+        return False
+    return True
+
+
+def _in_tree(module_name):
+    """Whether the module's cache is in its own `__pycache__` (the
+    package's, so that its stale folders may go)."""
+    return cache_base(module_name) == os.path.join(
+        os.path.dirname(_origin(module_name)), "__pycache__")
 
 
 def _package_imports(module_name):
@@ -108,8 +179,12 @@ def _is_module(name):
         return False
 
 
+def _origin(module_name):
+    return importlib.util.find_spec(module_name).origin
+
+
 def _source(module_name):
-    with open(importlib.util.find_spec(module_name).origin, "rb") as f:
+    with open(_origin(module_name), "rb") as f:
         return f.read()
 
 
@@ -152,17 +227,45 @@ def kernels():
 
 
 def _is_cached(dispatcher):
-    """Whether numba's cache index for this kernel exists (a stale index,
-    after the source changed, still counts: numba recompiles then, and
-    compile_kernels reports it afterwards)."""
-    return os.path.exists(dispatcher._cache._cache_file._index_path)
+    """Whether the kernel's cache folder holds a cache index (numba's
+    public `stats.cache_path`; one per kernel module and stamp, so an
+    index there is this code's, and a kernel compiled there before)."""
+    return bool(glob.glob(os.path.join(dispatcher.stats.cache_path,
+                                       "*.nbi")))
 
 
 def cache_folder():
     """Where numba caches the kernels (the first kernel's folder)."""
     if not _KERNELS:
         return None
-    return _KERNELS[0][0]._cache._cache_path
+    return _KERNELS[0][0].stats.cache_path
+
+
+def prune_caches():
+    """Removes the cache folders of stale stamps beside the current ones,
+    in the package's own `__pycache__` folders only (a NUMBA_CACHE_DIR may
+    be shared with other checkouts).  Returns the folders removed."""
+    current = {}
+    for dispatcher, _ in _KERNELS:
+        module = dispatcher.py_func.__module__
+        if _in_tree(module):
+            current[module] = cache_dir(module)
+    removed = []
+    for module, keep in current.items():
+        leaf = module.rsplit(".", 1)[-1]
+        pattern = os.path.join(os.path.dirname(keep),
+                               f"{CACHE_PREFIX}{leaf}-*")
+        for folder in glob.glob(pattern):
+            if folder != keep and os.path.isdir(folder):
+                shutil.rmtree(folder, ignore_errors=True)
+                removed.append(folder)
+        # numba's own files from before the stamped folders.
+        for path in glob.glob(os.path.join(os.path.dirname(keep),
+                                           f"{leaf}.*.nb[ci]")):
+            with contextlib.suppress(OSError):
+                os.remove(path)
+                removed.append(path)
+    return removed
 
 
 def compile_kernels(stream=None):
@@ -195,6 +298,8 @@ def compile_kernels(stream=None):
         _compiled.add(id(dispatcher))
         compiled += sum(dispatcher.stats.cache_misses.values()) > misses
     seconds = time.perf_counter() - start
+    if compiled:
+        prune_caches()
     if missing:
         print(f" done in {seconds:.1f} s", file=stream, flush=True)
     elif compiled:

@@ -75,3 +75,41 @@ def test_the_stamp_changes_with_a_dependency(monkeypatch):
         monkeypatch.undo()
         jit.source_stamp.cache_clear()
     assert jit.source_stamp(module) == before
+
+
+@pytest.mark.skipif(jit.JIT_DISABLED, reason="no cache without the JIT")
+def test_a_kernel_caches_in_its_stamped_folder():
+    """The cache folder is named after the stamp (numba reads it from
+    numba.config.CACHE_DIR), so a changed dependency means a new folder."""
+    folder = jit.cache_dir(__name__)
+    assert _scaled_product.stats.cache_path.startswith(folder + "/")
+    assert jit.source_stamp(__name__)[:jit.STAMP_LENGTH] in folder
+    # numba's setting is back to what the environment said.
+    import numba
+    assert numba.config.CACHE_DIR == jit.USER_CACHE_DIR
+
+
+@pytest.mark.skipif(jit.JIT_DISABLED, reason="no cache without the JIT")
+def test_stale_cache_folders_are_pruned():
+    jit.compile_kernels(stream=io.StringIO())
+    keep = jit.cache_dir(__name__)
+    if not jit._in_tree(__name__):
+        pytest.skip("the cache is not in the tests' own __pycache__")
+    stale = keep.rsplit("-", 1)[0] + "-" + "0" * jit.STAMP_LENGTH
+    import os
+    os.makedirs(os.path.join(stale, "sub"), exist_ok=True)
+    assert stale in jit.prune_caches()
+    assert not os.path.exists(stale) and os.path.isdir(keep)
+
+
+def test_jit_writes_no_private_attribute_of_numba():
+    """jit.py reads and writes only numba's public names (numba.config,
+    dispatcher.stats, compile, disable_compile, py_func)."""
+    import ast
+    import inspect
+    tree = ast.parse(inspect.getsource(jit))
+    private = sorted({node.attr for node in ast.walk(tree)
+                      if isinstance(node, ast.Attribute)
+                      and node.attr.startswith("_")
+                      and not node.attr.startswith("__")})
+    assert private == [], private
