@@ -4,18 +4,13 @@ summary.json, written atomically so that an interruption loses no finished
 case."""
 
 import csv
-import datetime
-import importlib.metadata
 import io
 import json
 import math
 from pathlib import Path
-import platform
-import subprocess
 
-# The checkout holding the package (for the git commit); an installed
-# package has no checkout, and its sweeps record no commit.
-PACKAGE_ROOT = Path(__file__).resolve().parent.parent.parent
+from drake_ballbot import provenance as provenance_module
+
 WILSON_Z = 1.959964       # 95 % two-sided
 
 
@@ -120,32 +115,14 @@ def success_figures(rows):
 
 
 def versions():
-    """Versions of what produced the results."""
-    out = {"python": platform.python_version()}
-    for name in ("drake-ballbot", "drake", "dask", "distributed", "numpy"):
-        try:
-            out[name] = importlib.metadata.version(name)
-        except importlib.metadata.PackageNotFoundError:
-            out[name] = None
-    return out
+    """Versions of what produced the results (drake_ballbot.provenance)."""
+    return provenance_module.versions()
 
 
 def git_commit():
     """(commit, dirty) of the checkout the package runs from, or (None,
-    None) outside a git checkout (an installed package)."""
-    if not (PACKAGE_ROOT / ".git").exists():
-        return None, None
-    def git(*args):
-        return subprocess.run(["git", "-C", str(PACKAGE_ROOT), *args],
-                              capture_output=True, text=True, timeout=10)
-    try:
-        head = git("rev-parse", "HEAD")
-        status = git("status", "--porcelain", "--untracked-files=no")
-    except (OSError, subprocess.SubprocessError):
-        return None, None
-    if head.returncode != 0:
-        return None, None
-    return head.stdout.strip(), bool(status.stdout.strip())
+    None) outside a git checkout (drake_ballbot.provenance)."""
+    return provenance_module.git_commit()
 
 
 def provenance():
@@ -153,9 +130,7 @@ def provenance():
     them."""
     commit, dirty = git_commit()
     return {"versions": versions(), "git_commit": commit,
-            "git_dirty": dirty,
-            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(
-                timespec="seconds")}
+            "git_dirty": dirty, "date": provenance_module.now()}
 
 
 def write_sweep_json(sweep, wall_time, rows):
