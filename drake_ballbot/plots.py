@@ -1,4 +1,10 @@
-"""The PNG figures of a run (matplotlib, headless)."""
+"""The PNG figures of a run (matplotlib, headless).
+
+Every figure has a title and every axis its unit; yaw is unwrapped (no
+jump at +-pi on a circle); the per-leg force figures of a run longer than
+2 FORCE_WINDOW seconds show the last FORCE_WINDOW seconds beside the whole
+run, where single steps can be told apart.
+"""
 
 from pathlib import Path
 
@@ -17,6 +23,7 @@ from drake_ballbot.metrics import (  # noqa: E402
 )
 
 LEGS = ("FR", "FL", "HR", "HL")
+FORCE_WINDOW = 2.0    # s: the close-up of the force figures (8 trot cycles)
 REF_STYLE = {"color": "tab:orange", "lw": 1.2, "label": "reference"}
 ACT_STYLE = {"color": "tab:blue", "lw": 1.0, "label": "actual"}
 
@@ -36,7 +43,8 @@ def plot_trunk_and_ball(result, out):
     log, t = result.log, result.log["time"]
     trunk = trunk_kinematics(log["robot_state"])
     rows = 2 if "ball_state" in log else 1
-    fig, axes = plt.subplots(rows, 1, figsize=(8, 3 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, 1, figsize=(8, 3 * rows), squeeze=False,
+                             sharex=True)
     ax = axes[0, 0]
     ax.plot(t, trunk["p"][:, 2], **ACT_STYLE)
     if "body_reference" in log:
@@ -51,9 +59,11 @@ def plot_trunk_and_ball(result, out):
         if "ball_path" in log:
             ax.plot(t, log["ball_path"][:, 0], "--", label="ref x")
             ax.plot(t, log["ball_path"][:, 1], "--", label="ref y")
-        ax.set_ylabel("ball position (m)")
+        ax.set_ylabel("ball position, world (m)")
         ax.legend(loc="best", ncol=2)
     axes[-1, 0].set_xlabel("time (s)")
+    fig.suptitle("trunk height" + (" and ball position" if rows == 2
+                                   else ""))
     _mark_fall(result, axes.ravel())
     return _save(fig, out / "trunk_and_ball.png")
 
@@ -68,17 +78,29 @@ def plot_velocity(result, out):
     log, t = result.log, result.log["time"]
     trunk = trunk_kinematics(log["robot_state"])
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-    for ax, (i, name, label) in zip(axes, ((0, "vx", "vx (m/s)"),
-                                           (1, "vy", "vy (m/s)"),
-                                           (2, "wz", "yaw rate (rad/s)"))):
+    for ax, (i, name, label) in zip(axes, (
+            (0, "vx", "vx, world (m/s)"), (1, "vy", "vy, world (m/s)"),
+            (2, "wz", "yaw rate (rad/s)"))):
         actual = trunk["w"][:, 2] if name == "wz" else trunk["v"][:, i]
         ax.plot(t, actual, **ACT_STYLE)
         ax.plot(t, _ref(log, name), **REF_STYLE)
-        ax.set_ylabel(label + ", world")
+        ax.set_ylabel(label)
     axes[0].legend(loc="best")
     axes[-1].set_xlabel("time (s)")
+    fig.suptitle("trunk velocity: commanded and actual")
     _mark_fall(result, axes)
     return _save(fig, out / "velocity.png")
+
+
+def unwrapped_yaw(yaw, reference=None):
+    """The trunk's yaw unwrapped (np.unwrap: continuous through +-pi), and
+    the reference's yaw on the same branch (within pi of it at every
+    sample), or None."""
+    actual = np.unwrap(yaw)
+    if reference is None:
+        return actual, None
+    return actual, actual + np.mod(reference - actual + np.pi,
+                                   2 * np.pi) - np.pi
 
 
 def plot_attitude(result, out):
@@ -86,36 +108,52 @@ def plot_attitude(result, out):
     trunk = trunk_kinematics(log["robot_state"])
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     for i, (ax, name) in enumerate(zip(axes, ("roll", "pitch", "yaw"))):
-        ax.plot(t, trunk["rpy"][:, i], **ACT_STYLE)
-        if "body_reference" in log:
-            ref = _ref(log, name)
-            if name == "yaw":
-                ref = trunk["rpy"][:, 2] + np.mod(
-                    ref - trunk["rpy"][:, 2] + np.pi, 2 * np.pi) - np.pi
+        actual = trunk["rpy"][:, i]
+        ref = _ref(log, name) if "body_reference" in log else None
+        if name == "yaw":
+            actual, ref = unwrapped_yaw(actual, ref)
+        ax.plot(t, actual, **ACT_STYLE)
+        if ref is not None:
             ax.plot(t, ref, **REF_STYLE)
         ax.set_ylabel(f"{name} (rad)")
     axes[0].legend(loc="best")
     axes[-1].set_xlabel("time (s)")
+    fig.suptitle("trunk attitude (yaw unwrapped)")
     _mark_fall(result, axes)
     return _save(fig, out / "attitude.png")
 
 
 def plot_forces(result, out, axis=2):
-    """Per-leg force component `axis`: MPC vs WBIC vs simulated."""
+    """Per-leg force component `axis`: MPC vs WBIC vs simulated, one panel
+    a leg; beside the whole run, its last FORCE_WINDOW seconds when it is
+    longer than twice that."""
     log, t = result.log, result.log["time"]
-    fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
     name = "xyz"[axis]
-    for leg, ax in enumerate(axes):
-        j = 3 * leg + axis
-        ax.plot(t, log["foot_forces"][:, j], color="tab:blue", lw=0.8,
-                label="simulated")
-        ax.plot(t, log["wbic_forces"][:, j], color="tab:green", lw=0.8,
-                label="WBIC")
-        ax.plot(t, log["mpc_forces"][:, j], color="tab:red", lw=0.8,
-                label="MPC")
-        ax.set_ylabel(f"{LEGS[leg]} f{name} (N)")
-    axes[0].legend(loc="upper right", ncol=3)
-    axes[-1].set_xlabel("time (s)")
+    close_up = t.size > 0 and t[-1] > 2 * FORCE_WINDOW
+    columns = 2 if close_up else 1
+    fig, axes = plt.subplots(4, columns, figsize=(8 + 5 * close_up, 8),
+                             squeeze=False, sharex="col")
+    windows = [slice(None)]
+    if close_up:
+        windows.append(t >= t[-1] - FORCE_WINDOW)
+    for column, window in enumerate(windows):
+        for leg in range(4):
+            ax = axes[leg, column]
+            j = 3 * leg + axis
+            ax.plot(t[window], log["foot_forces"][window, j],
+                    color="tab:blue", lw=0.8, label="simulated")
+            ax.plot(t[window], log["wbic_forces"][window, j],
+                    color="tab:green", lw=0.8, label="WBIC")
+            ax.plot(t[window], log["mpc_forces"][window, j],
+                    color="tab:red", lw=0.8, label="MPC")
+            ax.set_ylabel(f"{LEGS[leg]} f{name} (N)")
+        axes[-1, column].set_xlabel("time (s)")
+    axes[0, 0].set_title("whole run")
+    if close_up:
+        axes[0, 1].set_title(f"last {FORCE_WINDOW:g} s")
+    axes[0, 0].legend(loc="upper right", ncol=3)
+    fig.suptitle(f"contact force {name} (world) per leg: MPC plan, WBIC, "
+                 "simulated")
     return _save(fig, out / f"forces_{name}.png")
 
 
@@ -148,6 +186,7 @@ def plot_ball_speed(result, out):
     ax.plot(t, speed, color="tab:blue", lw=1.0, label="ball speed")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("speed (m/s)")
+    ax.set_title("ball speed")
     ax.legend(loc="best")
     _mark_fall(result, [ax])
     return _save(fig, out / "ball_speed.png")
