@@ -21,6 +21,8 @@ INFLATED_FILE = DIAGRAMS / "yoga_ball_hold.yaml"
 PUSH_ON_BALL = ("disturbances=[{time: 1.0, impulse: [1.0, 0.0, 0.0], "
                 "body: ball, duration: 0.05}]")
 
+# The tracker's keys are the estimator's (true_state refuses them).
+ESTIMATOR = "estimation.kind=estimator"
 # (overrides, fragments the one-line message must contain)
 BAD_FEM_OVERRIDES = [
     (["ball.resolution_hint=0.1"], ["ball.resolution_hint", "833",
@@ -33,11 +35,11 @@ BAD_FEM_OVERRIDES = [
     (["ball.shell=true"], ["ball.shell", "solid"]),
     (["plant.feet_contact=hydroelastic"], ["plant.feet_contact", "point"]),
     ([PUSH_ON_BALL], ["disturbances[0].body", "deformable", "trunk"]),
-    (["sensors.ball.markers=3"], ["sensors.ball.markers",
-                                  "between 4 and 18"]),
-    (["sensors.ball.markers=19"], ["sensors.ball.markers", "18"]),
-    (["sensors.ball.marker_noise=-0.001"], ["sensors.ball.marker_noise",
-                                            ">= 0"]),
+    ([ESTIMATOR, "sensors.ball.markers=3"],
+     ["sensors.ball.markers", "between 4 and 18"]),
+    ([ESTIMATOR, "sensors.ball.markers=19"], ["sensors.ball.markers", "18"]),
+    ([ESTIMATOR, "sensors.ball.marker_noise=-0.001"],
+     ["sensors.ball.marker_noise", ">= 0"]),
 ]
 
 

@@ -27,6 +27,7 @@ def _comparable(scenario):
     data = dc.asdict(scenario)
     data.pop("name")
     data.pop("source_dir")
+    data.pop("rule_defaults")   # what loading filled in, not a value
     return data
 
 

@@ -60,6 +60,9 @@ def test_overrides_reach_the_new_sections():
     assert s.faults.nan_time == 2.5
 
 
+# The sensors are read by the estimator only (true_state refuses their
+# keys as unused, tests/test_scenario.py).
+ESTIMATOR = "estimation.kind=estimator"
 BAD = [
     (["sensors.imu.gyro_nois=1"], ["'sensors.imu.gyro_nois'", "gyro_noise"]),
     (["sensors.lidar.rate=10"], ["'sensors.lidar'", "imu"]),
@@ -68,12 +71,14 @@ BAD = [
                                   "estimator"]),
     (["seed=-1"], ["seed", ">= 0"]),
     (["seed=1.5"], ["seed", "an integer"]),
-    (["sensors.imu.accel_noise=-0.1"], ["sensors.imu.accel_noise", ">= 0"]),
-    (["sensors.joints.encoder_bits=40"], ["sensors.joints.encoder_bits",
-                                          "24"]),
-    (["sensors.ball.rate=0"], ["sensors.ball.rate", "> 0"]),
-    (["sensors.ball.rate=5000"], ["sensors.ball.rate", "1000"]),
-    (["sensors.ball.latency=-0.01"], ["sensors.ball.latency", "between"]),
+    ([ESTIMATOR, "sensors.imu.accel_noise=-0.1"],
+     ["sensors.imu.accel_noise", ">= 0"]),
+    ([ESTIMATOR, "sensors.joints.encoder_bits=40"],
+     ["sensors.joints.encoder_bits", "24"]),
+    ([ESTIMATOR, "sensors.ball.rate=0"], ["sensors.ball.rate", "> 0"]),
+    ([ESTIMATOR, "sensors.ball.rate=5000"], ["sensors.ball.rate", "1000"]),
+    ([ESTIMATOR, "sensors.ball.latency=-0.01"],
+     ["sensors.ball.latency", "between"]),
     (["actuators.latency=0.0015"], ["actuators.latency", "multiple",
                                     "plant.time_step"]),
     (["actuators.latency=-0.001"], ["actuators.latency", ">= 0"]),

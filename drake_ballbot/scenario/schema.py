@@ -474,6 +474,9 @@ class Scenario:
             tracker dropouts, MPC failures); the same scenario and seed
             give the same run.
         sensors, estimation, actuators, faults: see their classes.
+        name: the run's name: summary.json's `scenario` and the default
+            output folder runs/<name>; empty means the file's name without
+            .yaml (a run folder's scenario.yaml sets the original's).
     """
     description: str = ""
     duration: float = 10.0
@@ -492,13 +495,17 @@ class Scenario:
     estimation: EstimationConfig = dc.field(default_factory=EstimationConfig)
     actuators: ActuatorsConfig = dc.field(default_factory=ActuatorsConfig)
     faults: FaultsConfig = dc.field(default_factory=FaultsConfig)
-    # Filled by load_scenario, not read from YAML.
     name: str = ""
+    # Filled by load_scenario, not read from YAML: the scenario file's
+    # folder (waypoints files are relative to it), and {dotted key: the
+    # rule that gave its value} for the keys with_kind_defaults filled in
+    # (scenario/writing.py says so beside them).
     source_dir: str = ""
+    rule_defaults: dict[str, str] = dc.field(default_factory=dict)
 
 
 # Filled by load_scenario, not read from YAML.
-NOT_FROM_YAML = ("name", "source_dir")
+NOT_FROM_YAML = ("source_dir", "rule_defaults")
 
 
 def schema_fields(schema):

@@ -142,6 +142,10 @@ def _length(value, n, origin, key):
 
 def validate(s, origin="<scenario>"):
     """Refuses impossible values with a one-line ScenarioError."""
+    # The name is a folder's (runs/<name>): one path component.
+    _require(not any(c in s.name for c in "/\\") and s.name not in (
+        ".", ".."), origin, "name", s.name,
+        "must be usable as a folder name (no / or \\)")
     _positive(s.duration, origin, "duration")
     if s.ball is not None:
         b = s.ball
