@@ -292,7 +292,8 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
     """Runs `scenario` and returns a RunResult (summary included).
 
     Args:
-        duration: simulated seconds (default: scenario.duration).
+        duration: simulated seconds (default: scenario.duration); the
+            result's scenario has it as its duration.
         meshcat: a Meshcat to draw in and record (None: no visualization).
         live: also update the Meshcat scene while simulating (otherwise it
             only records, which is cheaper).
@@ -304,6 +305,11 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
     from drake_ballbot.viz import draw_reference, record_fem_ball
 
     duration = scenario.duration if duration is None else duration
+    if duration != scenario.duration:
+        # The scenario as it runs (the reference's path tables are made
+        # for it; the run's scenario.yaml writes it): rerunning that file
+        # without --duration is then the same run.
+        scenario = dc.replace(scenario, duration=duration)
     sim = build_simulation(scenario, meshcat=meshcat, replace=replace)
     simulator = Simulator(sim.diagram)
     context = simulator.get_mutable_context()

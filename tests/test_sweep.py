@@ -70,11 +70,33 @@ def test_grid_runs_every_case_with_its_overrides(tmp_path, client):
         names = list(log["ball_state__names"])
         z0 = log["ball_state"][0, names.index("ball_z")]
         assert z0 == pytest.approx(float(row["ball.radius"]), abs=0.01)
+        # The case's record, as `ballbot run` writes it.
+        _assert_case_record(folder, row["case"], {
+            "ball.radius": float(row["ball.radius"]),
+            "duration": float(row["duration"])})
     definition = json.loads((tmp_path / "sweep.json").read_text())
     assert definition["cases"] == 4 and definition["finished"] == 4
     assert definition["versions"]["drake"] == "1.58.0"
     assert definition["date"] and "git_commit" in definition
     assert (tmp_path / "heatmap_time_up.png").stat().st_size > 1000
+
+
+def _assert_case_record(folder, case_id, values):
+    """scenario.yaml reloads to the case's scenario (its swept values
+    among them) and run.json names the case and its `ballbot run`."""
+    from drake_ballbot.scenario import load_scenario
+    again = load_scenario(folder / "scenario.yaml")
+    assert again.name == "ball_passive"
+    for key, value in values.items():
+        node = again
+        for part in key.split("."):
+            node = getattr(node, part)
+        assert node == value, key
+    record = json.loads((folder / "run.json").read_text())
+    assert record["sweep"]["case"] == case_id
+    assert record["command"][:3] == ["ballbot", "run", str(PASSIVE)]
+    assert [o for o in CHEAP if o in record["overrides"]] == CHEAP
+    assert record["versions"]["drake"] and record["seeds"] == {"seed": 0}
 
 
 def _must_not_run(spec):
@@ -87,6 +109,12 @@ def test_rerun_skips_finished_cases(tmp_path, client):
                             output=tmp_path, client=client, progress=False)
     stamps = {r["case"]: (tmp_path / "cases" / r["case"] / "summary.json")
               .stat().st_mtime_ns for r in first.rows}
+    # Without --keep-logs a case keeps its record all the same.
+    for row in first.rows:
+        folder = tmp_path / "cases" / row["case"]
+        _assert_case_record(folder, row["case"],
+                            {"ball.mass": row["ball.mass"]})
+        assert not (folder / "log.npz").exists()
     again = sweep.run_sweep(PASSIVE, CHEAP, cases, duration=0.3,
                             output=tmp_path, client=client, progress=False,
                             runner=_must_not_run)

@@ -12,6 +12,7 @@ import json
 import math
 import os
 from pathlib import Path
+import sys
 
 import numpy as np
 import yaml
@@ -28,12 +29,24 @@ class SweepError(ValueError):
 
 @dc.dataclass(frozen=True)
 class CaseSpec:
-    """One case as plain data: everything a worker needs to run it."""
+    """One case as plain data: everything a worker needs to run it, and
+    `sweep`, what the case's run.json says of its sweep (the command line,
+    the folder, the case id, a --sample's seed)."""
     case: str
     scenario: str
     overrides: tuple
     duration: float | None
     keep_logs: bool
+    sweep: dict = dc.field(default_factory=dict, compare=False)
+
+    def command(self):
+        """The `ballbot run` command line that runs this case alone."""
+        words = ["ballbot", "run", self.scenario]
+        for override in self.overrides:
+            words += ["--set", override]
+        if self.duration is not None:
+            words += ["--duration", f"{self.duration!r}"]
+        return words
 
 
 @dc.dataclass
@@ -65,9 +78,14 @@ class Sweep:
     def spec(self, case_id, values):
         overrides = [*self.base, *(override_text(k, v)
                                    for k, v in values.items())]
+        sweep = {"command": list(sys.argv), "folder": str(
+            self.output.resolve()), "case": case_id,
+            "mode": self.definition.get("mode")}
+        if "seed" in self.definition:
+            sweep["sample_seed"] = self.definition["seed"]
         return CaseSpec(case=case_id, scenario=str(self.scenario.resolve()),
                         overrides=tuple(overrides), duration=self.duration,
-                        keep_logs=self.keep_logs)
+                        keep_logs=self.keep_logs, sweep=sweep)
 
 
 

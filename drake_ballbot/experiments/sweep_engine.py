@@ -39,7 +39,7 @@ from drake_ballbot.experiments.sweep_results import (
     write_sweep_json,
 )
 from drake_ballbot.jit import compile_kernels
-from drake_ballbot.logs import quiet_drake_logs
+from drake_ballbot.logs import configure_drake_logs
 from drake_ballbot.scenario.loading import load_scenario
 
 CONNECT_TIMEOUT_S = 5     # an unreachable --scheduler is reported this fast
@@ -118,23 +118,31 @@ def _connect(address):
 
 def run_case(spec):
     """Runs one case (in a worker).  Returns {"summary": dict, "files":
-    {name: bytes}}: with keep_logs the log, replay and plots that `ballbot
-    run` writes, written by the same writer into a scratch folder."""
-    from drake_ballbot.outputs import write_outputs
+    {name: bytes}}: the record `ballbot run` writes (scenario.yaml,
+    run.json) and, with keep_logs, the log, replay and plots, written by
+    the same writer into a scratch folder."""
+    from drake_ballbot.outputs import write_outputs, write_record
+    from drake_ballbot.provenance import RunStart
     from drake_ballbot.simulation import make_meshcat, simulate
 
-    quiet_drake_logs()
+    configure_drake_logs()   # BALLBOT_DRAKE_LOG reaches the workers
+    start = RunStart(command=spec.command(), scenario_file=spec.scenario,
+                     overrides=list(spec.overrides), duration=spec.duration,
+                     extra={"sweep": dict(spec.sweep)})
     scenario = load_scenario(spec.scenario, list(spec.overrides))
+    meshcat = None
     if not spec.keep_logs:
         scenario.output.replay = False
         scenario.output.plots = False
-        result = simulate(scenario, duration=spec.duration)
-        return {"summary": result.summary, "files": {}}
-    meshcat = make_meshcat() if scenario.output.replay else None
+    elif scenario.output.replay:
+        meshcat = make_meshcat()
     result = simulate(scenario, duration=spec.duration, meshcat=meshcat)
     with tempfile.TemporaryDirectory() as scratch:
         scratch = Path(scratch)
-        write_outputs(result, scratch, meshcat)
+        if spec.keep_logs:
+            write_outputs(result, scratch, meshcat, start=start)
+        else:
+            write_record(result, scratch, start)
         files = {p.name: p.read_bytes() for p in sorted(scratch.iterdir())
                  if p.name != "summary.json"}
     return {"summary": result.summary, "files": files}
