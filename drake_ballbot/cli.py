@@ -1,7 +1,7 @@
 """The `ballbot` command.
 
     ballbot run SCENARIO.yaml [--set KEY=VALUE ...] [--duration S]
-                [--output DIR] [--meshcat] [--quiet]
+                [--output DIR] [--meshcat] [--quiet] [--verbose]
     ballbot list
     ballbot sweep SCENARIO ...   (drake_ballbot/experiments/sweep.py)
     ballbot report [--quick] ... (drake_ballbot/experiments/report.py)
@@ -9,6 +9,11 @@
 Exit status: 0 when the simulation ran (a fall is a result, reported in the
 summary), 2 for bad input (one line naming the file, key and allowed values),
 1 for anything else.
+
+A run's folder holds what reruns it: scenario.yaml (`ballbot run
+RUN/scenario.yaml --output DIR`) and run.json (outputs.write_record).
+Drake's own log shows errors only unless --verbose or BALLBOT_DRAKE_LOG
+(logs.py).
 """
 
 import argparse
@@ -19,7 +24,12 @@ import time
 
 from drake_ballbot.experiments import report, sweep
 from drake_ballbot.experiments.sweep_cases import SweepError
-from drake_ballbot.logs import quiet_drake_logs
+from drake_ballbot.logs import (
+    DRAKE_LOG_ENV,
+    LogLevelError,
+    configure_drake_logs,
+    quiet_drake_logs,
+)
 from drake_ballbot.scenario import (
     ScenarioError,
     load_scenario,
@@ -59,6 +69,7 @@ def _parser():
                      help="show the run live in Meshcat (localhost)")
     run.add_argument("--quiet", action="store_true",
                      help="no progress bar, no summary table")
+    add_verbose(run)
     listing = sub.add_parser("list", help="the scenarios in diagrams/")
     listing.add_argument("--dir", type=Path, default=None,
                          help=argparse.SUPPRESS)
@@ -67,16 +78,26 @@ def _parser():
     return parser
 
 
+def add_verbose(parser):
+    """--verbose: Drake's own warnings and notes too (logs.py)."""
+    parser.add_argument("--verbose", action="store_true",
+                        help="show Drake's warnings and notes (also: "
+                        f"{DRAKE_LOG_ENV}=warning|info|debug)")
+
+
 def main(argv=None):
-    quiet_drake_logs()
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
+        configure_drake_logs()
         args = _parser().parse_args(argv)
+        if getattr(args, "verbose", False):
+            configure_drake_logs(verbose=True)
         if args.command == "list":
             return _list(args.dir)
         if args.command in ("sweep", "report"):
             return args.handler(args)
-        return _run(args)
-    except (BadInput, ScenarioError, SweepError) as e:
+        return _run(args, argv)
+    except (BadInput, ScenarioError, SweepError, LogLevelError) as e:
         print(str(e), file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
@@ -96,20 +117,29 @@ def _list(directory):
     return 0
 
 
-def _run(args):
-    scenario = load_scenario(resolve_scenario_path(args.scenario),
-                             args.overrides)
+def _run(args, argv):
+    # Imported here: `ballbot list` needs none of it.
+    from drake_ballbot.provenance import RunStart
+    path = resolve_scenario_path(args.scenario)
+    start = RunStart(command=["ballbot", *argv], scenario_file=str(path),
+                     overrides=list(args.overrides), duration=args.duration)
+    scenario = load_scenario(path, args.overrides)
     if args.duration is not None and not 0 < args.duration < math.inf:
         raise BadInput(f"ballbot: --duration {args.duration}: must be a "
                        "finite number > 0")
     duration = args.duration or scenario.duration
     out = args.output or Path("runs") / scenario.name
+    if args.output is None and out.resolve() == path.parent.resolve():
+        # A run folder's scenario.yaml names its run: runs/<name> is the
+        # folder it was written into, whose record the rerun would replace.
+        raise BadInput(f"ballbot: {path}: its default output folder {out} "
+                       "is the folder it sits in (a run's record); give "
+                       "--output DIR for the rerun")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise BadInput(f"ballbot: --output {out}: {e.strerror}") from None
 
-    # Imported here: `ballbot list` and bad input need none of it.
     from drake_ballbot.outputs import write_outputs
     from drake_ballbot.simulation import make_meshcat, simulate
 
@@ -123,7 +153,7 @@ def _run(args):
                       live=args.meshcat, progress=progress)
     if progress is not None:
         progress.close()
-    write_outputs(result, out, meshcat)
+    write_outputs(result, out, meshcat, start=start)
     if not args.quiet:
         _print_summary(result.summary, out)
     if args.meshcat and sys.stdin.isatty():

@@ -179,3 +179,61 @@ def test_non_finite_duration_is_bad_input(value, monkeypatch, capsys,
     assert code == 2
     lines = _lines(capsys.readouterr().err)
     assert len(lines) == 1 and "--duration" in lines[0]
+
+
+# --------------------------------------------------------------------------
+# Drake's log
+
+
+def _drake_warning():
+    """A warning from Drake's C++ (its URDF parser on a tag it ignores),
+    which reaches Python's logging as the logger "drake"."""
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import MultibodyPlant
+    plant = MultibodyPlant(0.0)
+    parser = Parser(plant)
+    parser.AddModelsFromString(
+        '<robot name="r"><link name="a"/><link name="b"><inertial><mass '
+        'value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" '
+        'iyz="0"/></inertial></link><joint name="j" type="revolute"><parent '
+        'link="a"/><child link="b"/><axis xyz="0 0 1"/><limit effort="1" '
+        'velocity="1" lower="0" upper="1"/><safety_controller '
+        'k_velocity="1"/></joint></robot>', "urdf")
+
+
+@pytest.fixture
+def drake_logger():
+    import logging
+    logger = logging.getLogger("drake")
+    saved = logger.level, logger.propagate, list(logger.handlers)
+    yield logger
+    logger.setLevel(saved[0])
+    logger.propagate = saved[1]
+    logger.handlers[:] = saved[2]
+
+
+@pytest.mark.parametrize("verbose, env, shown", [
+    (False, None, False), (True, None, True), (False, "warning", True),
+    (False, "error", False)])
+def test_drake_warnings_show_with_verbose_or_the_environment(
+        verbose, env, shown, drake_logger, monkeypatch, capsys):
+    from drake_ballbot import logs
+    if env is None:
+        monkeypatch.delenv(logs.DRAKE_LOG_ENV, raising=False)
+    else:
+        monkeypatch.setenv(logs.DRAKE_LOG_ENV, env)
+    logs.configure_drake_logs(verbose=verbose)
+    _drake_warning()
+    err = capsys.readouterr().err
+    assert ("drake WARNING:" in err and "safety_controller" in err) == shown
+    assert drake_logger.propagate is False
+
+
+def test_a_bad_drake_log_level_is_bad_input(drake_logger, monkeypatch,
+                                            capsys):
+    from drake_ballbot import logs
+    monkeypatch.setenv(logs.DRAKE_LOG_ENV, "loud")
+    assert cli.main(["list"]) == 2
+    lines = _lines(capsys.readouterr().err)
+    assert len(lines) == 1 and logs.DRAKE_LOG_ENV in lines[0]
+    assert "warning" in lines[0]
