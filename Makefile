@@ -11,6 +11,9 @@
 #   make browser-check  the report's page and a replay in headless Chromium:
 #                    the replay frames the robot (installs Debian's chromium
 #                    when missing)
+#   make diagram     docs/diagram.svg and docs/ports.md from the code that
+#                    builds the closed loop (installs Debian's graphviz when
+#                    missing, for its `dot`)
 # Each creates .venv (with a Python >= 3.12 found by scripts/find_python.sh)
 # and installs the package into it when missing or out of date.
 
@@ -19,7 +22,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
 .PHONY: demo test lint acceptance bench report report-quick browser-check venv \
-	clean
+	diagram clean
 
 venv: $(STAMP)
 
@@ -63,6 +66,17 @@ browser-check: $(STAMP)
 		apt-get update -q && DEBIAN_FRONTEND=noninteractive \
 		apt-get install -y -q --no-install-recommends chromium; }
 	$(PY) -m pytest -q -m slow tests/test_browser.py tests/test_replay_view.py
+
+# The scenario with every part there is (sensors, estimator, latency,
+# motors); the .dot it writes beside the SVG is not kept in docs/.
+diagram: $(STAMP)
+	@command -v dot >/dev/null 2>&1 || { \
+		echo "installing Debian's graphviz (apt-get)"; \
+		apt-get update -q && DEBIAN_FRONTEND=noninteractive \
+		apt-get install -y -q --no-install-recommends graphviz; }
+	$(VENV)/bin/ballbot diagram ball_circle_sensors --output docs/diagram.svg \
+		--ports docs/ports.md
+	rm -f docs/diagram.dot
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache

@@ -2,6 +2,8 @@
 
     ballbot run SCENARIO.yaml [--set KEY=VALUE ...] [--duration S]
                 [--output DIR] [--meshcat] [--quiet] [--verbose]
+    ballbot diagram SCENARIO [--set KEY=VALUE ...] [--output FILE]
+                [--ports FILE] [--max-depth N]   (drake_ballbot/diagram.py)
     ballbot list
     ballbot sweep SCENARIO ...   (drake_ballbot/experiments/sweep.py)
     ballbot report [--quick] ... (drake_ballbot/experiments/report.py)
@@ -22,6 +24,7 @@ from pathlib import Path
 import sys
 import time
 
+from drake_ballbot import diagram
 from drake_ballbot.experiments import report, sweep
 from drake_ballbot.experiments.sweep_cases import SweepError
 from drake_ballbot.logs import (
@@ -75,6 +78,7 @@ def _parser():
                          help=argparse.SUPPRESS)
     sweep.add_command(sub)
     report.add_command(sub)
+    diagram.add_command(sub)
     return parser
 
 
@@ -94,7 +98,7 @@ def main(argv=None):
             configure_drake_logs(verbose=True)
         if args.command == "list":
             return _list(args.dir)
-        if args.command in ("sweep", "report"):
+        if args.command in ("sweep", "report", "diagram"):
             return args.handler(args)
         return _run(args, argv)
     except (BadInput, ScenarioError, SweepError, LogLevelError) as e:

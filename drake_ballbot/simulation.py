@@ -230,6 +230,7 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
         period = 1.0 / scenario.output.replay_fps
         if scene.ball_nodes is not None:
             replay_nodes = LogVectorOutput(scene.ball_nodes, builder, period)
+            replay_nodes.set_name("log_replay_nodes")
         visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene.scene_graph, meshcat,
             MeshcatVisualizerParams(publish_period=period))
@@ -273,6 +274,8 @@ def _add_loggers(builder, scenario, scene, controller, reporter, monitor,
     loggers, labels = {}, {}
     for name, (port, names) in sources.items():
         loggers[name] = LogVectorOutput(port, builder, period)
+        # Named by what it logs (the diagram's picture and ports table).
+        loggers[name].set_name(f"log_{name}")
         labels[name] = list(names)
     return loggers, labels
 

@@ -182,6 +182,67 @@ def test_non_finite_duration_is_bad_input(value, monkeypatch, capsys,
 
 
 # --------------------------------------------------------------------------
+# ballbot diagram
+
+
+def test_diagram_writes_the_graph_the_svg_and_the_ports(tmp_path, capsys):
+    import shutil
+    base = tmp_path / "d" / "loop"
+    ports = tmp_path / "ports.md"
+    assert cli.main(["diagram", BALL, "--output", str(base) + ".svg",
+                     "--ports", str(ports)]) == 0
+    dot = (base.with_suffix(".dot")).read_text()
+    assert dot.startswith("digraph") and "controller" in dot
+    if shutil.which("dot"):
+        assert "<svg" in base.with_suffix(".svg").read_text()
+    table = ports.read_text()
+    assert "### `ballbot/plant` (MultibodyPlant)" in table
+    assert "| input | `robot_state` | 37 |" in table     # the controller's
+    assert "| output | `contact_results` | abstract |" in table
+    for part in ("gait", "reference", "mpc", "footholds", "swing", "wbic"):
+        assert f"`{part}`" in table.split("## Systems")[0]
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_diagram_without_graphviz_writes_the_dot_and_says_so(
+        tmp_path, capsys, monkeypatch):
+    import shutil
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    base = tmp_path / "loop"
+    assert cli.main(["diagram", STAND, "--output", str(base)]) == 0
+    assert base.with_suffix(".dot").is_file()
+    assert not base.with_suffix(".svg").exists()
+    err = _lines(capsys.readouterr().err)
+    assert len(err) == 1 and "dot" in err[0] and "graphviz" in err[0]
+
+
+def test_diagram_bad_input_is_one_line(tmp_path, capsys):
+    assert cli.main(["diagram", BALL, "--max-depth", "0", "--output",
+                     str(tmp_path / "x")]) == 2
+    assert cli.main(["diagram", BALL, "--set", "ball.pressure=5"]) == 2
+    lines = _lines(capsys.readouterr().err)
+    assert len(lines) == 2 and "--max-depth" in lines[0]
+    assert "ball.pressure" in lines[1]
+
+
+def test_the_docs_ports_page_is_what_the_command_writes():
+    """docs/ports.md is `make diagram`'s output for the code as it is (a
+    change of the systems' ports shows here: run `make diagram`)."""
+    from drake_ballbot.diagram import ports_markdown
+    from drake_ballbot.scenario import load_scenario
+    from drake_ballbot.simulation import build_simulation
+    page = ROOT / "docs" / "ports.md"
+    command = ("ballbot diagram ball_circle_sensors --output "
+               "docs/diagram.svg --ports docs/ports.md")
+    assert command in (ROOT / "Makefile").read_text().replace(
+        "\\\n\t\t", "")
+    sim = build_simulation(load_scenario(DIAGRAMS /
+                                         "ball_circle_sensors.yaml"))
+    assert page.read_text() == ports_markdown(sim, command)
+    assert (ROOT / "docs" / "diagram.svg").read_text().count("<svg") == 1
+
+
+# --------------------------------------------------------------------------
 # Drake's log
 
 

@@ -83,6 +83,10 @@ def test_every_command_parses_and_its_scenarios_load(command, tmp_path):
         prepare_sweep(args.scenario, args.overrides, cases,
                       duration=args.duration, output=tmp_path / "sweep",
                       definition=definition, ladder=args.ladder)
+    elif args.command == "diagram":
+        scenario = load_scenario(resolve_scenario_path(args.scenario),
+                                 args.overrides)
+        assert args.max_depth >= 1 and scenario.name
     else:
         assert args.command in ("list", "report")
 
