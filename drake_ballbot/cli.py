@@ -41,6 +41,8 @@ from drake_ballbot.scenario import (
 )
 
 EXIT_BAD_INPUT = 2
+# The default output of a run folder's scenario.yaml rerun: beside it.
+RERUN_SUFFIX = "-rerun"
 
 
 class BadInput(Exception):
@@ -122,6 +124,7 @@ def _list(directory):
 
 
 def _run(args, argv):
+    """`ballbot run`: simulates, writes the run folder and its record."""
     # Imported here: `ballbot list` needs none of it.
     from drake_ballbot.provenance import RunStart
     path = resolve_scenario_path(args.scenario)
@@ -136,9 +139,9 @@ def _run(args, argv):
     if args.output is None and out.resolve() == path.parent.resolve():
         # A run folder's scenario.yaml names its run: runs/<name> is the
         # folder it was written into, whose record the rerun would replace.
-        raise BadInput(f"ballbot: {path}: its default output folder {out} "
-                       "is the folder it sits in (a run's record); give "
-                       "--output DIR for the rerun")
+        out = out.with_name(f"{out.name}{RERUN_SUFFIX}")
+        print(f"ballbot: {path.parent} holds the run's record; the rerun "
+              f"goes to {out}", file=sys.stderr)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:

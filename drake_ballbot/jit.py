@@ -180,6 +180,7 @@ def _is_module(name):
 
 
 def _origin(module_name):
+    """The source file of a module (found, not imported)."""
     return importlib.util.find_spec(module_name).origin
 
 

@@ -258,15 +258,26 @@ def test_a_run_rerun_from_its_scenario_yaml_gives_the_same_figures(tmp_path):
     assert "duration: 1.5" in (first / SCENARIO_FILE).read_text()
 
 
-def test_a_rerun_into_its_own_folder_needs_output(tmp_path, monkeypatch,
-                                                  capsys):
-    """runs/<name>/scenario.yaml's default output is runs/<name>, the
-    record itself: refused, one line asking for --output."""
+def test_a_rerun_of_a_run_folder_goes_beside_it(tmp_path, monkeypatch,
+                                                capsys):
+    """runs/<name>/scenario.yaml's default output, runs/<name>, is the
+    record itself: the rerun goes to runs/<name>-rerun instead, and says
+    so in one line."""
     monkeypatch.chdir(tmp_path)
     folder = tmp_path / "runs" / "stand_flat"
     folder.mkdir(parents=True)
-    write_scenario(load_scenario(DIAGRAMS / "stand_flat.yaml"), folder)
-    assert cli.main(["run", "runs/stand_flat/scenario.yaml", "--quiet"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "--output" in err
+    write_scenario(load_scenario(DIAGRAMS / "stand_flat.yaml",
+                                 ["duration=0.2", "output.replay=false",
+                                  "output.plots=false"]), folder)
+    record = (folder / SCENARIO_FILE).read_text()
+    assert cli.main(["run", "runs/stand_flat/scenario.yaml", "--quiet"]) == 0
+    err = _lines(capsys.readouterr().err)
+    assert len(err) == 1 and "stand_flat-rerun" in err[0]
     assert sorted(p.name for p in folder.iterdir()) == [SCENARIO_FILE]
+    assert (folder / SCENARIO_FILE).read_text() == record
+    rerun = tmp_path / "runs" / "stand_flat-rerun"
+    assert (rerun / "summary.json").is_file()
+
+
+def _lines(text):
+    return [line for line in text.splitlines() if line.strip()]

@@ -164,6 +164,7 @@ def drop_left_behind(data, given, overrides):
 
 
 def _remove(data, dotted):
+    """Deletes the dotted key from parsed `data` where it is there."""
     *sections, leaf = dotted.split(".")
     node = data
     for section in sections:
@@ -174,6 +175,8 @@ def _remove(data, dotted):
 
 
 def _others(section, schema, used, kind_key, kind):
+    """Unused entries for the fields of `schema` (at `section`) that are
+    not in `used`."""
     uses = ", ".join(used)
     return [Unused(f"{section}.{name}", kind_key, kind, uses)
             for name in schema_fields(schema) if name not in used]
@@ -215,6 +218,7 @@ def _leaf_keys(data, prefix=""):
 
 
 def _is_set(data, dotted):
+    """Whether parsed `data` sets the dotted key (its default otherwise)."""
     node = data
     for part in dotted.split("."):
         if not isinstance(node, dict) or part not in node:

@@ -77,6 +77,7 @@ def scenario_from_data(data, *, origin="<data>", name="", source_dir="."):
 
 
 def _article(word):
+    """'an' before a vowel ('an inflated ball'), else 'a'."""
     return "an" if word[:1] in "aeiou" else "a"
 
 

@@ -110,6 +110,7 @@ def _emit(data, prefix, depth, lines, unused, rules):
 
 
 def _fields(value):
+    """{field name: value} of a dataclass instance, in schema order."""
     return {f.name: getattr(value, f.name) for f in dc.fields(value)}
 
 
