@@ -27,9 +27,10 @@ import time
 from drake_ballbot import diagram
 from drake_ballbot.experiments import report, sweep
 from drake_ballbot.experiments.sweep_cases import SweepError
+from drake_ballbot.diagram import DiagramError
 from drake_ballbot.logs import (
-    DRAKE_LOG_ENV,
     LogLevelError,
+    add_verbose_option,
     configure_drake_logs,
     quiet_drake_logs,
 )
@@ -74,7 +75,7 @@ def _parser():
                      help="show the run live in Meshcat (localhost)")
     run.add_argument("--quiet", action="store_true",
                      help="no progress bar, no summary table")
-    add_verbose(run)
+    add_verbose_option(run)
     listing = sub.add_parser("list", help="the scenarios in diagrams/")
     listing.add_argument("--dir", type=Path, default=None,
                          help=argparse.SUPPRESS)
@@ -82,13 +83,6 @@ def _parser():
     report.add_command(sub)
     diagram.add_command(sub)
     return parser
-
-
-def add_verbose(parser):
-    """--verbose: Drake's own warnings and notes too (logs.py)."""
-    parser.add_argument("--verbose", action="store_true",
-                        help="show Drake's warnings and notes (also: "
-                        f"{DRAKE_LOG_ENV}=warning|info|debug)")
 
 
 def main(argv=None):
@@ -103,7 +97,8 @@ def main(argv=None):
         if args.command in ("sweep", "report", "diagram"):
             return args.handler(args)
         return _run(args, argv)
-    except (BadInput, ScenarioError, SweepError, LogLevelError) as e:
+    except (BadInput, ScenarioError, SweepError, LogLevelError,
+            DiagramError) as e:
         print(str(e), file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

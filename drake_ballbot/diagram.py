@@ -18,15 +18,19 @@ import shutil
 import subprocess
 import sys
 
+from drake_ballbot.logs import add_verbose_option
 from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 
 DEFAULT_MAX_DEPTH = 2      # the closed loop and the controller's parts
+
+
+class DiagramError(ValueError):
+    """Bad `ballbot diagram` input; one line for the user (exit 2)."""
 DOT_TIMEOUT_S = 120
 
 
 def add_command(subparsers):
     """Adds `ballbot diagram` to the `ballbot` parser."""
-    from drake_ballbot.cli import add_verbose
     parser = subparsers.add_parser(
         "diagram", help="draw a scenario's closed-loop diagram (Graphviz) "
         "and list its systems' ports",
@@ -47,17 +51,16 @@ def add_command(subparsers):
     parser.add_argument("--max-depth", type=int, default=DEFAULT_MAX_DEPTH,
                         help="levels of sub-diagrams drawn open (default "
                         f"{DEFAULT_MAX_DEPTH}: the controller's parts)")
-    add_verbose(parser)
+    add_verbose_option(parser)
     parser.set_defaults(handler=command)
 
 
 def command(args):
     """`ballbot diagram`: exit 0 once the files are written."""
-    from drake_ballbot.cli import BadInput
     from drake_ballbot.simulation import build_simulation
     if args.max_depth < 1:
-        raise BadInput(f"ballbot: --max-depth {args.max_depth}: must be at "
-                       "least 1")
+        raise DiagramError(f"ballbot: --max-depth {args.max_depth}: must "
+                           "be at least 1")
     scenario = load_scenario(resolve_scenario_path(args.scenario),
                              args.overrides)
     base = args.output or Path("runs") / scenario.name / "diagram"
@@ -69,7 +72,8 @@ def command(args):
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as e:
-            raise BadInput(f"ballbot: {path.parent}: {e.strerror}") from None
+            raise DiagramError(f"ballbot: {path.parent}: "
+                               f"{e.strerror}") from None
     sim = build_simulation(scenario)
     made_by = _command_line(args)
     dot_path, svg_path = write_graph(sim.diagram, base, args.max_depth)
@@ -190,6 +194,6 @@ def ports_markdown(sim, made_by):
     return "\n".join(lines)
 
 
-__all__ = ["add_command", "command", "port_rows", "ports_markdown",
-           "replaceable_parts", "systems", "write_graph"]
+__all__ = ["DiagramError", "add_command", "command", "port_rows",
+           "ports_markdown", "replaceable_parts", "systems", "write_graph"]
 

@@ -82,6 +82,14 @@ def drake_log_level(verbose=False):
     return min(levels) if levels else DEFAULT_LEVEL
 
 
+def add_verbose_option(parser):
+    """--verbose on an argparse (sub)parser: Drake's warnings and notes
+    too (configure_drake_logs)."""
+    parser.add_argument("--verbose", action="store_true",
+                        help="show Drake's warnings and notes (also: "
+                        f"{DRAKE_LOG_ENV}=warning|info|debug)")
+
+
 def configure_drake_logs(verbose=False):
     """Shows Drake's log at drake_log_level(verbose) through this package's
     own handler (and not also through the root logger's), the quiet lines

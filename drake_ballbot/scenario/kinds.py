@@ -123,13 +123,14 @@ def unused_for(kinds):
                        BALL_REFERENCE_KEYS + BALL_PATH_KEYS[kind],
                        "reference.kind", kind)
     if kinds.estimation_kind == "true_state":
-        uses = "kind only: the controller reads the plant's state"
+        uses = ("kind only: the controller reads the plant's state; "
+                "estimation.kind: estimator uses the rest")
         out += [Unused(f"estimation.{name}", "estimation.kind", "true_state",
                        uses)
                 for name in schema_fields(EstimationConfig) if name != "kind"]
         out.append(Unused("sensors", "estimation.kind", "true_state",
                           "no sensors: the controller reads the plant's "
-                          "state; estimation.kind estimator reads them"))
+                          "state; estimation.kind: estimator reads them"))
     controller = kinds.controller_kind
     if controller == "stand":
         unused, uses = STAND_UNUSED, "its joint PD (controller.stand), gait"
