@@ -1,7 +1,9 @@
 """The `ballbot` command.
 
     ballbot run SCENARIO.yaml [--set KEY=VALUE ...] [--duration S]
-                [--output DIR] [--meshcat] [--quiet]
+                [--output DIR] [--meshcat] [--quiet] [--verbose]
+    ballbot diagram SCENARIO [--set KEY=VALUE ...] [--output FILE]
+                [--ports FILE] [--max-depth N]   (drake_ballbot/diagram.py)
     ballbot list
     ballbot sweep SCENARIO ...   (drake_ballbot/experiments/sweep.py)
     ballbot report [--quick] ... (drake_ballbot/experiments/report.py)
@@ -9,6 +11,11 @@
 Exit status: 0 when the simulation ran (a fall is a result, reported in the
 summary), 2 for bad input (one line naming the file, key and allowed values),
 1 for anything else.
+
+A run's folder holds what reruns it: scenario.yaml (`ballbot run
+RUN/scenario.yaml --output DIR`) and run.json (outputs.write_record).
+Drake's own log shows errors only unless --verbose or BALLBOT_DRAKE_LOG
+(logs.py).
 """
 
 import argparse
@@ -17,9 +24,16 @@ from pathlib import Path
 import sys
 import time
 
+from drake_ballbot import diagram
 from drake_ballbot.experiments import report, sweep
 from drake_ballbot.experiments.sweep_cases import SweepError
-from drake_ballbot.logs import quiet_drake_logs
+from drake_ballbot.diagram import DiagramError
+from drake_ballbot.logs import (
+    LogLevelError,
+    add_verbose_option,
+    configure_drake_logs,
+    quiet_drake_logs,
+)
 from drake_ballbot.scenario import (
     ScenarioError,
     load_scenario,
@@ -28,6 +42,8 @@ from drake_ballbot.scenario import (
 )
 
 EXIT_BAD_INPUT = 2
+# The default output of a run folder's scenario.yaml rerun: beside it.
+RERUN_SUFFIX = "-rerun"
 
 
 class BadInput(Exception):
@@ -59,24 +75,30 @@ def _parser():
                      help="show the run live in Meshcat (localhost)")
     run.add_argument("--quiet", action="store_true",
                      help="no progress bar, no summary table")
+    add_verbose_option(run)
     listing = sub.add_parser("list", help="the scenarios in diagrams/")
     listing.add_argument("--dir", type=Path, default=None,
                          help=argparse.SUPPRESS)
     sweep.add_command(sub)
     report.add_command(sub)
+    diagram.add_command(sub)
     return parser
 
 
 def main(argv=None):
-    quiet_drake_logs()
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
+        configure_drake_logs()
         args = _parser().parse_args(argv)
+        if getattr(args, "verbose", False):
+            configure_drake_logs(verbose=True)
         if args.command == "list":
             return _list(args.dir)
-        if args.command in ("sweep", "report"):
+        if args.command in ("sweep", "report", "diagram"):
             return args.handler(args)
-        return _run(args)
-    except (BadInput, ScenarioError, SweepError) as e:
+        return _run(args, argv)
+    except (BadInput, ScenarioError, SweepError, LogLevelError,
+            DiagramError) as e:
         print(str(e), file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
@@ -96,20 +118,30 @@ def _list(directory):
     return 0
 
 
-def _run(args):
-    scenario = load_scenario(resolve_scenario_path(args.scenario),
-                             args.overrides)
+def _run(args, argv):
+    """`ballbot run`: simulates, writes the run folder and its record."""
+    # Imported here: `ballbot list` needs none of it.
+    from drake_ballbot.provenance import RunStart
+    path = resolve_scenario_path(args.scenario)
+    start = RunStart(command=["ballbot", *argv], scenario_file=str(path),
+                     overrides=list(args.overrides), duration=args.duration)
+    scenario = load_scenario(path, args.overrides)
     if args.duration is not None and not 0 < args.duration < math.inf:
         raise BadInput(f"ballbot: --duration {args.duration}: must be a "
                        "finite number > 0")
     duration = args.duration or scenario.duration
     out = args.output or Path("runs") / scenario.name
+    if args.output is None and out.resolve() == path.parent.resolve():
+        # A run folder's scenario.yaml names its run: runs/<name> is the
+        # folder it was written into, whose record the rerun would replace.
+        out = out.with_name(f"{out.name}{RERUN_SUFFIX}")
+        print(f"ballbot: {path.parent} holds the run's record; the rerun "
+              f"goes to {out}", file=sys.stderr)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise BadInput(f"ballbot: --output {out}: {e.strerror}") from None
 
-    # Imported here: `ballbot list` and bad input need none of it.
     from drake_ballbot.outputs import write_outputs
     from drake_ballbot.simulation import check_parts, make_meshcat, simulate
 
@@ -125,7 +157,7 @@ def _run(args):
                       live=args.meshcat, progress=progress)
     if progress is not None:
         progress.close()
-    write_outputs(result, out, meshcat)
+    write_outputs(result, out, meshcat, start=start)
     if not args.quiet:
         _print_summary(result.summary, out)
     if args.meshcat and sys.stdin.isatty():

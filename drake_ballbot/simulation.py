@@ -244,6 +244,7 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
         period = 1.0 / scenario.output.replay_fps
         if scene.ball_nodes is not None:
             replay_nodes = LogVectorOutput(scene.ball_nodes, builder, period)
+            replay_nodes.set_name("log_replay_nodes")
         visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene.scene_graph, meshcat,
             MeshcatVisualizerParams(publish_period=period))
@@ -287,6 +288,8 @@ def _add_loggers(builder, scenario, scene, controller, reporter, monitor,
     loggers, labels = {}, {}
     for name, (port, names) in sources.items():
         loggers[name] = LogVectorOutput(port, builder, period)
+        # Named by what it logs (the diagram's picture and ports table).
+        loggers[name].set_name(f"log_{name}")
         labels[name] = list(names)
     return loggers, labels
 
@@ -306,7 +309,8 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
     """Runs `scenario` and returns a RunResult (summary included).
 
     Args:
-        duration: simulated seconds (default: scenario.duration).
+        duration: simulated seconds (default: scenario.duration); the
+            result's scenario has it as its duration.
         meshcat: a Meshcat to draw in and record (None: no visualization).
         live: also update the Meshcat scene while simulating (otherwise it
             only records, which is cheaper).
@@ -318,6 +322,11 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
     from drake_ballbot.viz import draw_reference, record_fem_ball
 
     duration = scenario.duration if duration is None else duration
+    if duration != scenario.duration:
+        # The scenario as it runs (the reference's path tables are made
+        # for it; the run's scenario.yaml writes it): rerunning that file
+        # without --duration is then the same run.
+        scenario = dc.replace(scenario, duration=duration)
     sim = build_simulation(scenario, meshcat=meshcat, replace=replace)
     simulator = Simulator(sim.diagram)
     context = simulator.get_mutable_context()
