@@ -481,7 +481,7 @@ def test_a_small_soft_ball_gets_the_shorter_gait_cycle(kind):
     assert soft.estimation.tilt_reference == "motion"
     assert large.estimation.tilt_reference == "motion"
     assert rigid.estimation.tilt_reference == "gravity"
-    if kind != "baseline":
+    if kind not in ("baseline", "paper"):   # both have searched cycles
         assert rigid.controller.gait_cycle == Scenario().controller.gait_cycle
 
 
