@@ -7,6 +7,7 @@
     ballbot list
     ballbot sweep SCENARIO ...   (drake_ballbot/experiments/sweep.py)
     ballbot report [--quick] ... (drake_ballbot/experiments/report.py)
+    ballbot ladder [--stage S] ...  (drake_ballbot/experiments/ladder.py)
 
 Exit status: 0 when the simulation ran (a fall is a result, reported in the
 summary), 2 for bad input (one line naming the file, key and allowed values),
@@ -25,7 +26,7 @@ import sys
 import time
 
 from drake_ballbot import diagram
-from drake_ballbot.experiments import report, sweep
+from drake_ballbot.experiments import ladder, report, sweep
 from drake_ballbot.experiments.sweep_cases import SweepError
 from drake_ballbot.diagram import DiagramError
 from drake_ballbot.logs import (
@@ -81,6 +82,7 @@ def _parser():
                          help=argparse.SUPPRESS)
     sweep.add_command(sub)
     report.add_command(sub)
+    ladder.add_command(sub)
     diagram.add_command(sub)
     return parser
 
@@ -94,7 +96,7 @@ def main(argv=None):
             configure_drake_logs(verbose=True)
         if args.command == "list":
             return _list(args.dir)
-        if args.command in ("sweep", "report", "diagram"):
+        if args.command in ("sweep", "report", "diagram", "ladder"):
             return args.handler(args)
         return _run(args, argv)
     except (BadInput, ScenarioError, SweepError, LogLevelError,

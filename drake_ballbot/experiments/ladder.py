@@ -2,8 +2,10 @@
 ours carry the proposed controller, each row a paired Monte Carlo on the
 same random draws (docs/results.md, "The ladder").
 
-    python -m drake_ballbot.experiments.ladder --output docs/studies/ladder \\
-        [--stage paper_plus|ours_minus|greedy|weight] [--workers N]
+    ballbot ladder [--output DIR] [--stage paper_plus|ours_minus|greedy|weight
+                   ...] [--workers N]
+
+(DIR: docs/studies/ladder, where the repository keeps its results.)
 
 Every row runs on three sets of draws, the same for every row:
 
@@ -35,7 +37,6 @@ draw); the tables and their statistics are the report's
 (report_tables.py).
 """
 
-import argparse
 import dataclasses as dc
 import json
 from pathlib import Path
@@ -287,23 +288,21 @@ def summarize(results):
             for label, sets in results.items()}
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--output", default="runs/ladder")
-    parser.add_argument("--stage", action="append",
-                        choices=("paper_plus", "ours_minus", "greedy",
-                                 "weight"))
-    parser.add_argument("--workers", type=int, default=None)
-    args = parser.parse_args(argv)
-    output = Path(args.output)
+STAGES = ("ours_minus", "paper_plus", "greedy", "weight")
+DEFAULT_OUTPUT = Path("docs") / "studies" / "ladder"
+
+
+def run_ladder(output=DEFAULT_OUTPUT, stages=STAGES, workers=None,
+               log=print):
+    """Runs `stages` into `output` (resumed) and writes ladder.json."""
+    output = Path(output)
     output.mkdir(parents=True, exist_ok=True)
-    stages = args.stage or ["ours_minus", "paper_plus", "greedy", "weight"]
     store = output / "ladder.json"
     data = json.loads(store.read_text()) if store.exists() else {}
     sets = draw_sets()
     for stage in stages:
         if stage == "greedy":
-            path = greedy(output, args.workers)
+            path = greedy(output, workers, log)
             data["greedy"] = [{"row": label, "result": summarize(
                 {label: result})[label], "candidates": scores}
                 for label, result, scores in path]
@@ -311,14 +310,44 @@ def main(argv=None):
             few = [sets[n].first(CANDIDATE_DRAWS) for n in ("hold",
                                                            "circle")]
             data["weight"] = summarize(run_rows(stage_rows(stage), few,
-                                                output, args.workers))
+                                                output, workers))
         else:
             data[stage] = summarize(run_rows(stage_rows(stage),
                                              list(sets.values()), output,
-                                             args.workers))
+                                             workers))
         store.write_text(json.dumps(data, indent=1))
-        print(f"{stage}: written to {store}")
+        log(f"{stage}: written to {store}")
+    return data
+
+
+def add_command(subparsers):
+    """Adds `ballbot ladder` to the `ballbot` parser."""
+    ladder = subparsers.add_parser(
+        "ladder", help="which parts the paper's method needs and which "
+        "carry ours (hours)",
+        description=__doc__.split("\n\n")[0])
+    ladder.add_argument("--output", type=Path, default=DEFAULT_OUTPUT,
+                        help=f"results folder (default {DEFAULT_OUTPUT})")
+    ladder.add_argument("--stage", action="append", choices=STAGES,
+                        help="run only this stage (repeat; default all, "
+                        "in this order: " + ", ".join(STAGES) + ")")
+    ladder.add_argument("--workers", type=int, default=None)
+    ladder.set_defaults(handler=command)
+
+
+def command(args):
+    run_ladder(args.output, args.stage or STAGES, args.workers)
     return 0
+
+
+def main(argv=None):
+    import argparse
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_command(sub)
+    args = parser.parse_args(["ladder", *(argv if argv is not None
+                                          else sys.argv[1:])])
+    return args.handler(args)
 
 
 if __name__ == "__main__":
