@@ -197,14 +197,16 @@ def row_sweeps(row, sets, output):
 
 
 def run_rows(rows, sets, output, workers=None):
-    """{row label: {set name: [row per draw]}}, every (row, set) sweep run
+    """{row label: {set name: SweepResult}}, every (row, set) sweep run
     together (resumed where finished)."""
     sweeps = [sw for row in rows for sw in row_sweeps(row, sets, output)]
     results = iter(run_sweeps(sweeps, workers=workers))
-    out = {}
-    for row in rows:
-        out[row.label] = {s.name: next(results).rows for s in sets}
-    return out
+    return {row.label: {s.name: next(results) for s in sets} for row in rows}
+
+
+def draws_of(result):
+    """{set name: [row per draw]} of run_rows' entry for one row."""
+    return {name: sweep.rows for name, sweep in result.items()}
 
 
 def held_fraction(rows):
@@ -240,8 +242,10 @@ def greedy(output, workers=None, log=print):
     full = list(sets.values())
     few = [s.first(CANDIDATE_DRAWS) for s in full]
     chosen, path = [], []
-    start = run_rows([paper_plus([])], full, output, workers)["paper"]
-    path.append(("paper", start, {}))
+    start_swept = run_rows([paper_plus([])], full, output,
+                           workers)["paper"]
+    start = draws_of(start_swept)
+    path.append(("paper", start_swept, {}))
     if holds(start):
         return path
     while True:
@@ -252,17 +256,18 @@ def greedy(output, workers=None, log=print):
             return path
         rows = [paper_plus([*chosen, p]) for p in candidates]
         judged = run_rows(rows, few, output, workers)
-        scores = {p: candidate_score(judged[r.label])
+        scores = {p: candidate_score(draws_of(judged[r.label]))
                   for p, r in zip(candidates, rows)}
         best = max(candidates, key=lambda p: scores[p])
         chosen.append(best)
         step = paper_plus(chosen)
-        result = run_rows([step], full, output, workers)[step.label]
+        swept = run_rows([step], full, output, workers)[step.label]
+        result = draws_of(swept)
         log(f"greedy step {len(chosen)}: + {best} "
             f"(held {candidate_score(result)[0]} of "
             f"{sum(len(v) for v in result.values())})")
-        path.append((step.label, result, {p: list(s) for p, s in
-                                          scores.items()}))
+        path.append((step.label, swept, {p: list(s) for p, s in
+                                         scores.items()}))
         if holds(result):
             return path
 
@@ -279,13 +284,16 @@ def stage_rows(stage):
     raise ValueError(f"unknown stage {stage!r}")
 
 
-def summarize(results):
-    """ladder.json's shape: per row, per set, each draw's outcome."""
+def summarize(results, output):
+    """ladder.json's shape: per row, per set, the folder of its sweep
+    (relative to `output`) and each draw's outcome."""
     keep = ("case", "status", "on_ball", "fell", "fall_time_s",
             "fall_reason", "ball_position_rmse_m", "sim_time_s")
-    return {label: {name: [{k: r.get(k) for k in keep} for r in rows]
-                    for name, rows in sets.items()}
-            for label, sets in results.items()}
+    return {label: {name: {
+        "folder": str(Path(sweep.output).relative_to(output)),
+        "draws": [{k: r.get(k) for k in keep} for r in sweep.rows]}
+        for name, sweep in sets.items()}
+        for label, sets in results.items()}
 
 
 STAGES = ("ours_minus", "paper_plus", "greedy", "weight")
@@ -304,17 +312,17 @@ def run_ladder(output=DEFAULT_OUTPUT, stages=STAGES, workers=None,
         if stage == "greedy":
             path = greedy(output, workers, log)
             data["greedy"] = [{"row": label, "result": summarize(
-                {label: result})[label], "candidates": scores}
+                {label: result}, output)[label], "candidates": scores}
                 for label, result, scores in path]
         elif stage == "weight":
             few = [sets[n].first(CANDIDATE_DRAWS) for n in ("hold",
                                                            "circle")]
             data["weight"] = summarize(run_rows(stage_rows(stage), few,
-                                                output, workers))
+                                                output, workers), output)
         else:
             data[stage] = summarize(run_rows(stage_rows(stage),
                                              list(sets.values()), output,
-                                             workers))
+                                             workers), output)
         store.write_text(json.dumps(data, indent=1))
         log(f"{stage}: written to {store}")
     return data
