@@ -12,21 +12,35 @@ and the page holds every table as the tables give it, in the page's
 order."""
 
 import html
+import math
+from fractions import Fraction
 from html.parser import HTMLParser
 
 import numpy as np
 import pytest
 
 from drake_ballbot.experiments import paired as paired_module
-from drake_ballbot.experiments.paired import BOOTSTRAP_SEED, RESAMPLES
+from drake_ballbot.experiments.paired import (
+    HeldCounts,
+    HeldDifference,
+    RmseDifference,
+)
 from drake_ballbot.experiments.report_page import page_html, results_markdown
 from drake_ballbot.experiments.report_set import MC_RANGES
 from drake_ballbot.experiments.report_tables import (
+    _reading,
     lightest_and_smallest,
     report_tables,
 )
 from drake_ballbot.experiments.sweep_results import wilson_interval
 
+from paired_reference import (
+    holm_rejected,
+    newcombe_by_bisection,
+    order_statistic_rank,
+    two_sided_binomial_p,
+    z_of,
+)
 from synthetic_report import synthetic_runs, table_cells
 
 # The force logs: a sample every 0.25 s, FR and HL in stance, the WBIC
@@ -87,17 +101,29 @@ def paper(**values):
 
 
 # --------------------------------------------------------------------------
-# The paired Monte Carlo: five draws of MC_RANGES, the same for every
+# The paired Monte Carlo: twelve draws of MC_RANGES, the same for every
 # variant; each variant's rows have their own case ids (as each sweep
 # hashes its own overrides) and one variant's come in another order, so
-# that only pairing by the sampled values gives the cells below.
+# that only pairing by the sampled values gives the cells below.  Twelve
+# draws, so that the exact tests can show a difference after Holm's
+# adjustment (with five the smallest two-sided p is 2/32 = 0.0625); the
+# RMSE differences are irregular (no two medians alike, no mean equal to
+# a median) and none of the figures the cells round falls on a rounding
+# boundary.
 DRAWS = [dict(zip(MC_RANGES, values)) for values in (
     (1.25, 0.75, 0.65, 0.01, -0.04),
     (3.5, 1.1, 0.95, -0.03, 0.02),
     (2.0, 0.9, 0.7, 0.04, 0.0),
     (3.0, 0.8, 0.85, 0.0, 0.03),
-    (1.75, 1.0, 0.8, -0.02, -0.01))]
-# A draw no other variant ran (paired with nothing): the last one but for
+    (1.75, 1.0, 0.8, -0.02, -0.01),
+    (2.6, 0.72, 0.62, 0.035, -0.025),
+    (1.1, 1.15, 0.9, -0.045, 0.015),
+    (3.8, 0.95, 0.75, 0.02, 0.045),
+    (2.25, 1.05, 0.68, -0.01, -0.035),
+    (1.55, 0.85, 0.98, 0.045, 0.005),
+    (3.25, 1.18, 0.83, -0.035, -0.045),
+    (2.8, 0.78, 0.72, 0.005, 0.04))]
+# A draw no other variant ran (paired with nothing): the fifth but for
 # the robot's offset in y (so that matching on fewer keys than all pairs
 # it).
 UNMATCHED = {**DRAWS[4], "initial.robot_offset.1": 0.045}
@@ -114,9 +140,10 @@ def off(at):
     return {**fell(at), "ball_position_rmse_m": 0.9 + at / 100}
 
 
-def draws(tag, outcomes, order=range(len(DRAWS)), extra=()):
+def draws(tag, outcomes, order=None, extra=()):
     """A variant's circle rows: outcomes[i] on DRAWS[i], in `order`, case
     ids '<position>-<tag>'; `extra`: (values, outcome) pairs after."""
+    order = range(len(outcomes)) if order is None else order
     shown = [(DRAWS[i], outcomes[i]) for i in order] + list(extra)
     return [{"case": f"{position:03d}-{tag}", **values, **outcome}
             for position, (values, outcome) in enumerate(shown)]
@@ -128,40 +155,80 @@ def light(at_03, at_05):
             {"ball.mass": 0.5, "ball.radius": 0.5, **at_05}]
 
 
-PROPOSED_RMSE = [0.05, 0.06, 0.07, 0.08, 0.09]
-# The baseline's differences from the proposed RMSEs straddle zero:
-# [+0.03, -0.02, +0.015, -0.04, +0.01], median +0.01.
-BASELINE_RMSE = [0.08, 0.04, 0.085, 0.04, 0.1]
+PROPOSED_RMSE = [0.052, 0.061, 0.047, 0.083, 0.058, 0.071, 0.066, 0.049,
+                 0.090, 0.055, 0.077, 0.063]
+
+
+def held_by(differences):
+    """Outcomes on the draws: the proposed RMSE plus each difference, a
+    fall for "fell" (at a time of its own), an error for "error"."""
+    out = []
+    for i, d in enumerate(differences):
+        out.append(ERROR if d == "error" else off(2.0 + 0.75 * i)
+                   if d == "fell" else on(PROPOSED_RMSE[i] + d))
+    return out
+
+
+# Each variant's differences from the proposed RMSE, draw by draw.
+DIFFERENCES = {
+    # Falls on every draw that ran; draw 2 ended in an error.
+    "paper": ["fell"] * 2 + ["error"] + ["fell"] * 9,
+    # Holds all twelve; 9 worse and 3 better, median +0.010.
+    "baseline": [0.031, -0.012, 0.018, 0.004, -0.027, 0.009, 0.022, 0.015,
+                 -0.006, 0.040, 0.011, 0.007],
+    # Holds draws 0 and 7 only (+0.008, +0.0132).
+    "proposed - force_split": [0.008] + ["fell"] * 6 + [0.0132]
+    + ["fell"] * 4,
+    # Ran only the first four draws, held them: 3 worse, 1 better.
+    "proposed - relative_damping": [0.0065, -0.004, 0.012, 0.002],
+    # Falls on draws 1, 4 and 9; of the nine held 7 worse, 2 better (its
+    # rows shuffled).
+    "proposed + foot_placement": [0.009, "fell", 0.021, -0.003, "fell",
+                                  0.014, 0.006, -0.008, 0.018, "fell",
+                                  0.011, 0.026],
+    # The ladder.  Every draw that ran held, 12 to 30 mm worse (draw 3
+    # ended in an error: no draw, and no fall).
+    "paper + rolling_contact": [0.012, 0.025, 0.018, "error", 0.030,
+                                0.016, 0.021, 0.014, 0.027, 0.019, 0.023,
+                                0.013],
+    # Holds all twelve, each 1 to 4 mm worse: shown by the test, below
+    # the 5 mm threshold.
+    "paper + ball_task": [0.002, 0.001, 0.003, 0.004, 0.0015, 0.0025,
+                          0.001, 0.003, 0.002, 0.0035, 0.004, 0.002],
+    # Falls on draw 5, holds the other eleven 6 to 12 mm better, and one
+    # more draw that the proposed controller did not run.
+    "paper + force_split + relative_damping": [
+        -0.008, -0.011, -0.006, -0.012, -0.009, "fell", -0.007, -0.010,
+        -0.0065, -0.0118, -0.0095, -0.0085],
+}
+FOOT_PLACEMENT_ORDER = (4, 0, 7, 1, 11, 2, 9, 3, 10, 5, 8, 6)
 
 MC_ROWS = {
     # Holds every draw.
     "mc_proposed": draws("7f3a9c01", [on(r) for r in PROPOSED_RMSE]),
     "mc_proposed_light": light(fell(1.25), UP),
-    # Falls on every draw that ran; one ended in an error.
-    "mc_paper": draws("b2e4d6f8", [off(6.0), off(7.0), ERROR, off(8.0),
-                                   off(9.0)]),
+    "mc_paper": draws("b2e4d6f8", held_by(DIFFERENCES["paper"])),
     "mc_paper_light": light(ERROR, fell(0.25)),
-    "mc_baseline": draws("0c1d2e3f", [on(r) for r in BASELINE_RMSE]),
+    "mc_baseline": draws("0c1d2e3f", held_by(DIFFERENCES["baseline"])),
     "mc_baseline_light": light(fell(0.5), fell(0.75)),
-    # Holds 3 of 5 (draws 0, 2, 4: RMSE differences +0.03, +0.06, +0.12),
-    # its rows shuffled.
     "mc_proposed_plus_foot_placement": draws(
-        "5a6b7c8d", [on(0.08), off(4.5), on(0.13), off(9.75), on(0.21)],
-        order=(3, 0, 4, 1, 2)),
+        "5a6b7c8d", held_by(DIFFERENCES["proposed + foot_placement"]),
+        order=FOOT_PLACEMENT_ORDER),
     "mc_proposed_plus_foot_placement_light": light(UP, fell(2.0)),
-    # Holds 2 of 5 (draws 0 and 4: differences +0.02, +0.05).
     "mc_proposed_minus_force_split": draws(
-        "9e8d7c6b", [on(0.07), off(1.5), off(2.5), off(3.5), on(0.14)]),
+        "9e8d7c6b", held_by(DIFFERENCES["proposed - force_split"])),
     "mc_proposed_minus_force_split_light": light(fell(0.4), fell(0.6)),
-    # The ladder: every draw that ran held, 0.1 m worse (draw 3 ended in
-    # an error: no draw, and no fall); no light-ball run.
+    "mc_proposed_minus_relative_damping": draws(
+        "77aa88bb", held_by(DIFFERENCES["proposed - relative_damping"])),
+    "mc_proposed_minus_relative_damping_light": light(UP, UP),
+    # No light-ball run.
     "mc_paper_plus_rolling_contact": draws(
-        "1234abcd", [on(r + 0.1) if i != 3 else ERROR
-                     for i, r in enumerate(PROPOSED_RMSE)]),
-    # Holds 4 of the 5 draws, each 0.01 m better, and one more draw that
-    # the proposed controller did not run.
+        "1234abcd", held_by(DIFFERENCES["paper + rolling_contact"])),
+    "mc_paper_plus_ball_task": draws(
+        "0f0f1e1e", held_by(DIFFERENCES["paper + ball_task"])),
     "mc_paper_plus_force_split_plus_relative_damping": draws(
-        "fedc4321", [on(0.04), on(0.05), off(5.0), on(0.07), on(0.08)],
+        "fedc4321", held_by(
+            DIFFERENCES["paper + force_split + relative_damping"]),
         extra=[(UNMATCHED, on(0.02))]),
     "mc_paper_plus_force_split_plus_relative_damping_light": light(UP, UP),
 }
@@ -431,10 +498,22 @@ def test_lightest_and_smallest_are_the_minima_of_the_held_balls():
 
 MC_HEADER = [
     "controller", "circle: on the ball (Wilson 95 %)",
-    "position RMSE, median (m)", "Δ on the ball vs proposed (bootstrap 95 %)",
-    "Δ position RMSE vs proposed, median of pairs (bootstrap 95 %)",
+    "position RMSE, median of the held draws (m)",
+    "Δ on the ball vs proposed (Newcombe, simultaneous level)",
+    "its p (exact McNemar, Holm-adjusted)",
+    "Δ position RMSE vs proposed, every draw, a fall worst: median of "
+    "pairs (sign-test interval)",
+    "its p (sign test, Holm-adjusted)",
+    "Δ position RMSE vs proposed, draws both held: median of pairs "
+    "(sign-test interval)",
     "light balls held 15 s (0.3 / 0.5 kg, R 0.5 m)", "reading", "reproduce"]
-HELD, MEDIAN, D_HELD, D_RMSE, LIGHT, READING, REPRODUCE = MC_HEADER[1:]
+(HELD, MEDIAN, D_HELD, P_HELD, D_RANKED, P_RANKED, D_SURVIVORS, LIGHT,
+ READING, REPRODUCE) = MC_HEADER[1:]
+# The Bonferroni levels of the two tables' intervals: the Monte Carlo
+# table compares five rows with the proposed one (paper, baseline, less
+# force_split, less relative_damping, plus foot_placement), the ladder
+# three.
+MC_LEVEL, LADDER_LEVEL = 1 - 0.05 / 5, 1 - 0.05 / 3
 
 
 def wilson(k, n):
@@ -443,72 +522,178 @@ def wilson(k, n):
     return f"{k}/{n} ({low:.2f}–{high:.2f})"
 
 
-def percentile_bootstrap(values, statistic):
-    """The 95 % percentile-bootstrap interval of statistic(values), drawn
-    here with numpy's choice (the same generator and seed as paired's)."""
-    rng = np.random.default_rng(BOOTSTRAP_SEED)
-    picks = rng.choice(np.asarray(values, dtype=float),
-                       size=(RESAMPLES, len(values)))
-    return np.quantile(statistic(picks, axis=1), [0.025, 0.975])
+def signed(value, digits):
+    if math.isinf(value):
+        return "+∞" if value > 0 else "-∞"
+    return f"{value:+.{digits}f}"
 
 
-# The baseline's RMSE differences, in the proposed controller's draw
-# order: the only interval here that is not a few atoms of the resampled
-# statistic (those are worked out by hand in the comments below).
-BASELINE_DIFFERENCES = [b - a for a, b in zip(PROPOSED_RMSE, BASELINE_RMSE)]
-BASELINE_LOW, BASELINE_HIGH = percentile_bootstrap(BASELINE_DIFFERENCES,
-                                                   np.median)
+def interval(estimate, low, high, digits, unit=""):
+    unit = "" if math.isinf(estimate) else unit
+    return (f"{signed(estimate, digits)}{unit} ({signed(low, digits)} to "
+            f"{signed(high, digits)})")
+
+
+def held_cell(both, only_proposed, only_this, neither, level):
+    """Δ on the ball: Newcombe's interval by bisection (paired_reference),
+    this row first."""
+    n = both + only_proposed + only_this + neither
+    low, high = newcombe_by_bisection(both, only_this, only_proposed,
+                                      neither, level)
+    return (f"{interval((only_this - only_proposed) / n, low, high, 2)}, "
+            f"{only_this} / {only_proposed} discordant of {n}")
+
+
+def rmse_cells(label, level):
+    """(every draw, both held) cells of a row's RMSE differences: b - a on
+    the draws both held and a fall (this row's; the proposed controller
+    holds every draw) +inf; the median by numpy or of the middle two, the
+    interval the order statistics paired_reference.order_statistic_rank
+    picks by exact counting."""
+    held, ranked = [], []
+    for i, d in enumerate(DIFFERENCES[label]):
+        if d == "fell":
+            ranked.append(math.inf)
+        elif d != "error":
+            held.append((PROPOSED_RMSE[i] + d) - PROPOSED_RMSE[i])
+            ranked.append(held[-1])
+
+    def cell(values, tail):
+        x, n = sorted(values), len(values)
+        k = order_statistic_rank(n, level)
+        low, high = (x[k - 1], x[n - k]) if k else (-math.inf, math.inf)
+        middle = x[(n - 1) // 2:n // 2 + 1]
+        estimate = (math.inf if math.inf in middle
+                    else float(np.median(values)))
+        return f"{interval(estimate, low, high, 3, ' m')}, {tail(n)}"
+    worse = sum(d > 0 for d in ranked)
+    better = sum(d < 0 for d in ranked)
+    return (cell(ranked, lambda n: f"{worse} worse / {better} better of "
+                 f"{n}"),
+            cell(held, lambda n: f"{n} draws") if held else "—, 0 draws")
+
+
+def p_cell(adjusted, raw):
+    return f"{float(adjusted):.2g} (unadjusted {float(raw):.2g})"
+
+
+def held_median(label, extra=()):
+    values = [PROPOSED_RMSE[i] + d for i, d in enumerate(DIFFERENCES[label])
+              if d not in ("fell", "error")] + list(extra)
+    return f"{np.median(values):.3f}"
+
+
+F = Fraction
+# The exact p-values, unadjusted: McNemar (the discordant pairs) and the
+# sign test (worse against better), each twice the smaller binomial tail
+# (checked against paired_reference below).  Holm's adjustment by hand:
+# sorted ascending, times 5, 4, 3, 2, 1 (the ladder: 3, 2, 1), never
+# below an earlier one.
+#   McNemar: paper 0 v 11 -> 2/2^11 = 1/1024 (x5 = 5/1024); less
+#   force_split 0 v 10 -> 1/512 (x4 = 1/128); plus foot_placement 0 v 3 ->
+#   1/4 (x3 = 3/4); baseline and less relative_damping none discordant
+#   -> 1.
+#   Sign test: less force_split 12 v 0 -> 1/2048 (x5 = 5/2048); paper
+#   11 v 0 -> 1/1024 (x4 = 1/256); plus foot_placement 10 v 2 -> 2 (1 +
+#   12 + 66) / 4096 = 79/2048 (x3 = 237/2048 = 0.116: unadjusted it is
+#   below 0.05, adjusted not); baseline 9 v 3 -> 2 (1 + 12 + 66 + 220) /
+#   4096 = 299/2048 (x2); less relative_damping 3 v 1 -> 2 (1 + 4) / 16 =
+#   5/8 (x1).
+#   The ladder's sign tests: plus ball_task 12 v 0 -> 1/2048 (x3); plus
+#   rolling_contact 11 v 0 -> 1/1024 (x2 = 1/512); plus force_split and
+#   relative_damping 1 v 11 -> 2 (1 + 12) / 4096 = 13/2048 (x1); its
+#   McNemar p all 1 (no discordant pair, or one).
+P_VALUES = {
+    "paper": ((F(5, 1024), F(1, 1024)), (F(1, 256), F(1, 1024))),
+    "baseline": ((1, 1), (F(299, 1024), F(299, 2048))),
+    "proposed - force_split": ((F(1, 128), F(1, 512)),
+                               (F(5, 2048), F(1, 2048))),
+    "proposed - relative_damping": ((1, 1), (F(5, 8), F(5, 8))),
+    "proposed + foot_placement": ((F(3, 4), F(1, 4)),
+                                  (F(237, 2048), F(79, 2048))),
+    "paper + rolling_contact": ((1, 1), (F(1, 512), F(1, 1024))),
+    "paper + ball_task": ((1, 1), (F(3, 2048), F(1, 2048))),
+    "paper + force_split + relative_damping": ((1, 1),
+                                               (F(13, 2048), F(13, 2048))),
+}
+# Each row's pairs (both held, only the proposed one held, only this one,
+# neither) and discordant sign counts (worse, better) behind them.
+COUNTS = {
+    "paper": ((0, 11, 0, 0), (11, 0)),
+    "baseline": ((12, 0, 0, 0), (9, 3)),
+    "proposed - force_split": ((2, 10, 0, 0), (12, 0)),
+    "proposed - relative_damping": ((4, 0, 0, 0), (3, 1)),
+    "proposed + foot_placement": ((9, 3, 0, 0), (10, 2)),
+    "paper + rolling_contact": ((11, 0, 0, 0), (11, 0)),
+    "paper + ball_task": ((12, 0, 0, 0), (12, 0)),
+    "paper + force_split + relative_damping": ((11, 1, 0, 0), (1, 11)),
+}
+
+
+def paired_cells(label, level):
+    counts = COUNTS[label][0]
+    (held_adjusted, held_raw), (ranked_adjusted, ranked_raw) = P_VALUES[
+        label]
+    ranked, survivors = rmse_cells(label, level)
+    return {D_HELD: held_cell(*counts, level),
+            P_HELD: p_cell(held_adjusted, held_raw), D_RANKED: ranked,
+            P_RANKED: p_cell(ranked_adjusted, ranked_raw),
+            D_SURVIVORS: survivors}
+
 
 MC_CELLS = {
-    "proposed": {HELD: wilson(5, 5), MEDIAN: "0.070", D_HELD: "—",
-                 D_RMSE: "—", LIGHT: "fell at 1.25 s / held",
+    "proposed": {HELD: wilson(12, 12), MEDIAN: "0.062", D_HELD: "—",
+                 P_HELD: "—", D_RANKED: "—", P_RANKED: "—",
+                 D_SURVIVORS: "—", LIGHT: "fell at 1.25 s / held",
                  READING: "—"},
-    # The error draw is neither held nor fallen, nor paired.
-    "paper": {HELD: wilson(0, 4), MEDIAN: "—",
-              D_HELD: "-1.00 (-1.00 to -1.00)", D_RMSE: "—, 0 draws",
-              LIGHT: "error / fell at 0.25 s",
-              READING: "holds fewer draws; holds 1 fewer light ball"},
-    "baseline": {HELD: wilson(5, 5), MEDIAN: "0.080",
-                 D_HELD: "+0.00 (+0.00 to +0.00)",
-                 D_RMSE: f"+0.010 m ({BASELINE_LOW:+.3f} to "
-                 f"{BASELINE_HIGH:+.3f}), 5 draws",
+    # The error draw is neither held nor fallen, nor paired.  Every draw
+    # a fall: +inf, read as tracking worse.
+    "paper": {HELD: wilson(0, 11), MEDIAN: "—",
+              **paired_cells("paper", MC_LEVEL),
+              D_SURVIVORS: "—, 0 draws", LIGHT: "error / fell at 0.25 s",
+              READING: "holds fewer draws; tracks worse"},
+    # Every draw held by both: the interval keeps a width; the RMSE
+    # differences straddle zero.
+    "baseline": {HELD: wilson(12, 12), MEDIAN: held_median("baseline"),
+                 **paired_cells("baseline", MC_LEVEL),
                  LIGHT: "fell at 0.50 s / fell at 0.75 s",
-                 READING: "holds 1 fewer light ball"},
-    # Three falls: a resample without one has probability 0.4^5 = 0.010
-    # (< 2.5 %: the high end is -0.2, below zero).
+                 READING: "no difference shown"},
     "proposed - force_split": {
-        HELD: wilson(2, 5), MEDIAN: "0.105",
-        D_HELD: "-0.60 (-1.00 to -0.20)",
-        D_RMSE: "+0.035 m (+0.020 to +0.050), 2 draws",
+        HELD: wilson(2, 12), MEDIAN: "0.061",
+        **paired_cells("proposed - force_split", MC_LEVEL),
         LIGHT: "fell at 0.40 s / fell at 0.60 s",
-        READING: "holds fewer draws; tracks worse; holds 1 fewer light "
-        "ball"},
-    # Δ on the ball: the mean of [0, -1, 0, -1, 0]; a resample holds all
-    # five with probability 0.6^5 = 0.078 (> 2.5 %: the high end is 0) and
-    # four or more of the falls with 0.087 (the low end -0.8).  Δ RMSE:
-    # the median of 3 of [0.03, 0.06, 0.12] is the lowest (highest) with
-    # probability 7/27 > 2.5 %.
+        READING: "holds fewer draws; tracks worse"},
+    # Four pairs: whatever their p, no reading.
+    "proposed - relative_damping": {
+        HELD: wilson(4, 4), MEDIAN: "0.059",
+        **paired_cells("proposed - relative_damping", MC_LEVEL),
+        LIGHT: "held / held", READING: "too few draws to read (4 < 5)"},
+    # Its sign test's unadjusted p is below 0.05, Holm's is not.
     "proposed + foot_placement": {
-        HELD: wilson(3, 5), MEDIAN: "0.130",
-        D_HELD: "-0.40 (-0.80 to +0.00)",
-        D_RMSE: "+0.060 m (+0.030 to +0.120), 3 draws",
-        LIGHT: "held / fell at 2.00 s", READING: "tracks worse"},
+        HELD: wilson(9, 12),
+        MEDIAN: held_median("proposed + foot_placement"),
+        **paired_cells("proposed + foot_placement", MC_LEVEL),
+        LIGHT: "held / fell at 2.00 s", READING: "no difference shown"},
 }
 LADDER_CELLS = {
     "paper + rolling_contact": {
-        HELD: wilson(4, 4), MEDIAN: "0.165",
-        D_HELD: "+0.00 (+0.00 to +0.00)",
-        D_RMSE: "+0.100 m (+0.100 to +0.100), 4 draws", LIGHT: "— / —",
-        READING: "tracks worse"},
+        HELD: wilson(11, 11), MEDIAN: held_median("paper + rolling_contact"),
+        **paired_cells("paper + rolling_contact", LADDER_LEVEL),
+        LIGHT: "— / —", READING: "tracks worse"},
+    # Shown by its test (Holm 3/2048), smaller than the 5 mm threshold.
+    "paper + ball_task": {
+        HELD: wilson(12, 12), MEDIAN: held_median("paper + ball_task"),
+        **paired_cells("paper + ball_task", LADDER_LEVEL),
+        LIGHT: "— / —", READING: "no difference shown"},
     # Its draw the proposed controller did not run counts in its own cells
-    # (5/6, the median of 0.04, 0.05, 0.07, 0.08, 0.02) but is paired with
-    # nothing; one fall in 5 pairs: the low end -0.6 (P(3 or more falls)
-    # = 0.058, P(4 or more) = 0.007).
+    # (12/13, the median with 0.02) but is paired with nothing; the fall
+    # ranks worst, the eleven others better.
     "paper + force_split + relative_damping": {
-        HELD: wilson(5, 6), MEDIAN: "0.050",
-        D_HELD: "-0.20 (-0.60 to +0.00)",
-        D_RMSE: "-0.010 m (-0.010 to -0.010), 4 draws", LIGHT: "held / held",
-        READING: "tracks better; holds 1 more light ball"},
+        HELD: wilson(12, 13), MEDIAN: held_median(
+            "paper + force_split + relative_damping", [0.02]),
+        **paired_cells("paper + force_split + relative_damping",
+                       LADDER_LEVEL),
+        LIGHT: "held / held", READING: "tracks better"},
 }
 SAMPLES = ("--sample ball.mass=1:4 --sample ball.radius=0.7:1.2 "
            "--sample ball.friction=0.6:1 --sample initial.robot_offset.0="
@@ -532,30 +717,63 @@ MC_COMMANDS = {
         "controller.kind=proposed", "controller.add=[foot_placement]"),
     "proposed - force_split": mc_command(
         "controller.kind=proposed", "controller.ablate=[force_split]"),
+    "proposed - relative_damping": mc_command(
+        "controller.kind=proposed", "controller.ablate=[relative_damping]"),
     "paper + rolling_contact": mc_command(
         "controller.kind=paper", "controller.add=[rolling_contact]"),
+    "paper + ball_task": mc_command(
+        "controller.kind=paper", "controller.add=[ball_task]"),
     "paper + force_split + relative_damping": mc_command(
         "controller.kind=paper",
         "controller.add=[force_split,relative_damping]"),
 }
 
 
-def test_expected_cells_rest_on_the_known_intervals():
-    """The test's own figures: the Wilson interval of 5/5 and 3/5 as
-    tabulated, and the baseline's RMSE interval straddling zero around
-    its median of +0.01 (so that 'no difference shown' is the reading)."""
-    assert wilson(5, 5) == "5/5 (0.57–1.00)"
-    assert wilson(3, 5) == "3/5 (0.23–0.88)"
-    assert np.median(BASELINE_DIFFERENCES) == pytest.approx(0.01)
-    assert BASELINE_LOW < 0 < 0.01 < BASELINE_HIGH
+def test_expected_cells_rest_on_the_known_figures():
+    """The test's own figures: the Wilson interval of 12/12 and 9/12 as
+    tabulated; each hand-worked p against exact binomial counting and
+    Holm's step-down; the counts against the fixture; and the interval
+    of a table whose pairs all agree is not of zero width."""
+    assert wilson(12, 12) == "12/12 (0.76–1.00)"
+    assert wilson(9, 12) == "9/12 (0.47–0.91)"
+    for tables, labels in (
+            (5, ["paper", "baseline", "proposed - force_split",
+                 "proposed - relative_damping",
+                 "proposed + foot_placement"]),
+            (3, ["paper + rolling_contact", "paper + ball_task",
+                 "paper + force_split + relative_damping"])):
+        for column in (0, 1):
+            raw = [P_VALUES[label][column][1] for label in labels]
+            for label in labels:
+                counts, signs = COUNTS[label]
+                discordant = (counts[2], counts[1]) if column == 0 else signs
+                assert P_VALUES[label][column][1] == two_sided_binomial_p(
+                    *discordant), label
+            for alpha in (0.001, 0.005, 0.01, 0.05, 0.2):
+                rejected = {labels[i] for i in holm_rejected(raw, alpha)}
+                assert rejected == {label for label in labels
+                                    if P_VALUES[label][column][0] <= alpha}
+    for label, ((both, only_a, only_b, neither), (worse, better)) in (
+            COUNTS.items()):
+        outcomes = DIFFERENCES[label][:12]
+        assert both == sum(d not in ("fell", "error") for d in outcomes)
+        assert only_a == outcomes.count("fell") and only_b == neither == 0
+        assert worse == outcomes.count("fell") + sum(
+            d > 0 for d in outcomes if d not in ("fell", "error"))
+    assert MC_CELLS["baseline"][D_HELD].startswith("+0.00 (-0.")
+    width = 1 - 12 / (12 + z_of(MC_LEVEL)**2)
+    assert MC_CELLS["baseline"][D_HELD] == (
+        f"+0.00 (-{width:.2f} to +{width:.2f}), 0 / 0 discordant of 12")
+    assert width > 0.3
 
 
 def test_monte_carlo_table_cell_by_cell(tables):
     """The controllers (in CONTROLLERS' order), then the proposed one less
     or plus each part that ran (in mc_variants' order): held k/n with its
-    Wilson interval, the median RMSE of the held draws, the paired differences
-    from the proposed controller with their bootstrap intervals, the
-    light balls and what the intervals show."""
+    Wilson interval, the median RMSE of the held draws, the paired
+    differences from the proposed controller with their intervals at the
+    table's simultaneous level and Holm-adjusted p, the light balls and
+    what the adjusted figures show."""
     mc = tables["monte_carlo"]
     assert mc.title == ("Paired Monte Carlo: the three controllers and the "
                         "proposed one less or plus one part")
@@ -565,8 +783,24 @@ def test_monte_carlo_table_cell_by_cell(tables):
     for label, expected in MC_CELLS.items():
         assert {k: cells[label][k] for k in expected} == expected, label
         assert cells[label][REPRODUCE] == MC_COMMANDS[label], label
-    assert f"{RESAMPLES} resamples, seed {BOOTSTRAP_SEED}" in mc.note
     assert mc.note.startswith("20 draws (seed 1): ball 1–4 kg, R 0.7–1.2 m")
+
+
+@pytest.mark.parametrize("key, m, level", [("monte_carlo", 5, "99 %"),
+                                           ("ladder", 3, "98.33 %")])
+def test_monte_carlo_notes_say_each_columns_method_and_level(tables, key,
+                                                             m, level):
+    note = tables[key].note
+    for method in ("Wilson score 95 %", "Newcombe's interval for paired "
+                   "proportions (1998, method 10", "exact McNemar test",
+                   "a fall ranked worse than any RMSE", "exact sign test",
+                   "Holm-adjusted (step-down)",
+                   "the practical threshold fixed before the runs: 0.15 "
+                   "of the draws held, 5 mm of position RMSE",
+                   "at least 5 pairs"):
+        assert method in note, method
+    assert (f"m = {m} compared rows: each at the Bonferroni level 1 − "
+            f"0.05/m = {level}") in note
 
 
 def test_ladder_table_holds_the_papers_method_plus_our_additions(tables):
@@ -577,7 +811,6 @@ def test_ladder_table_holds_the_papers_method_plus_our_additions(tables):
     assert ladder.title == ("The ladder: the paper's method plus our "
                             "additions, on the same draws")
     assert ladder.header == MC_HEADER
-    assert ladder.note == tables["monte_carlo"].note
     cells = table_cells(ladder)
     assert list(cells) == list(LADDER_CELLS)
     for label, expected in LADDER_CELLS.items():
@@ -606,7 +839,8 @@ def test_draws_paired_by_row_order_or_case_id_would_show(runs, monkeypatch,
     tables = {t.key: t for t in report_tables(runs)}
     row = table_cells(tables["monte_carlo"])["proposed + foot_placement"]
     expected = MC_CELLS["proposed + foot_placement"]
-    assert row[D_RMSE] != expected[D_RMSE]
+    assert row[D_RANKED] != expected[D_RANKED]
+    assert row[D_SURVIVORS] != expected[D_SURVIVORS]
 
 
 def test_runs_table(tables):
@@ -637,9 +871,9 @@ def test_runs_table(tables):
     folder = "runs/mc_proposed_plus_foot_placement/cases/000-5a6b7c8d/"
     assert by_folder[folder] == [
         "mc_proposed_plus_foot_placement",
-        "ball.mass=3.0, ball.radius=0.8, ball.friction=0.85, "
-        "initial.robot_offset.0=0.0, initial.robot_offset.1=0.03",
-        "fell at 9.75 s", "0.998", "—", "—", "—", folder]
+        "ball.mass=1.75, ball.radius=1.0, ball.friction=0.8, "
+        "initial.robot_offset.0=-0.02, initial.robot_offset.1=-0.01",
+        "fell at 5.00 s", "0.95", "—", "—", "—", folder]
 
 
 class _PageTables(HTMLParser):
@@ -729,10 +963,16 @@ def test_results_markdown_holds_every_table_but_the_runs(tables):
     assert markdown.index(tables["map"].title) < markdown.index(
         tables["monte_carlo"].title) < markdown.index(tables["ladder"].title)
     assert "| baseline | 2 kg / 0.4 m | 2 of 4 |" in markdown
-    assert ("| proposed + foot_placement | 3/5 (0.23–0.88) | 0.130 | "
-            "-0.40 (-0.80 to +0.00) | +0.060 m (+0.030 to +0.120), 3 draws "
-            "| held / fell at 2.00 s | tracks worse | `ballbot sweep "
-            "ball_circle") in markdown
+    row = MC_CELLS["proposed + foot_placement"]
+    assert ("| proposed + foot_placement | " + " | ".join(
+        row[column] for column in MC_HEADER[1:-1])
+        + " | `ballbot sweep ball_circle") in markdown
+    assert ("| proposed + foot_placement | 9/12 (0.47–0.91) | 0.080 | "
+            "-0.25 (-0.61 to +0.15), 0 / 3 discordant of 12 | 0.75 "
+            "(unadjusted 0.25) | +0.016 m (-0.003 to +∞), 10 worse / 2 "
+            "better of 12 | 0.12 (unadjusted 0.039) | +0.011 m (-0.008 to "
+            "+0.026), 9 draws | held / fell at 2.00 s | no difference shown "
+            "| `ballbot sweep ball_circle") in markdown
 
 
 def test_synthetic_rows_refuse_keys_that_are_neither_swept_nor_summary(
@@ -755,3 +995,29 @@ def test_synthetic_rows_refuse_keys_that_are_neither_swept_nor_summary(
     with pytest.raises(KeyError, match=r"\['ball\.mas'\]"):
         synthetic_runs(tmp_path / "d", {"mc_proposed_light": [
             {"ball.mas": 0.3, "ball.radius": 0.5}]})
+
+
+def test_reading_takes_each_threshold_and_the_adjusted_p():
+    """The held difference against 0.15 and the RMSE against 5 mm (not
+    the other's), each on its Holm-adjusted p, and no reading on fewer
+    than 5 pairs whatever the figures."""
+    counts = HeldCounts(2, 10, 8, 0)
+    held = HeldDifference(-0.1, -0.3, 0.1, 0.001, counts)
+    rmse = RmseDifference(0.004, 0.001, 0.006, 0.001, 20, 15, 5)
+    assert _reading(held, 0.001, rmse, 0.001) == "no difference shown"
+    bigger = held._replace(estimate=0.2)
+    assert _reading(bigger, 0.001, rmse, 0.001) == "holds more draws"
+    assert _reading(bigger._replace(estimate=-0.2), 0.001, rmse,
+                    0.001) == "holds fewer draws"
+    assert _reading(bigger, 0.06, rmse, 0.001) == "no difference shown"
+    worse = rmse._replace(estimate=0.006)
+    assert _reading(held, 0.001, worse, 0.001) == "tracks worse"
+    assert _reading(held, 0.001, worse._replace(estimate=-0.006),
+                    0.001) == "tracks better"
+    assert _reading(bigger, 0.001, worse, 0.04) == (
+        "holds more draws; tracks worse")
+    assert _reading(held, 0.001, worse, 0.06) == "no difference shown"
+    few = HeldCounts(1, 3, 0, 0)
+    assert _reading(HeldDifference(-0.75, -1, 0.1, 0.0001, few), 0.0001,
+                    worse._replace(n=4), 0.0001) == (
+        "too few draws to read (4 < 5)")

@@ -363,22 +363,67 @@ def _yoga_map_table(runs):
 # The paired Monte Carlo.
 
 MC_HEADER = ["controller", "circle: on the ball (Wilson 95 %)",
-             "position RMSE, median (m)",
-             "Δ on the ball vs proposed (bootstrap 95 %)",
-             "Δ position RMSE vs proposed, median of pairs (bootstrap 95 %)",
+             "position RMSE, median of the held draws (m)",
+             "Δ on the ball vs proposed (Newcombe, simultaneous level)",
+             "its p (exact McNemar, Holm-adjusted)",
+             "Δ position RMSE vs proposed, every draw, a fall worst: "
+             "median of pairs (sign-test interval)",
+             "its p (sign test, Holm-adjusted)",
+             "Δ position RMSE vs proposed, draws both held: median of "
+             "pairs (sign-test interval)",
              "light balls held 15 s (0.3 / 0.5 kg, R 0.5 m)", "reading",
              "reproduce"]
 
 
 def _signed(value, digits=2):
-    return "—" if value is None else f"{value:+.{digits}f}"
+    """+0.12, -0.12, +∞ or -∞ (a fall against a held draw); "—"."""
+    if value is None:
+        return "—"
+    if np.isinf(value):
+        return "+∞" if value > 0 else "-∞"
+    return f"{value:+.{digits}f}"
 
 
 def _interval_text(estimate, low, high, digits=2, unit=""):
+    """'+0.12 m (-0.05 to +0.30)'; the unit after a finite estimate."""
     if estimate is None:
         return "—"
+    unit = unit if np.isfinite(estimate) else ""
     return (f"{_signed(estimate, digits)}{unit} ({_signed(low, digits)} to "
             f"{_signed(high, digits)})")
+
+
+def _p_text(adjusted, raw):
+    """The Holm-adjusted p and the unadjusted one; "—" for no test."""
+    if adjusted is None:
+        return "—"
+    return f"{adjusted:.2g} (unadjusted {raw:.2g})"
+
+
+def _held_difference_text(held):
+    """Δ on the ball with its interval and the discordant pairs: only
+    this row held / only the proposed one held."""
+    if held.estimate is None:
+        return "—, 0 draws"
+    counts = held.counts
+    return (f"{_interval_text(held.estimate, held.low, held.high)}, "
+            f"{counts.only_b} / {counts.only_a} discordant of {held.n}")
+
+
+def _ranked_text(rmse):
+    """Δ position RMSE over every draw, with its worse / better counts."""
+    if rmse.estimate is None:
+        return "—, 0 draws"
+    return (f"{_interval_text(rmse.estimate, rmse.low, rmse.high, 3, ' m')}"
+            f", {rmse.worse} worse / {rmse.better} better of {rmse.n}")
+
+
+def _survivors_text(rmse):
+    """Δ position RMSE over the draws both held, and how many."""
+    if rmse.estimate is None:
+        return "—, 0 draws"
+    return (f"{_interval_text(rmse.estimate, rmse.low, rmse.high, 3, ' m')}"
+            f", {rmse.n} draw{'s' if rmse.n != 1 else ''}")
 
 
 def _held_text(rows):
@@ -406,23 +451,23 @@ def _light_text(rows):
     return " / ".join(cells)
 
 
-def _light_held(rows):
-    return sum(bool(stayed_up(r)) for r in rows)
-
-
-def _reading(held, rmse, light=0):
-    """What the two intervals show, against the proposed controller, and
-    `light`: light balls held less the proposed controller's."""
+def _reading(held, held_p, rmse, rmse_p):
+    """What the differences from the proposed controller show: each read
+    only when paired.shown (its Holm-adjusted p, at least MIN_PAIRS pairs,
+    at least the practical threshold); the survivors' RMSE and the light
+    balls are never read."""
     said = []
-    if held[0] is not None and (held[1] > 0 or held[2] < 0):
-        said.append("holds more draws" if held[0] > 0
+    if paired.shown(held.estimate, held_p, held.n, paired.HELD_THRESHOLD):
+        said.append("holds more draws" if held.estimate > 0
                     else "holds fewer draws")
-    if rmse[0] is not None and (rmse[1] > 0 or rmse[2] < 0):
-        said.append("tracks worse" if rmse[0] > 0 else "tracks better")
-    if light:
-        said.append(f"holds {abs(light)} {'more' if light > 0 else 'fewer'}"
-                    f" light ball{'s' if abs(light) > 1 else ''}")
-    return "; ".join(said) or "no difference shown"
+    if paired.shown(rmse.estimate, rmse_p, rmse.n,
+                    paired.RMSE_THRESHOLD_M):
+        said.append("tracks worse" if rmse.estimate > 0 else "tracks better")
+    if said:
+        return "; ".join(said)
+    if held.n < paired.MIN_PAIRS:
+        return f"too few draws to read ({held.n} < {paired.MIN_PAIRS})"
+    return "no difference shown"
 
 
 def _mc_command(variant, draws=MC_RUNS):
@@ -438,26 +483,98 @@ def _mc_command(variant, draws=MC_RUNS):
             + " --grid ball.radius=0.5 --duration 15")
 
 
-def mc_row(variant, rows, light, reference_rows, keys, draws=MC_RUNS,
-           reference_light=()):
-    """One row of MC_HEADER: `rows` the variant's circle draws (the first
-    `draws`), `light` its light-ball holds, `reference_rows` and
-    `reference_light` the proposed controller's."""
-    pairs = paired.paired(reference_rows, rows, keys)
-    held = paired.on_ball_difference(pairs)
-    rmse = paired.rmse_difference(pairs)
-    same = rows is reference_rows
-    median = _median_rmse(rows)
-    return [variant.label, _held_text(rows),
-            "—" if median is None else f"{median:.3f}",
-            "—" if same else _interval_text(*held),
-            "—" if same else (_interval_text(*rmse[:3], 3, " m")
-                              + f", {rmse[3]} draws"),
-            _light_text(light), "—" if same else _reading(
-                held, rmse[:3], _light_held(light)
-                - _light_held(reference_light) if light and reference_light
-                else 0),
-            _mc_command(variant, draws)]
+@dc.dataclass
+class McEntry:
+    """One row of a Monte Carlo table: its variant, its circle draws (the
+    first `draws`), its light-ball holds; `reference` for the proposed
+    controller's own row."""
+    variant: object
+    rows: list
+    light: list
+    draws: int = MC_RUNS
+    reference: bool = False
+
+
+def mc_rows(entries, reference_rows, keys):
+    """The rows of MC_HEADER of one table, and the simultaneous level of
+    its intervals and m.  Each entry but the reference is paired with
+    `reference_rows` on `keys`; the m entries with at least one pair are
+    the table's family: intervals at paired.simultaneous_level(m), each
+    column's p-values Holm-adjusted over them."""
+    pairs = [None if e.reference else paired.paired(reference_rows, e.rows,
+                                                     keys)
+             for e in entries]
+    m = sum(bool(p) for p in pairs)
+    level = paired.simultaneous_level(m)
+    held = [None if p is None else paired.on_ball_difference(p, level)
+            for p in pairs]
+    ranked = [None if p is None else paired.ranked_rmse_difference(
+        p, level=level) for p in pairs]
+    survivors = [None if p is None else paired.rmse_difference(
+        p, level=level) for p in pairs]
+    held_p = paired.holm([None if h is None else h.p for h in held])
+    ranked_p = paired.holm([None if r is None else r.p for r in ranked])
+    out = []
+    for i, e in enumerate(entries):
+        median = _median_rmse(e.rows)
+        own = [e.variant.label, _held_text(e.rows),
+               "—" if median is None else f"{median:.3f}"]
+        light = _light_text(e.light)
+        command = _mc_command(e.variant, e.draws)
+        if e.reference:
+            out.append([*own, "—", "—", "—", "—", "—", light, "—",
+                        command])
+            continue
+        out.append([*own, _held_difference_text(held[i]),
+                    _p_text(held_p[i], held[i].p), _ranked_text(ranked[i]),
+                    _p_text(ranked_p[i], ranked[i].p),
+                    _survivors_text(survivors[i]), light,
+                    _reading(held[i], held_p[i], ranked[i], ranked_p[i]),
+                    command])
+    return out, level, m
+
+
+def _level_text(level):
+    return f"{100 * level:.4g} %"
+
+
+def mc_note(level, m):
+    """The note under a Monte Carlo table: the draws, then which method
+    each column uses, its level and when a difference is read."""
+    draws = (f"{MC_RUNS} draws (seed {MC_SEED}): ball 1–4 kg, R 0.7–1.2 m, "
+             "μ 0.6–1.0, the robot offset ±5 cm in x and y; the circle "
+             "(r 0.7 m, 0.3 m/s) for 20 s")
+    alpha = paired.ALPHA
+    return (
+        f"{draws}. Every row meets the same draws (a row run on fewer, see "
+        "its k/n, meets the first of them, and its paired figures use "
+        "those). On the ball: k of n with the Wilson score 95 % interval "
+        "of that row alone. Δ on the ball: this row's share of draws held "
+        "less the proposed one's on the same draws, with Newcombe's "
+        "interval for paired proportions (1998, method 10: Wilson score "
+        "intervals combined with the pairs' correlation; it keeps its width "
+        "when every pair agrees) and the discordant pairs (held by this "
+        "row only / by the proposed one only); its p: the exact McNemar "
+        "test (the discordant pairs binomial with p 1/2). Δ position RMSE, "
+        "every draw: the median over the pairs of this row's RMSE less "
+        "the proposed one's, a fall ranked worse than any RMSE (+∞ when "
+        "only this row fell, -∞ when only the proposed one did) and two "
+        "falls a tie; its p: the exact sign test, its interval the sign "
+        "test's (order statistics, unbounded when the pairs are too few "
+        "for the level). Δ position RMSE, draws both held: the same median "
+        "and interval over the draws both held, and how many (shown, "
+        "never read: it leaves the falls out). The intervals of this "
+        f"table are simultaneous over its m = {m} compared rows: each at "
+        f"the Bonferroni level 1 − {alpha:g}/m = {_level_text(level)}. "
+        "The p-values are Holm-adjusted (step-down) over the same m rows, "
+        "each column on its own, beside the unadjusted p. A reading "
+        "(\"holds more/fewer draws\", \"tracks better/worse\") needs the "
+        f"Holm-adjusted p at most {alpha:g}, at least {paired.MIN_PAIRS} "
+        "pairs and a difference at least the practical threshold fixed "
+        f"before the runs: {paired.HELD_THRESHOLD:g} of the draws held, "
+        f"{1000 * paired.RMSE_THRESHOLD_M:g} mm of position RMSE; "
+        "otherwise \"no difference shown\" (or too few draws). The light "
+        "balls are one run each: shown, not read.")
 
 
 def _monte_carlo_tables(runs):
@@ -471,34 +588,22 @@ def _monte_carlo_tables(runs):
         return []
     reference_rows = runs.rows(f"mc_{reference.slug}")
     keys = list(MC_RANGES)
-    out = {"controllers": [], "ablation": [], "ladder": []}
+    entries = {"controllers": [], "ablation": [], "ladder": []}
     for v in variants:
-        rows = runs.rows(f"mc_{v.slug}")
-        draws = runs.experiments[f"mc_{v.slug}"].sample_count or MC_RUNS
-        out[v.group].append(mc_row(
-            v, reference_rows if v is reference else rows,
-            runs.rows(f"mc_{v.slug}_light"), reference_rows, keys, draws,
-            runs.rows(f"mc_{reference.slug}_light")))
-    draws = (f"{MC_RUNS} draws (seed {MC_SEED}): ball 1–4 kg, R 0.7–1.2 m, "
-             "μ 0.6–1.0, the robot offset ±5 cm in x and y; the circle "
-             "(r 0.7 m, 0.3 m/s) for 20 s")
-    note = (f"{draws}. Every row meets the same draws (a row run on "
-            "fewer, see its k/n, meets the first of them, and its paired "
-            "figures use those). Δ on the ball: the "
-            "mean over draws of (this row held) − (proposed held); Δ "
-            "position RMSE: the median over the draws both held of this "
-            "row's RMSE less the proposed one's. Both intervals are "
-            f"percentile bootstraps over the draws ({paired.RESAMPLES} "
-            f"resamples, seed {paired.BOOTSTRAP_SEED}); \"no difference "
-            "shown\" means both intervals include zero and the same light "
-            "balls are held, and the intervals' width says how large a "
-            "difference the draws could still hide.")
-    return [Table("monte_carlo", "Paired Monte Carlo: the three "
-                  "controllers and the proposed one less or plus one part",
-                  MC_HEADER, out["controllers"] + out["ablation"], note),
-            Table("ladder", "The ladder: the paper's method plus our "
-                  "additions, on the same draws", MC_HEADER, out["ladder"],
-                  note)]
+        entries[v.group].append(McEntry(
+            v, runs.rows(f"mc_{v.slug}"), runs.rows(f"mc_{v.slug}_light"),
+            runs.experiments[f"mc_{v.slug}"].sample_count or MC_RUNS,
+            v is reference))
+    tables = []
+    for key, title, group in (
+            ("monte_carlo", "Paired Monte Carlo: the three controllers and "
+             "the proposed one less or plus one part",
+             entries["controllers"] + entries["ablation"]),
+            ("ladder", "The ladder: the paper's method plus our additions, "
+             "on the same draws", entries["ladder"])):
+        rows, level, m = mc_rows(group, reference_rows, keys)
+        tables.append(Table(key, title, MC_HEADER, rows, mc_note(level, m)))
+    return tables
 
 
 def _runs_table(runs):
