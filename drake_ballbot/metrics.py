@@ -192,7 +192,10 @@ def _ball_figures(result, log, t, trunk, settled):
     v_ball = ball[:, 10:13]
     out = {"on_ball": not result.fell}
     speed = np.linalg.norm(v_ball[:, :2], axis=1)
-    out["ball_speed_max_mps"] = sustained_max(t, speed, SUSTAINED_WINDOW)
+    # No top speed for a run that fell: the speed before a fall is not one
+    # the controller holds (the report reads this as the ramp's result).
+    out["ball_speed_max_mps"] = (None if result.fell else sustained_max(
+        t, speed, SUSTAINED_WINDOW))
     out["pitch_mean_rad"] = (float(np.mean(trunk["rpy"][settled, 1]))
                              if settled.any() else None)
     out["roll_mean_rad"] = (float(np.mean(trunk["rpy"][settled, 0]))

@@ -146,9 +146,11 @@ def test_ball_ramp_top_speed():
     paper reaches 0.75 m/s)."""
     proposed = run("ball_ramp", 30.0).summary
     baseline = run("ball_ramp", 30.0, "controller.kind=baseline").summary
-    print(f"\nramp: proposed sustains {proposed['ball_speed_max_mps']:.3f} "
+    # A run that fell reports no top speed (None).
+    print(f"\nramp: proposed sustains {proposed['ball_speed_max_mps']} "
           f"m/s ({_describe(proposed)}); baseline "
-          f"{baseline['ball_speed_max_mps']:.3f} m/s ({_describe(baseline)})")
+          f"{baseline['ball_speed_max_mps']} m/s ({_describe(baseline)})")
+    assert proposed["on_ball"], proposed["fall_reason"]
     assert proposed["ball_speed_max_mps"] >= 1.2
 
 

@@ -280,6 +280,10 @@ def test_a_fall_is_reported():
     assert s["fell"] is True and s["on_ball"] is False
     assert s["fall_time_s"] == 2.3
     assert s["fall_reason"] == "leg touched the ball"
+    # No top speed for a run that fell (the same log held gives 0.2 m/s,
+    # test_ball_figures); the other figures stay.
+    assert s["ball_speed_max_mps"] is None
+    assert s["ball_speed_rmse_mps"] == pytest.approx(0.1, abs=1e-12)
 
 
 def test_moving_mean_and_sustained_max():

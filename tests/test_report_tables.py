@@ -378,8 +378,10 @@ def test_paper_table_cell_by_cell(tables):
         "well below, steady error", "2109.4 N²", "", "4 kg / 0.8 m", "-",
         "-", "-"]
     assert ramp["here: proposed"] == "0.712 m/s, speed RMSE 0.081 m/s"
+    # A run that fell has no top speed (its row's 0.31 m/s, as an older
+    # summary may carry, is not read).
     assert ramp["here: baseline"] == (
-        "0.31 m/s, speed RMSE 0.15 m/s (until its fall), fell at 12.50 s")
+        "—, speed RMSE 0.15 m/s (until its fall), fell at 12.50 s")
     assert ramp[PAPER_METHOD] == "0.655 m/s, speed RMSE 0.039 m/s"
     assert ramp["reproduce"] == (f"{RUN} ball_ramp --duration 30 --set "
                                  "controller.kind=proposed")
@@ -858,9 +860,12 @@ def test_runs_table(tables):
     assert by_folder[
         "runs/circle_baseline_moving_support/cases/000-synthetic/"][:5] == [
         "circle_baseline_moving_support", "-", "on the ball", "0.25", "49"]
+    # It fell: no top speed, though its row carries one.
     assert by_folder["runs/circle/cases/001-synthetic/"] == [
         "circle", "controller.kind=baseline", "fell at 7.25 s", "0.655",
-        "64", "0.18", "0.7", "runs/circle/cases/001-synthetic/"]
+        "64", "—", "0.7", "runs/circle/cases/001-synthetic/"]
+    assert by_folder["runs/circle/cases/000-synthetic/"][5] == "0.29"
+    assert by_folder["runs/ramp/cases/001-synthetic/"][5] == "—"
     assert by_folder["runs/ramp/cases/000-synthetic/"] == [
         "ramp", "controller.kind=proposed", "on the ball", "0.333", "41.5",
         "0.712", "0.87", "runs/ramp/cases/000-synthetic/"]

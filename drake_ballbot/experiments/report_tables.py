@@ -99,6 +99,14 @@ def _up(row):
     return f"fell at {row['fall_time_s']:.2f} s"
 
 
+def top_speed(row):
+    """The run's top ball speed (summary ball_speed_max_mps, the highest
+    held for 1 s), None for a run that fell or ended in an error: what it
+    reached before a fall is not a speed it holds (older summaries carry
+    one; metrics no longer writes it)."""
+    return row.get("ball_speed_max_mps") if stayed_up(row) else None
+
+
 def _command(runs, name, **values):
     """The `ballbot run` command of one case of an experiment."""
     e = runs.experiments[name]
@@ -231,7 +239,7 @@ def _paper_table(runs, force_ratio):
         row = runs.row("ramp", kind=kind)
         if row is None or row["status"] != "ok":
             return _up(row)
-        speed = _fmt(row.get("ball_speed_max_mps"), 3, " m/s")
+        speed = _fmt(top_speed(row), 3, " m/s")
         error = _fmt(row.get("ball_speed_rmse_mps"), 2, " m/s")
         text = f"{speed}, speed RMSE {error}"
         return text if stayed_up(row) else f"{text} (until its fall), " \
@@ -614,7 +622,7 @@ def _runs_table(runs):
             rows.append([name, values or "-", _up(row),
                          _fmt(row.get("ball_position_rmse_m")),
                          _fmt(row.get("contact_force_mse_n2"), 4),
-                         _fmt(row.get("ball_speed_max_mps")),
+                         _fmt(top_speed(row)),
                          _fmt(row.get("real_time_factor"), 2),
                          f"runs/{name}/cases/{row['case']}/"])
     return Table("runs", "Every run", ["experiment", "case", "outcome",
