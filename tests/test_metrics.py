@@ -5,7 +5,13 @@ position, speed, yaw, pitch, contact-force and torque error; how much of
 a known planned ball torque the simulated feet deliver; the estimator's
 errors against the plant; the timing percentiles and failure counts from
 diagnostics held over several log samples; and the helpers (moving mean,
-sustained maximum)."""
+sustained maximum).  The fixtures are irregular where a regular one would
+hide a wrong reading: force errors that change from sample to sample and
+at the window's last sample (mean against median, the window's end), a
+planned torque that is not zero against tau_b,ref (the sign), simulated
+torques whose power differs from their product with the plan (the
+delivered fraction), plateaus of exactly and just under the sustained
+maximum's window on an exact time grid."""
 
 import types
 
@@ -208,14 +214,25 @@ def test_ball_figures():
     assert s["ball_torque_delivered_fraction"] is None
 
 
+def _trailing_mean(x, samples):
+    """The trailing mean of x (N, ...) over the last `samples` samples,
+    fewer at the start: a loop, not metrics.moving_mean's cumulative
+    sums."""
+    return np.array([np.mean(x[max(0, k - samples + 1):k + 1], axis=0)
+                     for k in range(len(x))])
+
+
 def test_ball_torque_delivery_figures():
     """A level trunk riding the ball, its feet at the stand pose: the plan
     pushes every foot 2.5 N along x, the simulated feet 2 N along x and
-    1 N along y, plus a wave of period 0.25 s along y (its 0.25 s mean is
-    zero).  A force (fx, fy, 0) at height h above the ball's ground point
-    puts (h fy, -h fx) on the ball (r x (-f)), so the planned torque is
-    (0, -10 h) and the simulated one (4 h, -8 h): delivered fraction
-    (80 h^2) / (100 h^2) = 0.8, delivery RMSE |(4 h, 2 h)| = h sqrt(20)."""
+    1.5 N along y until 2.5 s and then 1.5 N and 0.375 N, plus a wave of
+    period 0.25 s along y (its 0.25 s mean is zero).  A force (fx, fy, 0)
+    at height h above the ball's ground point puts (h fy, -h fx) on the
+    ball (r x (-f)), so the planned torque is (0, -10 h) and the simulated
+    one (6 h, -8 h), then (1.5 h, -6 h): before the step the delivered
+    fraction is 80 h^2 / 100 h^2 = 0.8 (not |sim|^2 / |plan|^2 = 1) and
+    after it 60 / 100 = 0.6; over the settled samples' 0.25 s means the
+    least-squares gain and the RMS of the difference, by a loop."""
     R = 0.8
     scenario = scenario_from_data({
         "ball": {"radius": R}, "metrics": {"settle_time": 1.0}}, name="ball")
@@ -228,14 +245,90 @@ def test_ball_torque_delivery_figures():
     h = 2 * R + 0.3 - (robot.HIP_LINK_LENGTH
                        + robot.KNEE_LINK_LENGTH) * np.cos(0.8)
     log["mpc_forces"] = np.tile([2.5, 0.0, 0.0] * 4, (N, 1))
-    sim = np.tile([2.0, 1.0, 0.0] * 4, (N, 1))
+    step = T >= 2.5
+    sim = np.tile([2.0, 1.5, 0.0] * 4, (N, 1))
+    sim[step] = np.tile([1.5, 0.375, 0.0] * 4, (step.sum(), 1))
     sim[:, 1::3] += 3.0 * np.sin(2 * np.pi * T / 0.25)[:, None]
     log["foot_forces"] = sim
     s = compute_summary(_result(scenario, log))
-    assert s["ball_torque_delivered_fraction"] == pytest.approx(0.8,
-                                                                abs=1e-9)
+    planned = np.tile([0.0, -10 * h], (N, 1))
+    simulated = np.where(step[:, None], [1.5 * h, -6 * h], [6 * h, -8 * h])
+    # The wave's 0.25 s mean is zero: the simulated means are the steps'.
+    mean = _trailing_mean(simulated, 25)[T >= 1.0]
+    fraction = (np.sum(mean[:, 1] * -10 * h)) / (np.sum(T >= 1.0)
+                                                 * 100 * h**2)
+    assert s["ball_torque_delivered_fraction"] == pytest.approx(
+        fraction, abs=1e-9)
+    # Half the settled samples before the step, half (less the ramp)
+    # after: between 0.6 and 0.8.
+    assert 0.68 < fraction < 0.72
     assert s["ball_torque_delivery_rmse_nm"] == pytest.approx(
-        h * np.sqrt(20.0), abs=1e-9)
+        np.sqrt(np.mean(np.sum((mean - planned[T >= 1.0])**2, axis=1))),
+        abs=1e-9)
+    assert s["ball_torque_delivery_rmse_nm"] > h * np.sqrt(40.0) * 0.7
+    # Against tau_b,ref = (0, 1 + 2 sin(2 pi t / 0.25)): the planned
+    # torque's error (0, -10 h - 1 - 2 sin), whose 0.25 s mean is
+    # (0, -10 h - 1).
+    wave = 1.0 + 2.0 * np.sin(2 * np.pi * T[T >= 1.0] / 0.25)
+    assert s["ball_torque_rmse_nm"] == pytest.approx(
+        np.sqrt(np.mean((10 * h + wave)**2)), abs=1e-9)
+    assert s["ball_torque_tracking_rmse_nm"] == pytest.approx(
+        10 * h + 1.0, abs=1e-6)
+
+
+def test_torque_tracking_takes_the_quarter_second_mean():
+    """tau_b,ref steps from 1 to 4 N m at 2.5 s on a zero plan: the 0.25 s
+    trailing mean ramps over 25 samples, a longer mean would over more;
+    the tracking RMSE is that of the ramped step."""
+    scenario = scenario_from_data({
+        "ball": {"radius": 0.8}, "metrics": {"settle_time": 1.0}},
+        name="ball")
+    log = _ball_log(scenario)
+    tau_ref = np.zeros((N, 3))
+    tau_ref[:, 0] = np.where(T >= 2.5, 4.0, 1.0)
+    log["ball_torque_reference"] = tau_ref
+    s = compute_summary(_result(scenario, log))
+    ramped = _trailing_mean(tau_ref[:, 0], 25)[T >= 1.0]
+    assert s["ball_torque_tracking_rmse_nm"] == pytest.approx(
+        np.sqrt(np.mean(ramped**2)), abs=1e-9)
+    assert s["ball_torque_tracking_rmse_nm"] != pytest.approx(
+        np.sqrt(np.mean(_trailing_mean(tau_ref[:, 0], 125)[T >= 1.0]**2)),
+        abs=1e-3)
+
+
+def test_contact_force_mse_is_the_mean_over_its_window():
+    """Irregular stance errors (FR (a_k, 0, 0) with a_k = 7 k mod 11, HL
+    (0, b_k, 0) with b_k 9 every third sample and 2 otherwise), 40 N at
+    the window's last sample (t = 3 s, which counts) and 100 N after it
+    (which does not): the stance MSE is the mean (not the median) of the
+    squared errors over t <= 3 s, the paper's reading the mean over all
+    twelve components, swing legs' 100 N included."""
+    scenario = scenario_from_data({
+        "ball": {"radius": 0.8}, "metrics": {"settle_time": 1.0,
+                                             "force_mse_window": 3.0}},
+        name="ball")
+    log = _ball_log(scenario)
+    a = (7 * np.arange(N)) % 11
+    b = np.where(np.arange(N) % 3 == 0, 9.0, 2.0)
+    a[300], b[300] = 40.0, 0.0
+    a[301:], b[301:] = 100.0, 100.0
+    sim = log["wbic_forces"].copy()
+    sim[:, 0] += a
+    sim[:, 10] += b
+    sim[:, 3:9] += 100.0
+    log["foot_forces"] = sim
+    s = compute_summary(_result(scenario, log))
+    assert T[300] == 3.0
+    squares = sum(float(a[k])**2 + float(b[k])**2 for k in range(301))
+    assert s["contact_force_mse_n2"] == pytest.approx(squares / 602,
+                                                      abs=1e-9)
+    # Far from the median of the squared errors, and from the window
+    # without its last sample.
+    both = np.concatenate([a[:301]**2, b[:301]**2])
+    assert abs(np.median(both) - squares / 602) > 5.0
+    assert abs((squares - 1600) / 600 - squares / 602) > 1.0
+    assert s["contact_force_component_mse_n2"] == pytest.approx(
+        (squares + 301 * 6 * 100.0**2) / (12 * 301), abs=1e-9)
 
 
 def test_estimation_figures():
@@ -295,3 +388,56 @@ def test_moving_mean_and_sustained_max():
     speed[(T >= 2.0) & (T <= 3.2)] = 0.6
     assert sustained_max(T, speed, 1.0) == pytest.approx(0.6)
     assert sustained_max(T[:50], speed[:50], 1.0) is None
+
+
+# An exact time grid (1/8 s): a plateau of 9 samples spans exactly 1 s.
+EIGHTHS = np.arange(48) / 8.0
+
+
+def plateaus(*spans, background=0.2):
+    """Speeds on EIGHTHS: background, and each (first sample, samples,
+    value)."""
+    x = np.full(EIGHTHS.size, background)
+    for first, samples, value in spans:
+        x[first:first + samples] = value
+    return x
+
+
+def test_sustained_max_holds_for_exactly_the_window():
+    """A plateau of exactly 1 s (9 samples, 0 to 1 s inclusive) counts; a
+    higher one of 0.875 s (8 samples) does not, nor one cut off by the
+    log's end."""
+    x = plateaus((5, 9, 0.9), (20, 8, 1.2), (43, 5, 2.0))
+    assert sustained_max(EIGHTHS, x, 1.0) == 0.9
+    # One sample fewer: the 0.9 plateau no longer counts.
+    x = plateaus((5, 8, 0.9), (20, 8, 1.2), (30, 7, 0.5))
+    assert sustained_max(EIGHTHS, x, 1.0) == 0.2
+    # Ending at the log's last sample, exactly 1 s long: counts.
+    x = plateaus((39, 9, 0.7), (10, 8, 1.5))
+    assert sustained_max(EIGHTHS, x, 1.0) == 0.7
+    # A 2 s window: only the 17-sample plateau.
+    x = plateaus((2, 17, 0.45), (25, 16, 0.8))
+    assert sustained_max(EIGHTHS, x, 2.0) == 0.45
+    assert sustained_max(EIGHTHS, x, 1.0) == 0.8
+
+
+def test_sustained_max_needs_a_log_as_long_as_the_window():
+    x = plateaus((0, 9, 0.3), background=0.6)
+    assert sustained_max(EIGHTHS[:9], x[:9], 1.0) == 0.3
+    assert sustained_max(EIGHTHS[:8], x[:8], 1.0) is None
+    assert sustained_max(EIGHTHS[:0], x[:0], 1.0) is None
+
+
+def test_top_speed_is_held_for_one_second():
+    """The ball at 0.35 m/s, then 0.5 m/s for 1.5 s, then 0.3 m/s: the
+    summary's top speed (SUSTAINED_WINDOW, 1 s) is 0.5; held for 2 s it
+    would be 0.35."""
+    scenario = scenario_from_data({
+        "ball": {"radius": 0.8}, "metrics": {"settle_time": 1.0}},
+        name="ball")
+    log = _ball_log(scenario)
+    speed = np.where(T < 0.6, 0.35, np.where(T < 2.1, 0.5, 0.3))
+    log["ball_state"][:, 10] = speed
+    s = compute_summary(_result(scenario, log))
+    assert s["ball_speed_max_mps"] == pytest.approx(0.5)
+    assert sustained_max(T, speed, 2.0) == pytest.approx(0.35)
