@@ -205,17 +205,17 @@ def pair(up_a, up_b, rmse_a=None, rmse_b=None):
             row("b", 1.0, 1.0, on_ball=up_b, rmse=rmse_b))
 
 
-# 11 pairs: 3 both held, 5 only a, 1 only b, 2 neither (irregular, so
-# that a count in the wrong cell shows).
+# 12 pairs: 3 both held, 5 only a, 2 only b, 2 neither (irregular, so
+# that a count in the wrong cell shows, and none is 1).
 HELD_PAIRS = [pair(True, True), pair(True, False), pair(False, True),
               pair(False, False), pair(True, False), pair(True, False),
-              pair(True, True), pair(True, False), pair(True, False),
-              pair(True, True), pair(False, False)]
+              pair(True, True), pair(True, False), pair(False, True),
+              pair(True, False), pair(True, True), pair(False, False)]
 
 
 def test_held_counts():
-    assert held_counts(HELD_PAIRS) == HeldCounts(3, 5, 1, 2)
-    assert held_counts(HELD_PAIRS).n == 11
+    assert held_counts(HELD_PAIRS) == HeldCounts(3, 5, 2, 2)
+    assert held_counts(HELD_PAIRS).n == 12
     assert held_counts([]) == HeldCounts(0, 0, 0, 0)
 
 
@@ -231,19 +231,22 @@ def test_mcnemar_exact_values_by_hand():
     assert mcnemar_exact(5, 1) == pytest.approx(14 / 64)
     assert mcnemar_exact(0, 10) == pytest.approx(2 / 1024)
     assert mcnemar_exact(0, 0) == 1.0
+    assert mcnemar_exact(1, 0) == mcnemar_exact(4, 4) == 1.0
+    assert mcnemar_exact(2, 0) == pytest.approx(0.5)
 
 
 def test_on_ball_difference_is_b_held_less_a_held_with_newcombe():
-    """(1 - 5) / 11 with Newcombe's interval of p_b - p_a (first: b) at
-    the level asked, and the exact McNemar p of 1 against 5."""
+    """(2 - 5) / 12 with Newcombe's interval of p_b - p_a (first: b) at
+    the level asked, and the exact McNemar p of 2 against 5, 2 (1 + 7 +
+    21) / 128."""
     for level in (LEVEL, 0.99):
         d = on_ball_difference(HELD_PAIRS, level)
-        assert d.estimate == pytest.approx(-4 / 11)
+        assert d.estimate == pytest.approx(-3 / 12)
         assert (d.low, d.high) == pytest.approx(
-            newcombe_by_bisection(3, 1, 5, 2, level), abs=1e-9)
-        assert d.low < -4 / 11 < d.high
-        assert d.p == pytest.approx(14 / 64)
-        assert d.counts == HeldCounts(3, 5, 1, 2) and d.n == 11
+            newcombe_by_bisection(3, 2, 5, 2, level), abs=1e-9)
+        assert d.low < -3 / 12 < d.high
+        assert d.p == pytest.approx(58 / 128)
+        assert d.counts == HeldCounts(3, 5, 2, 2) and d.n == 12
     assert on_ball_difference(HELD_PAIRS).high < on_ball_difference(
         HELD_PAIRS, 0.99).high
 
@@ -318,6 +321,13 @@ def test_median_interval_by_hand():
     assert median_interval(values[:8], 1 - 0.05 / 18) == (-math.inf,
                                                           math.inf)
     assert median_interval([], 0.95) == (None, None)
+    # A level whose tail is exactly P(B <= 1) = 11/1024 (coverage exactly
+    # the level): the 2nd and 9th still.
+    assert median_interval(values, 1 - 22 / 1024) == (-0.3, 0.6)
+    assert median_interval(values, 1 - 21.9 / 1024) == (-0.7, 0.9)
+    # The lowest level: the middle one or two.
+    assert median_interval(values, 0.0) == (0.2, 0.3)
+    assert median_interval(values[:9], 0.0) == (0.2, 0.2)
     # With falls: the upper end may be one.
     assert median_interval([0.1, math.inf, 0.2, math.inf, math.inf, 0.3,
                             math.inf, 0.4, math.inf, math.inf],

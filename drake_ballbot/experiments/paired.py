@@ -45,6 +45,7 @@ The methods:
 import math
 from typing import NamedTuple
 
+import numpy as np
 from scipy import stats
 
 from drake_ballbot.experiments.sweep_results import succeeded, wilson_interval
@@ -149,10 +150,15 @@ def newcombe_interval(both, first_only, second_only, neither, level=LEVEL):
     margins = ((both + first_only) * (second_only + neither)
                * (both + second_only) * (first_only + neither))
     cross = both * neither - first_only * second_only
-    if margins == 0 or 0 <= cross <= n / 2:
+    # An empty margin makes cross 0, so phi is 0 then by the first branch.
+    # (The correction is continuous at 0 and at n/2: which branch takes
+    # either value does not matter.)
+    if 0 <= cross <= n / 2:
         phi = 0.0
+    elif cross > 0:
+        phi = (cross - n / 2) / math.sqrt(margins)
     else:
-        phi = (cross - n / 2 if cross > 0 else cross) / math.sqrt(margins)
+        phi = cross / math.sqrt(margins)
     d = p1 - p2
     below = math.sqrt((p1 - l1)**2 - 2 * phi * (p1 - l1) * (u2 - p2)
                       + (u2 - p2)**2)
@@ -163,11 +169,12 @@ def newcombe_interval(both, first_only, second_only, neither, level=LEVEL):
 
 def mcnemar_exact(first_only, second_only):
     """The exact (conditional) McNemar test's two-sided p: the discordant
-    pairs binomial with p = 1/2; 1 with no discordant pair."""
-    discordant = first_only + second_only
-    if discordant == 0:
+    pairs binomial with p = 1/2 (binomtest's default); 1 when they split
+    evenly (also when there are none)."""
+    if first_only == second_only:
         return 1.0
-    return float(stats.binomtest(first_only, discordant, 0.5).pvalue)
+    return float(stats.binomtest(first_only,
+                                 first_only + second_only).pvalue)
 
 
 def on_ball_difference(pairs, level=LEVEL):
@@ -230,10 +237,11 @@ def median_interval(values, level=LEVEL):
     n = len(x)
     if n == 0:
         return None, None
-    tail = (1 - level) / 2
-    k = 0
-    while k + 1 <= n - k and stats.binom.cdf(k, n, 0.5) <= tail:
-        k += 1
+    # The count of j = 0 .. n - 1 whose tail P(B <= j) is at most the
+    # level's: the tail is increasing, so this is the largest k (and k
+    # stays below (n + 1) / 2 for any level above 0, the tail below 1/2).
+    tails = stats.binom.cdf(np.arange(n), n, 0.5)
+    k = int(np.sum(tails <= (1 - level) / 2))
     if k == 0:
         return -math.inf, math.inf
     return float(x[k - 1]), float(x[n - k])
@@ -242,12 +250,13 @@ def median_interval(values, level=LEVEL):
 def sign_test(differences):
     """The exact two-sided sign test of paired differences against a
     median of zero: the positive ones among the non-zero binomial with
-    p = 1/2; 1 when all are zero."""
+    p = 1/2 (binomtest's default); 1 when as many are negative (also when
+    all are zero)."""
     worse = sum(d > 0 for d in differences)
     better = sum(d < 0 for d in differences)
-    if worse + better == 0:
+    if worse == better:
         return 1.0
-    return float(stats.binomtest(worse, worse + better, 0.5).pvalue)
+    return float(stats.binomtest(worse, worse + better).pvalue)
 
 
 def ranked_difference(a, b, key=RMSE_KEY):
