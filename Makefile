@@ -11,6 +11,12 @@
 #   make browser-check  the report's page and a replay in headless Chromium:
 #                    the replay frames the robot (installs Debian's chromium
 #                    when missing)
+#   make mutation    mutation testing (mutmut 3, pyproject [tool.mutmut]):
+#                    metrics.py, experiments/paired.py and report_tables.py
+#                    mutated one change at a time against their fast tests
+#                    (test_metrics, test_paired, test_report_tables), in
+#                    runs/mutants; then the survivors (mutmut results;
+#                    `mutmut show NAME` prints one).  About 40 min on 2 cores
 # Each creates .venv (with a Python >= 3.12 found by scripts/find_python.sh)
 # and installs the package into it when missing or out of date.
 
@@ -19,7 +25,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
 .PHONY: demo test lint acceptance bench report report-quick browser-check venv \
-	clean
+	mutation clean
 
 venv: $(STAMP)
 
@@ -56,6 +62,10 @@ report-quick: $(STAMP)
 
 report: $(STAMP)
 	$(VENV)/bin/ballbot report --readme docs/results.md
+
+mutation: $(STAMP)
+	$(VENV)/bin/mutmut run
+	$(VENV)/bin/mutmut results
 
 browser-check: $(STAMP)
 	@command -v chromium >/dev/null 2>&1 || { \
