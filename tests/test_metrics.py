@@ -67,7 +67,8 @@ def _diagnostics(fields, counter, value, values, every=3, failures=0):
     events = np.minimum(np.arange(N) // every, len(values) - 1)
     d[:, fields.index(counter)] = events + 1
     d[:, fields.index(value)] = np.asarray(values)[events]
-    d[:, fields.index("failures")] = failures
+    # A cumulative count: `failures` only at the last sample.
+    d[:, fields.index("failures")] = (np.arange(N) * failures) // (N - 1)
     return d
 
 
@@ -92,15 +93,21 @@ def test_flat_ground_figures():
                                   name="flat")
     yaw, speed = 0.3, 0.5
     heading = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-    v = np.tile(speed * heading, (N, 1))
+    # 0.3 m/s in the first half, 0.9 at its last sample (t = 2 s, the
+    # first of the last half) and 0.5 after: the mean over the last half
+    # is (0.9 + 200 * 0.5) / 201.
+    along = np.where(T < 2.0, 0.3, speed)
+    along[200] = 0.9
+    v = along[:, None] * heading
     p = np.outer(T, speed * heading) + [0.0, 0.0, 0.3]
     ref = np.zeros((N, 12))
     view = BodyReference(ref.T)
     view.vx = v[:, 0] + 0.1         # velocity error of norm 0.1
     view.vy = v[:, 1]
-    view.wz = 0.2                   # the robot does not turn: 0.2 rad/s off
+    view.wz = 0.25                  # the trunk turns at 0.05: 0.2 rad/s off
     view.z = 0.32                   # 2 cm above the trunk
-    log = {"robot_state": _robot_state(p, v, rpy=(0.0, 0.0, yaw)),
+    log = {"robot_state": _robot_state(p, v, rpy=(0.0, 0.0, yaw),
+                                       w=(0.0, 0.0, 0.05)),
            "body_reference": ref, **_timing_logs()}
     s = compute_summary(_result(scenario, log))
     assert set(s) == set(SUMMARY_KEYS)
@@ -109,7 +116,9 @@ def test_flat_ground_figures():
     assert s["wall_time_s"] == pytest.approx(2.0)
     assert s["real_time_factor"] == pytest.approx(2.0)
     assert s["fell"] is False and s["fall_time_s"] is None
-    assert s["mean_forward_speed_mps"] == pytest.approx(speed, abs=1e-9)
+    assert T[200] == 2.0
+    assert s["mean_forward_speed_mps"] == pytest.approx(
+        (0.9 + 200 * speed) / 201, abs=1e-9)
     assert s["velocity_rmse_mps"] == pytest.approx(0.1, abs=1e-9)
     assert s["yaw_rate_rmse_radps"] == pytest.approx(0.2, abs=1e-12)
     assert s["height_rmse_m"] == pytest.approx(0.02, abs=1e-12)
@@ -142,6 +151,8 @@ def _ball_log(scenario):
     ball[:, 0] = 1.0
     ball[:, 4:7] = p_ball
     ball[:, 10:13] = v_ball
+    # A vertical velocity, which the ball's (horizontal) speed leaves out.
+    ball[:, 12] = 0.15
     ball[:, 7:10] = [0.0, v_ball[0] / R, 0.0]
     path = np.zeros((N, 4))
     view = BallPath(path.T)
@@ -150,10 +161,11 @@ def _ball_log(scenario):
     view.vx = 0.3                    # reference speed 0.3, ball 0.2
     ref = np.zeros((N, 12))
     trunk = p_ball + [0.0, 0.0, R + 0.3]
-    # Trunk rolled -0.03 rad, pitched 0.05 rad (nose down), yawed 0.1 rad
-    # off a zero-yaw reference.
+    # Trunk rolled -0.03 rad, pitched 0.05 rad (nose down), yawed 0.35
+    # rad, 0.1 off a 0.25 rad reference.
+    BodyReference(ref.T).yaw = 0.25
     state = _robot_state(trunk, np.tile(v_ball, (N, 1)),
-                         rpy=(-0.03, 0.05, 0.1))
+                         rpy=(-0.03, 0.05, 0.35))
     # Stance: FR and HL; simulated forces 5 N off the WBIC's there
     # (3, 4, 0), and anything at the swing feet.
     contact = np.tile([1.0, 0.0, 0.0, 1.0], (N, 1))
@@ -164,6 +176,8 @@ def _ball_log(scenario):
     # a wave of period 0.25 s (its 0.25 s moving mean is zero).
     tau_ref = np.zeros((N, 3))
     tau_ref[:, 1] = 1.0 + 2.0 * np.sin(2 * np.pi * T / 0.25)
+    # A yaw torque, which the (xy) torque figures leave out.
+    tau_ref[:, 2] = 0.7
     fp = np.zeros((N, 3))
     fields = list(FootPlacementDiagnostics._fields)
     fp[:, fields.index("solves")] = np.arange(N) // 10 + 1
@@ -251,6 +265,13 @@ def test_ball_torque_delivery_figures():
     sim[:, 1::3] += 3.0 * np.sin(2 * np.pi * T / 0.25)[:, None]
     log["foot_forces"] = sim
     s = compute_summary(_result(scenario, log))
+    # A thousandth of the forces: the same fraction (the planned torque's
+    # power far below 1).
+    small = dict(log, mpc_forces=log["mpc_forces"] / 1000,
+                 foot_forces=sim / 1000)
+    assert compute_summary(_result(scenario, small))[
+        "ball_torque_delivered_fraction"] == pytest.approx(
+            s["ball_torque_delivered_fraction"], rel=1e-9)
     planned = np.tile([0.0, -10 * h], (N, 1))
     simulated = np.where(step[:, None], [1.5 * h, -6 * h], [6 * h, -8 * h])
     # The wave's 0.25 s mean is zero: the simulated means are the steps'.
@@ -441,3 +462,114 @@ def test_top_speed_is_held_for_one_second():
     s = compute_summary(_result(scenario, log))
     assert s["ball_speed_max_mps"] == pytest.approx(0.5)
     assert sustained_max(T, speed, 2.0) == pytest.approx(0.35)
+
+
+def test_helpers_at_their_edges():
+    """Angles wrapped to [-pi, pi); pitch at +-pi/2 when rounding puts
+    R[2, 0] just past -+1; events of an empty or one-sample log; moving
+    means of two samples, of a window shorter than a sample and of a log
+    not starting at 0."""
+    from drake_ballbot.metrics import _rpy, unique_events, wrap_angle
+    np.testing.assert_allclose(wrap_angle([3.5, -3.5, 7.0, 0.2]),
+                               [3.5 - 2 * np.pi, 2 * np.pi - 3.5,
+                                7.0 - 2 * np.pi, 0.2])
+    past = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0],
+                     [-1.0 - 1e-12, 0.0, 0.0]])
+    assert _rpy(past)[1] == pytest.approx(np.pi / 2)
+    assert _rpy(-past)[1] == pytest.approx(-np.pi / 2)
+    fields = ["solves", "value"]
+    assert unique_events(np.zeros((0, 2)), "solves", "value",
+                         fields).shape == (0,)
+    one = np.array([[1.0, 4.5]])
+    np.testing.assert_array_equal(unique_events(one, "solves", "value",
+                                                fields), [4.5])
+    t = 5.0 + 0.1 * np.arange(6)
+    x = np.array([1.0, 3.0, 2.0, 6.0, 4.0, 0.0])
+    np.testing.assert_allclose(moving_mean(t[:2], x[:2], 0.2), [1.0, 2.0])
+    np.testing.assert_allclose(moving_mean(t, x, 0.2),
+                               [1.0, 2.0, 2.5, 4.0, 5.0, 2.0])
+    np.testing.assert_allclose(moving_mean(t, x, 0.04), x)
+    np.testing.assert_allclose(moving_mean(t[:1], x[:1], 0.2), [1.0])
+
+
+def test_times_rounded_and_a_zero_wall_time():
+    """sim_time_s and fall_time_s to the microsecond, wall_time_s to the
+    millisecond; no real-time factor for a zero wall time."""
+    scenario = scenario_from_data({"ball": {}}, name="ball")
+    result = _result(scenario, _ball_log(scenario), fell=True,
+                     fall_time=2.30000004, wall_time=1.23456)
+    result.sim_time = 4.00000004
+    s = compute_summary(result)
+    assert (s["sim_time_s"], s["fall_time_s"], s["wall_time_s"]) == (
+        4.0, 2.3, 1.235)
+    assert s["real_time_factor"] == pytest.approx(4.00000004 / 1.23456)
+    assert compute_summary(_result(scenario, _ball_log(scenario),
+                                   wall_time=0.5))["real_time_factor"] == (
+        pytest.approx(8.0))
+    assert compute_summary(_result(scenario, _ball_log(scenario),
+                                   wall_time=0.0))["real_time_factor"] is None
+
+
+def test_flat_height_without_a_body_reference():
+    """The stand controller logs no body reference: the height error is
+    against the trunk's first height (0.29 m; 0.3 until 1 s, 0.33 after)."""
+    scenario = scenario_from_data({"metrics": {"settle_time": 1.0}},
+                                  name="flat")
+    z = np.where(T < 1.0, 0.3, 0.33)
+    z[0] = 0.29
+    p = np.column_stack([np.zeros(N), np.zeros(N), z])
+    s = compute_summary(_result(scenario, {
+        "robot_state": _robot_state(p, np.zeros((N, 3))),
+        **_timing_logs()}))
+    assert s["height_rmse_m"] == pytest.approx(0.04, abs=1e-12)
+    assert s["mean_forward_speed_mps"] is None
+
+
+def test_ball_figures_of_a_run_shorter_than_its_settling_time():
+    """Nothing settled: no tracking figure, no pitch or roll; no stance
+    sample: no force MSE; no foot placement solve: no foothold figure."""
+    scenario = scenario_from_data({
+        "ball": {"radius": 0.8}, "metrics": {"settle_time": 5.0}},
+        name="ball")
+    log = _ball_log(scenario)
+    log["contact"] = np.zeros((N, 4))
+    log["foot_placement_diagnostics"][:, list(
+        FootPlacementDiagnostics._fields).index("solves")] = 0.0
+    s = compute_summary(_result(scenario, log))
+    for key in ("pitch_mean_rad", "roll_mean_rad", "ball_position_rmse_m",
+                "contact_force_mse_n2",
+                "foothold_torque_error_heuristic_nm",
+                "foothold_torque_error_adjusted_nm"):
+        assert s[key] is None, key
+    # The paper's reading counts every sample, stance or not.
+    assert s["contact_force_component_mse_n2"] is not None
+
+
+def test_ball_torque_is_about_the_balls_ground_point():
+    """r x (-f) summed over the feet, r from the ground point under the
+    ball's centre (its centre less R, not the centre): forces with a
+    vertical part on a ball off the origin, against a loop over the
+    feet."""
+    from drake_ballbot.metrics import ball_torque, feet_positions
+    R = 0.8
+    scenario = scenario_from_data({"ball": {"radius": R}}, name="ball")
+    log = _ball_log(scenario)
+    log["ball_state"][:, 4:6] += [0.4, -0.3]
+    rng = np.random.default_rng(2)
+    log["mpc_forces"] = rng.normal(0.0, 10.0, size=(N, 12)) + [0, 0, 40] * 4
+    tau = ball_torque(log, R, "mpc_forces")
+    feet = feet_positions(log["robot_state"])
+    for k in (0, 137, 400):
+        ground = log["ball_state"][k, 4:7] - [0.0, 0.0, R]
+        expected = np.zeros(3)
+        for foot in range(4):
+            r = feet[k, foot] - ground
+            f = log["mpc_forces"][k, 3 * foot:3 * foot + 3]
+            expected += [r[1] * -f[2] - r[2] * -f[1],
+                         r[2] * -f[0] - r[0] * -f[2],
+                         r[0] * -f[1] - r[1] * -f[0]]
+        np.testing.assert_allclose(tau[k], expected, atol=1e-9)
+    # The simulated forces by name, the plan by default.
+    log["foot_forces"] = -log["mpc_forces"]
+    np.testing.assert_allclose(ball_torque(log, R, "foot_forces"), -tau)
+    np.testing.assert_allclose(ball_torque(log, R), tau)
