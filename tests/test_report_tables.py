@@ -312,13 +312,19 @@ PAPER_METHOD = "here: the paper's method as published"
 PAGE_ORDER = ["paper", "force_mse", "map", "monte_carlo", "ladder", "runs"]
 
 
-# Function-scoped (each test builds its own): mutation testing (make
-# mutation) runs against a mutant only the tests that called the mutated
-# function, and a module-scoped fixture's calls count for the first test
-# alone.
+# The synthetic runs once per module; their tables (and the logs they
+# load) anew for each test: mutation testing (make mutation) runs against
+# a mutant only the tests that called the mutated function, and a
+# module-scoped fixture's calls count for the first test alone.
+@pytest.fixture(scope="module")
+def module_runs(tmp_path_factory):
+    return synthetic_runs(tmp_path_factory.mktemp("report"), ROWS)
+
+
 @pytest.fixture
-def runs(tmp_path):
-    return synthetic_runs(tmp_path / "report", ROWS)
+def runs(module_runs):
+    module_runs._logs.clear()
+    return module_runs
 
 
 @pytest.fixture
@@ -326,9 +332,10 @@ def tables(runs):
     return {t.key: t for t in report_tables(runs)}
 
 
-@pytest.fixture
-def runs_without_mc(tmp_path):
-    return synthetic_runs(tmp_path / "report_no_mc", NO_MC_ROWS)
+@pytest.fixture(scope="module")
+def runs_without_mc(tmp_path_factory):
+    return synthetic_runs(tmp_path_factory.mktemp("report_no_mc"),
+                          NO_MC_ROWS)
 
 
 def test_tables_in_the_pages_order(tables, runs_without_mc):
