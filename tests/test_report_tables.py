@@ -1036,3 +1036,52 @@ def test_reading_takes_each_threshold_and_the_adjusted_p():
     assert _reading(HeldDifference(-0.75, -1, 0.1, 0.0001, few), 0.0001,
                     worse._replace(n=4), 0.0001) == (
         "too few draws to read (4 < 5)")
+
+
+def yoga(kind, radius, pressure, outcome):
+    return {"controller.kind": kind, "ball.radius": radius,
+            "ball.pressure": pressure, **outcome}
+
+
+# The inflated ball's map: the proposed controller holds 0.45 m at
+# 1200 Pa, 0.3 and 0.325 m at 1600 Pa (0.28 m falls there) and 0.28 m at
+# 2400 Pa (0.3 m ended in an error); the paper's method only 0.375 m at
+# 2400 Pa; the baseline did not run.
+YOGA_ROWS = [
+    yoga("proposed", 0.45, 1200.0, UP), yoga("proposed", 0.325, 1600.0, UP),
+    yoga("proposed", 0.3, 1600.0, UP),
+    yoga("proposed", 0.28, 1600.0, fell(3.5)),
+    yoga("proposed", 0.28, 2400.0, UP),
+    yoga("proposed", 0.3, 2400.0, ERROR),
+    yoga("paper", 0.45, 1200.0, fell(0.8)),
+    yoga("paper", 0.3, 1600.0, fell(1.1)),
+    yoga("paper", 0.375, 2400.0, UP),
+]
+
+
+def test_yoga_map_table(tmp_path):
+    """After the stabilization map: per controller that ran, the smallest
+    radius held at each pressure (not the largest, not one that fell or
+    ended in an error), the cells held, the command."""
+    runs = synthetic_runs(tmp_path, {**NO_MC_ROWS, "yoga_map": YOGA_ROWS})
+    tables = {t.key: t for t in report_tables(runs)}
+    assert list(tables) == ["paper", "force_mse", "map", "yoga_map", "runs"]
+    table = tables["yoga_map"]
+    assert table.title == ("The inflated 1 kg ball: radius x gauge "
+                           "pressure, 15 s hold (yoga_map.png)")
+    assert table.header == ["controller", "smallest held at 1200 Pa",
+                            "smallest held at 1600 Pa",
+                            "smallest held at 2400 Pa", "cells held",
+                            "reproduce"]
+    grid = ("--grid ball.radius=0.28,0.3,0.325,0.375,0.45 --grid "
+            "ball.pressure=1200,1600,2400 --duration 15")
+    assert table.rows == [
+        ["proposed", "0.45 m", "0.3 m", "0.28 m", "4 of 6",
+         f"ballbot sweep yoga_ball_hold --set controller.kind=proposed "
+         f"{grid}"],
+        ["paper", "none held", "none held", "0.375 m", "1 of 3",
+         f"ballbot sweep yoga_ball_hold --set controller.kind=paper {grid}"]]
+    assert table.note == (
+        "yoga_ball_hold's ball (ball.kind: inflated, thin shell, friction "
+        "0.9) at each radius and pressure; the contact's stiffness and sag "
+        "follow from them (docs/model.md, \"The inflated ball\").")
