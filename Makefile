@@ -14,6 +14,12 @@
 #   make diagram     docs/diagram.svg and docs/ports.md from the code that
 #                    builds the closed loop (installs Debian's graphviz when
 #                    missing, for its `dot`)
+#   make mutation    mutation testing (mutmut 3, pyproject [tool.mutmut]):
+#                    metrics.py, experiments/paired.py and report_tables.py
+#                    mutated one change at a time against their fast tests
+#                    (test_metrics, test_paired, test_report_tables), in
+#                    runs/mutants; then the survivors (mutmut results;
+#                    `mutmut show NAME` prints one).  About 40 min on 2 cores
 # Each creates .venv (with a Python >= 3.12 found by scripts/find_python.sh)
 # and installs the package into it when missing or out of date.
 
@@ -22,7 +28,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
 .PHONY: demo test lint acceptance bench report report-quick browser-check venv \
-	diagram clean
+	diagram mutation clean
 
 venv: $(STAMP)
 
@@ -59,6 +65,10 @@ report-quick: $(STAMP)
 
 report: $(STAMP)
 	$(VENV)/bin/ballbot report --readme docs/results.md
+
+mutation: $(STAMP)
+	$(VENV)/bin/mutmut run
+	$(VENV)/bin/mutmut results
 
 browser-check: $(STAMP)
 	@command -v chromium >/dev/null 2>&1 || { \
