@@ -23,7 +23,8 @@ COMMON_KEYS = ("scenario", "sim_time_s", "wall_time_s", "real_time_factor",
                "mpc_failures", "wbic_failures")
 FLAT_KEYS = ("mean_forward_speed_mps", "velocity_rmse_mps",
              "yaw_rate_rmse_radps", "height_rmse_m")
-BALL_KEYS = ("on_ball", "ball_position_rmse_m", "ball_speed_max_mps",
+BALL_KEYS = ("on_ball", "path_start_s", "fell_before_path",
+             "ball_position_rmse_m", "ball_speed_max_mps",
              "ball_speed_rmse_mps", "robot_yaw_rmse_rad", "pitch_mean_rad",
              "roll_mean_rad",
              "contact_force_mse_n2", "contact_force_component_mse_n2",
@@ -191,6 +192,14 @@ def _ball_figures(result, log, t, trunk, settled):
     p_ball = ball[:, 4:7]
     v_ball = ball[:, 10:13]
     out = {"on_ball": not result.fell}
+    # Standing apart from rolling: the path starts at reference.start_time
+    # (the ball terms fade in over reference.ramp_time from then); a fall
+    # before it is a fall standing on the ball, whatever the path.
+    start = float(scenario.reference.start_time)
+    out["path_start_s"] = start
+    out["fell_before_path"] = bool(result.fell and result.fall_time
+                                   is not None
+                                   and result.fall_time < start)
     speed = np.linalg.norm(v_ball[:, :2], axis=1)
     # No top speed for a run that fell: the speed before a fall is not one
     # the controller holds (the report reads this as the ramp's result).

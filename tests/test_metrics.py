@@ -573,3 +573,20 @@ def test_ball_torque_is_about_the_balls_ground_point():
     log["foot_forces"] = -log["mpc_forces"]
     np.testing.assert_allclose(ball_torque(log, R, "foot_forces"), -tau)
     np.testing.assert_allclose(ball_torque(log, R), tau)
+
+
+def test_a_fall_before_the_path_starts_is_a_fall_standing_on_the_ball():
+    scenario = scenario_from_data({
+        "ball": {"radius": 0.8}, "reference": {"kind": "circle",
+                                               "start_time": 1.3},
+        "metrics": {"settle_time": 1.0}}, name="ball")
+    log = _ball_log(scenario)
+    standing = compute_summary(_result(scenario, log, fell=True,
+                                       fall_time=1.29, reason="roll"))
+    rolling = compute_summary(_result(scenario, log, fell=True,
+                                      fall_time=1.31, reason="roll"))
+    held = compute_summary(_result(scenario, log))
+    assert standing["path_start_s"] == 1.3
+    assert standing["fell_before_path"] is True
+    assert rolling["fell_before_path"] is False
+    assert held["fell_before_path"] is False
