@@ -194,12 +194,14 @@ def _ball_figures(result, log, t, trunk, settled):
     out = {"on_ball": not result.fell}
     # Standing apart from rolling: the path starts at reference.start_time
     # (the ball terms fade in over reference.ramp_time from then); a fall
-    # before it is a fall standing on the ball, whatever the path.
-    start = float(scenario.reference.start_time)
-    out["path_start_s"] = start
-    out["fell_before_path"] = bool(result.fell and result.fall_time
-                                   is not None
-                                   and result.fall_time < start)
+    # before it is a fall standing on the ball, whatever the path.  A hold
+    # has no path (None).
+    if scenario.reference.kind != "hold":
+        start = float(scenario.reference.start_time)
+        out["path_start_s"] = start
+        out["fell_before_path"] = bool(result.fell and result.fall_time
+                                       is not None
+                                       and result.fall_time < start)
     speed = np.linalg.norm(v_ball[:, :2], axis=1)
     # No top speed for a run that fell: the speed before a fall is not one
     # the controller holds (the report reads this as the ramp's result).

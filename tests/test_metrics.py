@@ -590,3 +590,9 @@ def test_a_fall_before_the_path_starts_is_a_fall_standing_on_the_ball():
     assert standing["fell_before_path"] is True
     assert rolling["fell_before_path"] is False
     assert held["fell_before_path"] is False
+    # A hold has no path.
+    hold = scenario_from_data({"ball": {"radius": 0.8}}, name="ball")
+    still = compute_summary(_result(hold, _ball_log(hold), fell=True,
+                                    fall_time=0.5, reason="roll"))
+    assert still["path_start_s"] is None
+    assert still["fell_before_path"] is None
