@@ -35,23 +35,16 @@ from drake_ballbot.experiments.sweep import (
     run_sweeps,
     succeeded,
 )
+from gain_search import HARDER
 
 SEARCHED = ("reference.gains.kp_velocity", "reference.gains.kd_velocity",
             "reference.gains.kp_path", "controller.swing.velocity_gain",
             "controller.wbic.floating_base_weight", "controller.gait_cycle")
 BASE = ["controller.kind=baseline", "output.replay=false",
         "output.plots=false"]
-# (name, scenario, overrides, duration)
-TASKS = (
-    ("hold 2 kg 0.8 m", "ball_hold", ["ball.mass=2", "ball.radius=0.8"],
-     15.0),
-    ("hold 1 kg 0.8 m", "ball_hold", ["ball.mass=1", "ball.radius=0.8"],
-     15.0),
-    ("hold 4 kg 0.6 m", "ball_hold", ["ball.mass=4", "ball.radius=0.6"],
-     15.0),
-    ("hold 2 kg 1 m", "ball_hold", ["ball.mass=2", "ball.radius=1.0"], 15.0),
-    ("circle 20 s", "ball_circle", [], 20.0),
-)
+# (name, scenario, overrides, duration): the harder tasks, which
+# gain_search.py (beside this file) runs for any controller kind.
+TASKS = HARDER
 
 
 def holders(folder, top):
