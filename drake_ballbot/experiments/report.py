@@ -10,12 +10,15 @@ markdown; `--readme` also writes them into docs/results.md, or FILE,
 between its markers), report.json (the same numbers as data) and
 runs/<experiment>/, one sweep folder per experiment (results.csv,
 sweep.json, cases/).  A rerun into the same DIR resumes: finished cases are
-not run again.
+not run again.  The paired Monte Carlo is the ladder (`ballbot ladder`,
+experiments/ladder.py), hours of runs kept in the repository: the report
+shows its tables from `--ladder DIR` (docs/studies/ladder) without running
+it.
 
 The report, one idea a module (the public names are importable from here):
 
-    report_set     the experiment set as data (EXPERIMENTS, Experiment,
-                   mc_experiments) and the paper's numbers
+    report_set     the experiment set as data (EXPERIMENTS, Experiment)
+                   and the paper's numbers
     report_tables  the tables, from the runs
     report_page    index.html and results.md
     report         (this module) running it, the figures, the command
@@ -35,14 +38,12 @@ from drake_ballbot.experiments.report_page import (
     results_markdown,
     update_readme,
 )
+from drake_ballbot.experiments.ladder_tables import DEFAULT_FOLDER
 from drake_ballbot.experiments.report_set import (
     CONTROLLERS,
     EXPERIMENTS,
-    MC_RUNS,
     REQUIRED,
     Experiment,
-    mc_experiments,
-    schema_has_parts,
 )
 from drake_ballbot.experiments.report_tables import (
     Runs,
@@ -58,7 +59,6 @@ from drake_ballbot.experiments.sweep_cases import SweepError, prepare_sweep
 from drake_ballbot.experiments.sweep_engine import run_sweeps
 from drake_ballbot.experiments.sweep_results import provenance
 from drake_ballbot.scenario.names import resolve_scenario_path
-from drake_ballbot.scenario.schema import ScenarioError
 
 # figures and sweep_plots (matplotlib, pydrake) are imported where used:
 # the `ballbot` command imports this module for its parser.
@@ -81,8 +81,7 @@ class Report:
 
 def run_report(output="runs/report", *, quick=False, workers=None,
                scheduler=None, progress=True, duration=None,
-               experiments=EXPERIMENTS, monte_carlo=None,
-               ablation_draws=None):
+               experiments=EXPERIMENTS, ladder=DEFAULT_FOLDER):
     """Runs the experiment set and writes DIR/index.html; returns a Report.
 
     Args:
@@ -90,22 +89,16 @@ def run_report(output="runs/report", *, quick=False, workers=None,
         duration: run every experiment this long instead (a smoke test of
             the report itself; the numbers mean nothing then).
         experiments: the set to run (it must hold the REQUIRED names).
-        monte_carlo: the paired Monte Carlo's experiments (default: every
-            row of report_set.mc_variants, when the schema has the split
-            parts; the full report only).
-        ablation_draws: the Monte Carlo's ablation rows on only the first
-            this many draws (all MC_RUNS when None).
+        ladder: the ladder's folder whose tables the report shows (None:
+            none); the ladder is not run here (`ballbot ladder`).
     """
     start = time.perf_counter()
     output = Path(output)
     notes = []
     experiments = list(experiments)
-    if monte_carlo is None and schema_has_parts():
-        monte_carlo = mc_experiments(ablation_draws=ablation_draws)
-    if monte_carlo is None:
-        notes.append("Monte Carlo skipped: this version's scenario schema "
-                     "has no controller.add.")
-    experiments += list(monte_carlo or [])
+    if ladder is not None and not (Path(ladder) / "ladder.json").exists():
+        notes.append(f"No ladder in {ladder} (ballbot ladder --output "
+                     f"{ladder} runs it): its tables are left out.")
     missing = set(REQUIRED) - {e.name for e in experiments}
     if missing:
         raise ValueError(f"the report needs the experiments "
@@ -117,11 +110,11 @@ def run_report(output="runs/report", *, quick=False, workers=None,
                                           progress=progress)))
     runs = Runs(results, {e.name: e for e in experiments})
     images = _figures(runs, output)
-    tables = report_tables(runs)
+    tables = report_tables(runs, ladder)
     wall = time.perf_counter() - start
     resumed = sum(r.skipped for r in results.values())
     meta = {"quick": quick, "smoke_duration": duration,
-            "ablation_draws": ablation_draws,
+            "ladder": None if ladder is None else str(ladder),
             "wall_time_s": round(wall, 1),
             "cases_run": sum(len(r.rows) for r in results.values()) - resumed,
             "cases_resumed": resumed, **provenance()}
@@ -138,45 +131,28 @@ def run_report(output="runs/report", *, quick=False, workers=None,
 
 
 def _prepare(experiments, output, quick, duration, notes):
-    """A prepared (validated) sweep per experiment; an ablation the schema
-    refuses is left out with a note, any other bad experiment is bad
-    input."""
+    """A prepared (validated) sweep per experiment; a bad experiment is
+    bad input."""
     sweeps = {}
     if quick:
         left_out = [e.name for e in experiments if not e.in_quick]
-        monte_carlo = [n for n in left_out if n.startswith("mc_")]
-        named = [n for n in left_out if not n.startswith("mc_")]
-        if monte_carlo:
-            named.append(f"the paired Monte Carlo ({len(monte_carlo)} "
-                         "experiments)")
-        if named:
+        if left_out:
             notes.append("--quick leaves out (full report only): "
-                         + ", ".join(named) + ".")
+                         + ", ".join(left_out) + ".")
         experiments = [e for e in experiments if e.in_quick]
     for e in experiments:
         run_duration = duration or (e.quick_duration if quick
                                     else e.duration)
-        try:
-            sweeps[e.name] = prepare_sweep(
-                resolve_scenario_path(e.scenario), e.base(), e.cases(quick),
-                duration=run_duration, output=output / "runs" / e.name,
-                keep_logs=e.keep_logs or e.browsable, ladder=e.ladder,
-                definition=_definition(e, quick))
-        except ScenarioError as error:
-            if not e.name.startswith("mc_"):
-                raise
-            notes.append(f"{e.name} skipped: {error}")
+        sweeps[e.name] = prepare_sweep(
+            resolve_scenario_path(e.scenario), e.base(), e.cases(quick),
+            duration=run_duration, output=output / "runs" / e.name,
+            keep_logs=e.keep_logs or e.browsable, ladder=e.ladder,
+            definition=_definition(e, quick))
     return sweeps
-
 
 
 def _definition(e, quick):
     """sweep.json's record of how an experiment's cases were made."""
-    if e.sample is not None:
-        ranges, runs, seed = e.sample
-        return {"mode": "sample", "experiment": e.name,
-                "ranges": {k: list(v) for k, v in ranges.items()},
-                "runs": runs, "seed": seed}
     return {"mode": "grid", "experiment": e.name, "ladder": e.ladder,
             "grid": e.quick_grid if quick and e.quick_grid else e.grid}
 
@@ -263,7 +239,7 @@ def add_command(subparsers):
     report = subparsers.add_parser(
         "report", help="run the paper's experiments and write index.html",
         description="Run the paper's experiment set (Fig. 3-7, the "
-        "stabilization map, the contact-force MSE, the ablation) through the "
+        "stabilization map, the contact-force MSE, standing) through the "
         "sweep engine and write DIR/index.html.")
     report.add_argument("--quick", action="store_true",
                         help="short versions (coarse map, short runs): a "
@@ -279,10 +255,9 @@ def add_command(subparsers):
     report.add_argument("--quiet", action="store_true",
                         help="no progress bar")
     report.add_argument(
-        "--ablation-draws", type=int, default=None, metavar="N",
-        help="run the Monte Carlo's ablation rows on only the first N of "
-        "its 20 draws (machine time; the paired statistics use the draws "
-        "both rows ran)")
+        "--ladder", type=Path, default=DEFAULT_FOLDER, metavar="DIR",
+        help="the ladder's folder whose tables the page shows (default "
+        f"{DEFAULT_FOLDER}; `ballbot ladder` runs it)")
     report.add_argument("--smoke-duration", type=float, default=None,
                         help=argparse.SUPPRESS)
     report.set_defaults(handler=command)
@@ -296,17 +271,14 @@ def command(args):
         check_readme(args.readme)
     if args.smoke_duration is not None and not args.smoke_duration > 0:
         raise SweepError("ballbot: --smoke-duration must be > 0")
-    if args.ablation_draws is not None and not (
-            1 <= args.ablation_draws <= MC_RUNS):
-        raise SweepError(f"ballbot: --ablation-draws must be between 1 and "
-                         f"{MC_RUNS}")
     report = run_report(args.output, quick=args.quick, workers=args.workers,
                         scheduler=args.scheduler, progress=not args.quiet,
-                        duration=args.smoke_duration,
-                        ablation_draws=args.ablation_draws)
+                        duration=args.smoke_duration, ladder=args.ladder)
     if args.readme is not None:
-        update_readme(args.readme, (report.output / "results.md")
-                      .read_text())
+        # The tables without the provenance (commit, date): that stays in
+        # the report's folder (results.md, report.json, index.html).
+        update_readme(args.readme, results_markdown(
+            report.tables, None, report.notes))
     errors = sum(r.errors for r in report.results.values())
     print(f"report: {report.index} ({report.wall_time:.0f} s"
           + (f", {errors} cases ended in an error" if errors else "") + ")",
@@ -316,5 +288,5 @@ def command(args):
 
 __all__ = ["EXPERIMENTS", "README_BEGIN", "README_END", "RESULTS_PAGE",
            "Experiment", "Report", "Table", "check_readme",
-           "lightest_and_smallest", "mc_experiments", "results_markdown",
-           "run_report", "schema_has_parts", "update_readme"]
+           "lightest_and_smallest", "results_markdown", "run_report",
+           "update_readme"]

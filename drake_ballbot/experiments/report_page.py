@@ -89,7 +89,8 @@ def page_html(tables, images, runs, meta, notes):
         link = f"runs/circle/cases/{replay['case']}/replay.html"
         parts.append(f'<p>Replay of the proposed controller on the circle: '
                      f'<a href="{link}">{link}</a></p>')
-    for key in ("force_mse", "map", "monte_carlo", "ladder", "runs"):
+    for key in ("force_mse", "stand", "map", "ladder_paper",
+                "ladder_greedy", "ladder_ours", "ladder_weight", "runs"):
         if key in by_key:
             parts.append(_html_table(by_key[key]))
     parts.append("</body></html>\n")
@@ -108,8 +109,7 @@ def meta_text(meta):
     v = meta["versions"]
     dirty = " (with uncommitted changes)" if meta["git_dirty"] else ""
     command = "ballbot report" + (" --quick" if meta["quick"] else "") + (
-        f" --ablation-draws {meta['ablation_draws']}"
-        if meta.get("ablation_draws") else "")
+        f" --ladder {meta['ladder']}" if meta.get("ladder") else "")
     return html.escape(
         f"{kind} report of {meta['date']}, wall time "
         f"{meta['wall_time_s']:g} s ({cases}); drake-ballbot "
@@ -118,7 +118,7 @@ def meta_text(meta):
         f"Reproduce: {command}")
 
 
-def _md_table(table):
+def markdown_table(table):
     def cell(text):
         text = str(text).replace("|", "\\|")
         if text.startswith("ballbot "):
@@ -136,10 +136,11 @@ def _md_table(table):
 
 def results_markdown(tables, meta, notes):
     """The results tables of docs/results.md (every table but the list of
-    runs)."""
-    parts = [f"{html.unescape(meta_text(meta))}\n"]
+    runs), after the report's provenance line (meta None: none, for a
+    page of the docs: the report's folder keeps it)."""
+    parts = [] if meta is None else [f"{html.unescape(meta_text(meta))}\n"]
     parts += [f"{n}\n" for n in notes]
-    parts += [_md_table(t) for t in tables if t.key != "runs"]
+    parts += [markdown_table(t) for t in tables if t.key != "runs"]
     return "\n".join(parts)
 
 

@@ -9,12 +9,7 @@ them.
 
 import dataclasses as dc
 
-from drake_ballbot.experiments.sweep_cases import grid_cases, sample_cases
-from drake_ballbot.scenario.controller import (
-    DEFAULT_PARTS,
-    PAPER_PARTS,
-    PART_NAMES,
-)
+from drake_ballbot.experiments.sweep_cases import grid_cases
 
 CONTROLLERS = ("proposed", "paper", "baseline")
 MAP_MASSES = (0.3, 0.5, 1.0, 2.0, 4.0)          # kg
@@ -22,27 +17,13 @@ MAP_RADII = (0.4, 0.5, 0.6, 0.8, 1.0)           # m
 QUICK_MASSES = (0.5, 2.0)
 QUICK_RADII = (0.5, 1.0)
 FORCE_WINDOW = 10.0   # s, the paper's contact-force MSE window
-# The inflated 1 kg ball's map (issue 20): radius x gauge pressure, from
+# The inflated 1 kg ball's map: radius x gauge pressure, from
 # under DrEureka's 0.35 m to its 0.45 m, 1200 Pa (too soft to stand on) to
 # 2400 Pa.
 YOGA_RADII = (0.28, 0.3, 0.325, 0.375, 0.45)       # m
 YOGA_PRESSURES = (1200.0, 1600.0, 2400.0)           # Pa
 QUICK_YOGA_RADII = (0.325, 0.45)
 QUICK_YOGA_PRESSURES = (1600.0, 2400.0)
-
-# The paired Monte Carlo (issue 19): every variant on the same draws of the
-# circle, and the light-ball hold.
-MC_RANGES = {"ball.mass": (1.0, 4.0), "ball.radius": (0.7, 1.2),
-             "ball.friction": (0.6, 1.0),
-             "initial.robot_offset.0": (-0.05, 0.05),
-             "initial.robot_offset.1": (-0.05, 0.05)}
-MC_RUNS, MC_SEED, MC_DURATION = 20, 1, 20.0
-LIGHT_MASSES, LIGHT_RADIUS, LIGHT_DURATION = (0.3, 0.5), 0.5, 15.0
-# Our additions to the paper's method (the ladder's rungs).
-ADDITIONS = tuple(p for p in PART_NAMES if p not in PAPER_PARTS)
-# The fewest additions found with which the paper's method holds the
-# paper's ball 10 s (docs/results.md, "The paper's controller").
-PAPER_HOLDS_WITH = ("force_split", "relative_damping")
 
 # The paper's results (design.md section 6), to set beside this project's.
 PAPER = {
@@ -87,12 +68,8 @@ class Experiment:
     browsable: bool = False
     ladder: str | None = None
     in_quick: bool = True
-    sample: tuple | None = None     # (ranges, runs, seed): --sample cases
-    sample_count: int | None = None  # only the first draws of `sample`
 
     def cases(self, quick):
-        if self.sample is not None:
-            return sample_cases(*self.sample)[:self.sample_count]
         grid = self.quick_grid if quick and self.quick_grid else self.grid
         return grid_cases(grid or {})
 
@@ -138,6 +115,8 @@ EXPERIMENTS = (
                grid={"controller.kind": METHODS}),
     Experiment("pronk", "ball_pronk", 20.0, 4.0,
                grid={"controller.kind": METHODS}),
+    # Standing on the paper's ball, each controller, before any path.
+    _controllers("stand", "ball_hold", 10.0, 4.0),
     # The stabilization map: the lightest and smallest ball held 15 s.
     Experiment("map", "ball_hold", 15.0, 4.0, grid={
         "controller.kind": CONTROLLERS, "ball.mass": MAP_MASSES,
@@ -156,102 +135,3 @@ EXPERIMENTS = (
 # The experiments the page's sections read (by name).
 REQUIRED = ("ramp", "circle", "line", "sinusoid", "turn", "bound", "pronk",
             "map")
-
-
-@dc.dataclass(frozen=True)
-class Variant:
-    """One row of the paired Monte Carlo: a controller, by its overrides.
-
-    Args:
-        label: the row's name (proposed, "proposed - part", "proposed +
-            part", "paper + part").
-        overrides: `KEY=VALUE` strings.
-        group: controllers, ablation (the proposed controller less one of
-            its parts or plus one it leaves off) or ladder (the paper's
-            method plus our additions).
-        part: the part removed or added (None for the controllers).
-    """
-    label: str
-    overrides: tuple
-    group: str
-    part: str | None = None
-
-    @property
-    def slug(self):
-        """The experiments' name stem: mc_<slug>, mc_<slug>_light."""
-        return self.label.replace(" + ", "_plus_").replace(
-            " - ", "_minus_").replace(" ", "_")
-
-
-# The order the ablation runs in (the report runs experiments in order, and
-# a report cut short has the first): the parts the proposed controller has,
-# each removed, the two it cannot hold without first; then the parts the
-# paired Monte Carlo switched off by default (DEFAULT_PARTS), each restored.
-ABLATION_ORDER = ("force_split", "relative_damping", "lean_feedforward",
-                  "acceleration_feedforward", "rocking_schedule",
-                  "surface_raibert", "torque_tracking", "landing_velocity",
-                  "force_reference", "foot_placement",
-                  "equivalent_mass", "rolling_contact", "ball_task",
-                  "rolling_lever_arms", "weight_torque")
-
-
-def ablation_variant(part):
-    """The proposed controller less `part` (one of DEFAULT_PARTS) or plus
-    it (one the defaults leave off)."""
-    if part in DEFAULT_PARTS:
-        return Variant(f"proposed - {part}", (
-            "controller.kind=proposed", f"controller.ablate=[{part}]"),
-            "ablation", part)
-    return Variant(f"proposed + {part}", (
-        "controller.kind=proposed", f"controller.add=[{part}]"),
-        "ablation", part)
-
-
-def mc_variants():
-    """The Monte Carlo's rows: the three controllers, the paper's method
-    plus each addition and plus the fewest additions with which it holds
-    (PAPER_HOLDS_WITH), and the proposed controller less each of its parts
-    and plus each part it leaves off."""
-    out = [Variant(kind, (f"controller.kind={kind}",), "controllers")
-           for kind in CONTROLLERS]
-    out += [Variant(f"paper + {part}", (
-        "controller.kind=paper", f"controller.add=[{part}]"), "ladder",
-        part) for part in ADDITIONS]
-    both = ",".join(PAPER_HOLDS_WITH)
-    out.append(Variant("paper + " + " + ".join(PAPER_HOLDS_WITH), (
-        "controller.kind=paper", f"controller.add=[{both}]"), "ladder",
-        "+".join(PAPER_HOLDS_WITH)))
-    out += [ablation_variant(part) for part in ABLATION_ORDER]
-    return out
-
-
-def mc_experiments(variants=None, ablation_draws=None):
-    """Per variant: the circle on MC_RUNS draws of MC_RANGES (one seed, so
-    that every variant meets the same balls and offsets) and the light
-    balls held (LIGHT_MASSES at LIGHT_RADIUS).  Full report only.
-
-    ablation_draws: the ablation rows on only the first this many draws
-    (machine time: a row of 20 circles of 20 s is about 7 minutes on a
-    2-core machine; the paired statistics use the draws both rows ran)."""
-    out = []
-    for v in variants or mc_variants():
-        count = ablation_draws if v.group == "ablation" else None
-        out += [
-            Experiment(f"mc_{v.slug}", "ball_circle", MC_DURATION,
-                       MC_DURATION, overrides=v.overrides,
-                       sample=(MC_RANGES, MC_RUNS, MC_SEED),
-                       sample_count=count, in_quick=False),
-            Experiment(f"mc_{v.slug}_light", "ball_hold", LIGHT_DURATION,
-                       LIGHT_DURATION, overrides=v.overrides,
-                       grid={"ball.mass": LIGHT_MASSES,
-                             "ball.radius": (LIGHT_RADIUS,)},
-                       in_quick=False),
-        ]
-    return out
-
-
-def schema_has_parts():
-    """Whether this version's scenario schema has `controller.add` (the
-    split parts that the Monte Carlo's rows switch)."""
-    from drake_ballbot.scenario.controller import ControllerConfig
-    return "add" in {f.name for f in dc.fields(ControllerConfig)}

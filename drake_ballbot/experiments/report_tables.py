@@ -2,34 +2,16 @@
 the contact-force MSE, the stabilization map, the ablation and every run.
 Each table is a `Table` that the page and results.md both render."""
 
-import dataclasses as dc
 
-import numpy as np
 
-from drake_ballbot.experiments import paired
+from drake_ballbot.experiments.ladder_tables import Table, ladder_tables
 from drake_ballbot.experiments.report_set import (
     CONTROLLERS,
     FORCE_WINDOW,
-    LIGHT_MASSES,
-    MC_RANGES,
-    MC_RUNS,
-    MC_SEED,
     PAPER,
-    mc_variants,
 )
-from drake_ballbot.experiments.sweep_results import success_figures
 from drake_ballbot.experiments.sweep_results import succeeded as stayed_up
 from drake_ballbot.scenario.loading import load_scenario
-
-
-@dc.dataclass
-class Table:
-    """A table for both the HTML page and results.md."""
-    key: str
-    title: str
-    header: list
-    rows: list
-    note: str = ""
 
 
 class Runs:
@@ -198,8 +180,9 @@ def _force_row(label, run, proposed, window):
             pair, common)
 
 
-def report_tables(runs):
-    """The report's tables, in the order the page shows them."""
+def report_tables(runs, ladder=None):
+    """The report's tables, in the order the page shows them; with
+    `ladder` (a ladder folder, experiments/ladder.py) its tables too."""
     force_rows, ratio = _force_comparison(runs)
     tables = [_paper_table(runs, ratio)]
     tables.append(Table(
@@ -217,12 +200,36 @@ def report_tables(runs):
         "each component and all four legs (a swing leg's zero command "
         "against its zero force counts), the paper's \"between the real "
         "contact force and the WBIC command among four legs\"."))
+    if runs.rows("stand"):
+        tables.append(_stand_table(runs))
     tables.append(_map_table(runs))
     if runs.rows("yoga_map"):
         tables.append(_yoga_map_table(runs))
-    tables += _monte_carlo_tables(runs)
+    if ladder is not None:
+        tables += ladder_tables(ladder)
     tables.append(_runs_table(runs))
     return tables
+
+
+def _stand_table(runs):
+    """Standing on the paper's ball, each controller: how long, the
+    drift."""
+    rows = []
+    for kind in CONTROLLERS:
+        row = runs.row("stand", kind=kind)
+        if row is None:
+            continue
+        rmse = row.get("ball_position_rmse_m")
+        rows.append([kind, _up(row), "—" if rmse is None else f"{rmse:.3f}",
+                     _command(runs, "stand", kind=kind)])
+    return Table(
+        "stand", f"Standing on the ball ({runs.duration('stand'):g} s "
+        "hold, the paper's 2 kg, 1 m ball)",
+        ["controller", "outcome", "ball position RMSE (m)", "reproduce"],
+        rows, "The hold alone, before any path: the paths start at "
+        "reference.start_time (1 s) and fade in over reference.ramp_time "
+        "(1 s); each run's summary says whether a fall came before its "
+        "path started (fell_before_path).")
 
 
 # The paper table's columns of this project, in order.
@@ -365,253 +372,6 @@ def _yoga_map_table(runs):
         "friction 0.9) at each radius and pressure; the contact's "
         "stiffness and sag follow from them (docs/model.md, \"The inflated "
         "ball\").")
-
-
-# --------------------------------------------------------------------------
-# The paired Monte Carlo.
-
-MC_HEADER = ["controller", "circle: on the ball (Wilson 95 %)",
-             "position RMSE, median of the held draws (m)",
-             "Δ on the ball vs proposed (Newcombe, simultaneous level)",
-             "its p (exact McNemar, Holm-adjusted)",
-             "Δ position RMSE vs proposed, every draw, a fall worst: "
-             "median of pairs (sign-test interval)",
-             "its p (sign test, Holm-adjusted)",
-             "Δ position RMSE vs proposed, draws both held: median of "
-             "pairs (sign-test interval)",
-             "light balls held 15 s (0.3 / 0.5 kg, R 0.5 m)", "reading",
-             "reproduce"]
-
-
-def _signed(value, digits=2):
-    """+0.12, -0.12, +∞ or -∞ (a fall against a held draw); "—"."""
-    if value is None:
-        return "—"
-    if np.isinf(value):
-        return "+∞" if value > 0 else "-∞"
-    return f"{value:+.{digits}f}"
-
-
-def _interval_text(estimate, low, high, digits=2, unit=""):
-    """'+0.12 m (-0.05 to +0.30)'; the unit after a finite estimate."""
-    if estimate is None:
-        return "—"
-    unit = unit if np.isfinite(estimate) else ""
-    return (f"{_signed(estimate, digits)}{unit} ({_signed(low, digits)} to "
-            f"{_signed(high, digits)})")
-
-
-def _p_text(adjusted, raw):
-    """The Holm-adjusted p and the unadjusted one; "—" for no test."""
-    if adjusted is None:
-        return "—"
-    return f"{adjusted:.2g} (unadjusted {raw:.2g})"
-
-
-def _held_difference_text(held):
-    """Δ on the ball with its interval and the discordant pairs: only
-    this row held / only the proposed one held."""
-    if held.estimate is None:
-        return "—, 0 draws"
-    counts = held.counts
-    return (f"{_interval_text(held.estimate, held.low, held.high)}, "
-            f"{counts.only_b} / {counts.only_a} discordant of {held.n}")
-
-
-def _ranked_text(rmse):
-    """Δ position RMSE over every draw, with its worse / better counts."""
-    if rmse.estimate is None:
-        return "—, 0 draws"
-    return (f"{_interval_text(rmse.estimate, rmse.low, rmse.high, 3, ' m')}"
-            f", {rmse.worse} worse / {rmse.better} better of {rmse.n}")
-
-
-def _survivors_text(rmse):
-    """Δ position RMSE over the draws both held, and how many."""
-    if rmse.estimate is None:
-        return "—, 0 draws"
-    return (f"{_interval_text(rmse.estimate, rmse.low, rmse.high, 3, ' m')}"
-            f", {rmse.n} draw{'s' if rmse.n != 1 else ''}")
-
-
-def _held_text(rows):
-    held = success_figures(rows)
-    if not held["success_runs"]:
-        return "no run"
-    low, high = held["success_interval"]
-    return f"{held['successes']}/{held['success_runs']} ({low:.2f}–{high:.2f})"
-
-
-def _median_rmse(rows):
-    values = sorted(r[paired.RMSE_KEY] for r in rows if stayed_up(r)
-                    and r.get(paired.RMSE_KEY) is not None)
-    if not values:
-        return None
-    return float(np.median(values))
-
-
-def _light_text(rows):
-    cells = []
-    for mass in LIGHT_MASSES:
-        row = next((r for r in rows if r.get("ball.mass") == mass), None)
-        cells.append("—" if row is None else
-                     ("held" if stayed_up(row) else _up(row)))
-    return " / ".join(cells)
-
-
-def _reading(held, held_p, rmse, rmse_p):
-    """What the differences from the proposed controller show: each read
-    only when paired.shown (its Holm-adjusted p, at least MIN_PAIRS pairs,
-    at least the practical threshold); the survivors' RMSE and the light
-    balls are never read."""
-    said = []
-    if paired.shown(held.estimate, held_p, held.n, paired.HELD_THRESHOLD):
-        said.append("holds more draws" if held.estimate > 0
-                    else "holds fewer draws")
-    if paired.shown(rmse.estimate, rmse_p, rmse.n,
-                    paired.RMSE_THRESHOLD_M):
-        said.append("tracks worse" if rmse.estimate > 0 else "tracks better")
-    if said:
-        return "; ".join(said)
-    if held.n < paired.MIN_PAIRS:
-        return f"too few draws to read ({held.n} < {paired.MIN_PAIRS})"
-    return "no difference shown"
-
-
-def _mc_command(variant, draws=MC_RUNS):
-    """The two sweeps of a row; `draws` the first draws it ran (the same
-    draws as --runs MC_RUNS, whose first `draws` they are)."""
-    sets = "".join(f" --set '{o}'" if "[" in o else f" --set {o}"
-                   for o in variant.overrides)
-    samples = "".join(f" --sample {k}={lo:g}:{hi:g}"
-                      for k, (lo, hi) in MC_RANGES.items())
-    return (f"ballbot sweep ball_circle{sets}{samples} --runs {draws} "
-            f"--seed {MC_SEED} --duration 20; ballbot sweep ball_hold{sets}"
-            " --grid ball.mass=" + ",".join(f"{m:g}" for m in LIGHT_MASSES)
-            + " --grid ball.radius=0.5 --duration 15")
-
-
-@dc.dataclass
-class McEntry:
-    """One row of a Monte Carlo table: its variant, its circle draws (the
-    first `draws`), its light-ball holds; `reference` for the proposed
-    controller's own row."""
-    variant: object
-    rows: list
-    light: list
-    draws: int = MC_RUNS
-    reference: bool = False
-
-
-def mc_rows(entries, reference_rows, keys):
-    """The rows of MC_HEADER of one table, and the simultaneous level of
-    its intervals and m.  Each entry but the reference is paired with
-    `reference_rows` on `keys`; the m entries with at least one pair are
-    the table's family: intervals at paired.simultaneous_level(m), each
-    column's p-values Holm-adjusted over them."""
-    pairs = [None if e.reference else paired.paired(reference_rows, e.rows,
-                                                     keys)
-             for e in entries]
-    m = sum(bool(p) for p in pairs)
-    level = paired.simultaneous_level(m)
-    held = [None if p is None else paired.on_ball_difference(p, level)
-            for p in pairs]
-    ranked = [None if p is None else paired.ranked_rmse_difference(
-        p, level=level) for p in pairs]
-    survivors = [None if p is None else paired.rmse_difference(
-        p, level=level) for p in pairs]
-    held_p = paired.holm([None if h is None else h.p for h in held])
-    ranked_p = paired.holm([None if r is None else r.p for r in ranked])
-    out = []
-    for i, e in enumerate(entries):
-        median = _median_rmse(e.rows)
-        own = [e.variant.label, _held_text(e.rows),
-               "—" if median is None else f"{median:.3f}"]
-        light = _light_text(e.light)
-        command = _mc_command(e.variant, e.draws)
-        if e.reference:
-            out.append([*own, "—", "—", "—", "—", "—", light, "—",
-                        command])
-            continue
-        out.append([*own, _held_difference_text(held[i]),
-                    _p_text(held_p[i], held[i].p), _ranked_text(ranked[i]),
-                    _p_text(ranked_p[i], ranked[i].p),
-                    _survivors_text(survivors[i]), light,
-                    _reading(held[i], held_p[i], ranked[i], ranked_p[i]),
-                    command])
-    return out, level, m
-
-
-def _level_text(level):
-    return f"{100 * level:.4g} %"
-
-
-def mc_note(level, m):
-    """The note under a Monte Carlo table: the draws, then which method
-    each column uses, its level and when a difference is read."""
-    draws = (f"{MC_RUNS} draws (seed {MC_SEED}): ball 1–4 kg, R 0.7–1.2 m, "
-             "μ 0.6–1.0, the robot offset ±5 cm in x and y; the circle "
-             "(r 0.7 m, 0.3 m/s) for 20 s")
-    alpha = paired.ALPHA
-    return (
-        f"{draws}. Every row meets the same draws (a row run on fewer, see "
-        "its k/n, meets the first of them, and its paired figures use "
-        "those). On the ball: k of n with the Wilson score 95 % interval "
-        "of that row alone. Δ on the ball: this row's share of draws held "
-        "less the proposed one's on the same draws, with Newcombe's "
-        "interval for paired proportions (1998, method 10: Wilson score "
-        "intervals combined with the pairs' correlation; it keeps its width "
-        "when every pair agrees) and the discordant pairs (held by this "
-        "row only / by the proposed one only); its p: the exact McNemar "
-        "test (the discordant pairs binomial with p 1/2). Δ position RMSE, "
-        "every draw: the median over the pairs of this row's RMSE less "
-        "the proposed one's, a fall ranked worse than any RMSE (+∞ when "
-        "only this row fell, -∞ when only the proposed one did) and two "
-        "falls a tie; its p: the exact sign test, its interval the sign "
-        "test's (order statistics, unbounded when the pairs are too few "
-        "for the level). Δ position RMSE, draws both held: the same median "
-        "and interval over the draws both held, and how many (shown, "
-        "never read: it leaves the falls out). The intervals of this "
-        f"table are simultaneous over its m = {m} compared rows: each at "
-        f"the Bonferroni level 1 − {alpha:g}/m = {_level_text(level)}. "
-        "The p-values are Holm-adjusted (step-down) over the same m rows, "
-        "each column on its own, beside the unadjusted p. A reading "
-        "(\"holds more/fewer draws\", \"tracks better/worse\") needs the "
-        f"Holm-adjusted p at most {alpha:g}, at least {paired.MIN_PAIRS} "
-        "pairs and a difference at least the practical threshold fixed "
-        f"before the runs: {paired.HELD_THRESHOLD:g} of the draws held, "
-        f"{1000 * paired.RMSE_THRESHOLD_M:g} mm of position RMSE; "
-        "otherwise \"no difference shown\" (or too few draws). The light "
-        "balls are one run each: shown, not read.")
-
-
-def _monte_carlo_tables(runs):
-    """The controllers and the ablation (the proposed controller less one
-    of its parts or plus one it leaves off), and the ladder (the paper's
-    method plus our additions), on the same draws; [] when the Monte Carlo
-    did not run."""
-    variants = [v for v in mc_variants() if runs.has(f"mc_{v.slug}")]
-    reference = next((v for v in variants if v.label == "proposed"), None)
-    if reference is None:
-        return []
-    reference_rows = runs.rows(f"mc_{reference.slug}")
-    keys = list(MC_RANGES)
-    entries = {"controllers": [], "ablation": [], "ladder": []}
-    for v in variants:
-        entries[v.group].append(McEntry(
-            v, runs.rows(f"mc_{v.slug}"), runs.rows(f"mc_{v.slug}_light"),
-            runs.experiments[f"mc_{v.slug}"].sample_count or MC_RUNS,
-            v is reference))
-    tables = []
-    for key, title, group in (
-            ("monte_carlo", "Paired Monte Carlo: the three controllers and "
-             "the proposed one less or plus one part",
-             entries["controllers"] + entries["ablation"]),
-            ("ladder", "The ladder: the paper's method plus our additions, "
-             "on the same draws", entries["ladder"])):
-        rows, level, m = mc_rows(group, reference_rows, keys)
-        tables.append(Table(key, title, MC_HEADER, rows, mc_note(level, m)))
-    return tables
 
 
 def _runs_table(runs):
