@@ -47,7 +47,12 @@ from drake_ballbot.experiments.sweep_cases import (
     sample_cases,
 )
 from drake_ballbot.experiments.sweep_engine import run_sweeps
-from drake_ballbot.experiments.sweep_results import succeeded
+from drake_ballbot.experiments.sweep_results import (
+    case_row,
+    read_summary,
+    succeeded,
+    write_results_csv,
+)
 from drake_ballbot.scenario.controller import (
     DEFAULT_PARTS,
     PAPER_PARTS,
@@ -204,6 +209,34 @@ def run_rows(rows, sets, output, workers=None):
     return {row.label: {s.name: next(results) for s in sets} for row in rows}
 
 
+@dc.dataclass
+class Finished:
+    """A sweep's finished cases, read without running the rest."""
+    rows: list
+    output: Path
+
+
+def finished_rows(rows, sets, output):
+    """run_rows' shape over the cases that have finished (their
+    summary.json), nothing run; each (row, set) folder's results.csv is
+    written for them."""
+    out = {}
+    for row in rows:
+        out[row.label] = {}
+        for s, sweep in zip(sets, row_sweeps(row, sets, output)):
+            done = []
+            for case_id, values in sweep.cases:
+                summary = read_summary(sweep.output / "cases" / case_id)
+                if summary is not None:
+                    done.append(case_row(case_id, values, summary))
+            if done:
+                sweep.output.mkdir(parents=True, exist_ok=True)
+                write_results_csv(sweep.output / "results.csv", sweep.keys,
+                                  done)
+                out[row.label][s.name] = Finished(done, sweep.output)
+    return out
+
+
 def draws_of(result):
     """{set name: [row per draw]} of run_rows' entry for one row."""
     return {name: sweep.rows for name, sweep in result.items()}
@@ -301,13 +334,28 @@ DEFAULT_OUTPUT = Path("docs") / "studies" / "ladder"
 
 
 def run_ladder(output=DEFAULT_OUTPUT, stages=STAGES, workers=None,
-               log=print):
-    """Runs `stages` into `output` (resumed) and writes ladder.json."""
+               log=print, finished=False):
+    """Runs `stages` into `output` (resumed) and writes ladder.json; with
+    `finished`, runs nothing and writes ladder.json from the cases that
+    have finished (the greedy path, which decides as it runs, is left
+    as the last full run wrote it)."""
     output = Path(output)
     output.mkdir(parents=True, exist_ok=True)
     store = output / "ladder.json"
     data = json.loads(store.read_text()) if store.exists() else {}
     sets = draw_sets()
+    if finished:
+        for stage in stages:
+            if stage == "greedy":
+                continue
+            chosen = (list(sets.values()) if stage != "weight" else
+                      [sets[n].first(CANDIDATE_DRAWS)
+                       for n in ("hold", "circle")])
+            data[stage] = summarize(finished_rows(stage_rows(stage), chosen,
+                                                  output), output)
+        store.write_text(json.dumps(data, indent=1))
+        log(f"finished cases of {', '.join(stages)}: written to {store}")
+        return data
     for stage in stages:
         if stage == "greedy":
             path = greedy(output, workers, log)
@@ -340,11 +388,16 @@ def add_command(subparsers):
                         help="run only this stage (repeat; default all, "
                         "in this order: " + ", ".join(STAGES) + ")")
     ladder.add_argument("--workers", type=int, default=None)
+    ladder.add_argument("--finished", action="store_true",
+                        help="run nothing: write ladder.json (and each "
+                        "folder's results.csv) from the cases that have "
+                        "finished, for the tables of a ladder cut short")
     ladder.set_defaults(handler=command)
 
 
 def command(args):
-    run_ladder(args.output, args.stage or STAGES, args.workers)
+    run_ladder(args.output, args.stage or STAGES, args.workers,
+               finished=args.finished)
     return 0
 
 

@@ -50,8 +50,8 @@ class Table:
 
 
 def _value(key, text):
-    if text in ("True", "False"):
-        return text == "True"
+    if text in ("True", "False", "true", "false"):
+        return text in ("True", "true")
     if text == "" or key in ("case", "status", "error", "fall_reason",
                              "scenario"):
         return None if text == "" and key != "error" else text
