@@ -8,7 +8,7 @@ Prints figures; asserts nothing (speed targets are read by people, not by
 tests).  Run it with nothing else running.  Where the time goes, all from
 the same closed-loop run but logging:
   * each controller system's own computation, from its update's timer
-    (control/ticks.py `counted`; MPC and WBIC also report their solve and
+    (core/ticks.py `counted`; MPC and WBIC also report their solve and
     tick times without their inputs, as in the summary);
   * the fall monitor's checks, with the contact results they read (timed
     the same way);
@@ -26,7 +26,7 @@ the robot falls off the ball, and a fallen robot's contacts cost the plant
 less than a trotting one's.
 
 Per control tick (from the same run, the systems' update timers with
-control/ticks.RECORD_CALLS): the 500 Hz systems' compute summed per tick,
+core/ticks.RECORD_CALLS): the 500 Hz systems' compute summed per tick,
 p50 / p99 / max, on ticks without an MPC solve and, apart, on ticks with
 one (MPC included); the MPC's update per solve.  Against the plant: the
 controller's compute as a fraction of the plant's step cost, and the plant
@@ -44,12 +44,12 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from drake_ballbot import scene as scene_module
-from drake_ballbot.control import ticks
+from drake_ballbot.world import scene as scene_module
+from drake_ballbot.core import ticks
 from drake_ballbot.control.signals import MpcDiagnostics, WbicDiagnostics
-from drake_ballbot.metrics import unique_events
+from drake_ballbot.run.metrics import unique_events
 from drake_ballbot.scenario import load_scenario
-from drake_ballbot.simulation import build_simulation
+from drake_ballbot.run.simulation import build_simulation
 
 ROOT = Path(__file__).resolve().parent.parent
 PARTS = ("gait", "reference", "footholds", "mpc", "swing", "wbic")

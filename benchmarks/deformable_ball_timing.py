@@ -4,8 +4,8 @@
         [--load KG] [--modulus PA] [--hint M ...] [--duration S]
         [--approximation lagged|sap|similar] [--allow-fine]
 
-The ball (drake_ballbot/deformable_ball.py) rests on the box ground with a
-rigid box of `--load` kg (0.3 x 0.3 x 0.1 m, standing in for the robot)
+The ball (drake_ballbot/world/balls/deformable.py) rests on the box ground with
+a rigid box of `--load` kg (0.3 x 0.3 x 0.1 m, standing in for the robot)
 placed on its top; the load lands for 0.1 s, then the rest of
 `--duration` is timed. For each resolution hint it prints the vertex
 count, the real-time factor (wall, and CPU time of this process, which
@@ -35,8 +35,8 @@ from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot import deformable_ball as db
-from drake_ballbot.deformable_ball_state import DeformableBallState
+from drake_ballbot.world.balls import deformable as db
+from drake_ballbot.world.balls.deformable_state import DeformableBallState
 
 LOAD_SIZE = (0.3, 0.3, 0.1)   # m
 SETTLE = 0.1                  # s, not timed

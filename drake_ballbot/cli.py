@@ -3,7 +3,7 @@
     ballbot run SCENARIO.yaml [--set KEY=VALUE ...] [--duration S]
                 [--output DIR] [--meshcat] [--quiet] [--verbose]
     ballbot diagram SCENARIO [--set KEY=VALUE ...] [--output FILE]
-                [--ports FILE] [--max-depth N]   (drake_ballbot/diagram.py)
+                [--ports FILE] [--max-depth N]   (drake_ballbot/run/diagram.py)
     ballbot list
     ballbot sweep SCENARIO ...   (drake_ballbot/experiments/sweep.py)
     ballbot report [--quick] ... (drake_ballbot/experiments/report.py)
@@ -24,11 +24,11 @@ from pathlib import Path
 import sys
 import time
 
-from drake_ballbot import diagram
+from drake_ballbot.run import diagram
 from drake_ballbot.experiments import report, sweep
 from drake_ballbot.experiments.sweep_cases import SweepError
-from drake_ballbot.diagram import DiagramError
-from drake_ballbot.logs import (
+from drake_ballbot.run.diagram import DiagramError
+from drake_ballbot.run.logs import (
     LogLevelError,
     add_verbose_option,
     configure_drake_logs,
@@ -121,7 +121,7 @@ def _list(directory):
 def _run(args, argv):
     """`ballbot run`: simulates, writes the run folder and its record."""
     # Imported here: `ballbot list` needs none of it.
-    from drake_ballbot.provenance import RunStart
+    from drake_ballbot.run.provenance import RunStart
     path = resolve_scenario_path(args.scenario)
     start = RunStart(command=["ballbot", *argv], scenario_file=str(path),
                      overrides=list(args.overrides), duration=args.duration)
@@ -142,8 +142,12 @@ def _run(args, argv):
     except OSError as e:
         raise BadInput(f"ballbot: --output {out}: {e.strerror}") from None
 
-    from drake_ballbot.outputs import write_outputs
-    from drake_ballbot.simulation import check_parts, make_meshcat, simulate
+    from drake_ballbot.run.outputs import write_outputs
+    from drake_ballbot.run.simulation import (
+        check_parts,
+        make_meshcat,
+        simulate,
+    )
 
     check_parts(scenario)   # before the progress bar: bad input, exit 2
 
@@ -208,7 +212,7 @@ def _print_summary(summary, out):
 
 
 # resolve_scenario_path and quiet_drake_logs live below this module (in
-# drake_ballbot.scenario and drake_ballbot.logs); importable from here too.
+# drake_ballbot.scenario and drake_ballbot.run.logs); importable from here too.
 __all__ = ["main", "quiet_drake_logs", "resolve_scenario_path"]
 
 

@@ -18,7 +18,7 @@ import sys
 
 import numpy as np
 
-from drake_ballbot.metrics import trunk_kinematics
+from drake_ballbot.run.metrics import trunk_kinematics
 
 
 def heading_frame_velocity(log):

@@ -18,10 +18,10 @@ from drake_ballbot.control.robot_model import (
     com_offset_in_trunk,
     quaternion_to_rotation,
 )
-from drake_ballbot.logs import quiet_drake_logs
-from drake_ballbot.metrics import trunk_kinematics
+from drake_ballbot.run.logs import quiet_drake_logs
+from drake_ballbot.run.metrics import trunk_kinematics
 from drake_ballbot.scenario import load_scenario, resolve_scenario_path
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 
 def in_heading_frame(vectors_W, robot_states):

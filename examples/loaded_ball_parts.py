@@ -10,8 +10,8 @@ loaded ball".
 import argparse
 import dataclasses as dc
 
-from drake_ballbot import simulation
-from drake_ballbot.logs import quiet_drake_logs
+from drake_ballbot.run import simulation
+from drake_ballbot.run.logs import quiet_drake_logs
 from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 
 BUILD = simulation.ball_parameters

@@ -24,7 +24,7 @@ import numpy as np
 
 from drake_ballbot.control.robot_model import RobotState, com_offset_in_trunk
 from drake_ballbot.scenario import load_scenario, resolve_scenario_path
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 WINDOW = 0.5   # s
 

@@ -20,7 +20,7 @@ import sys
 
 import numpy as np
 
-from drake_ballbot.control.paths import make_path
+from drake_ballbot.control.reference.paths import make_path
 from drake_ballbot.experiments.sweep import prepare_sweep, run_sweeps
 from drake_ballbot.scenario import load_scenario
 

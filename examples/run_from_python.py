@@ -5,9 +5,9 @@
 
 from pathlib import Path
 
-from drake_ballbot.plots import write_plots
+from drake_ballbot.run.plots import write_plots
 from drake_ballbot.scenario import load_scenario, resolve_scenario_path
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 
 scenario = load_scenario(resolve_scenario_path("ball_line"),

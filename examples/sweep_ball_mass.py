@@ -9,7 +9,7 @@ Each run is a fresh simulation of diagrams/ball_hold.yaml for 10 s.
 import sys
 
 from drake_ballbot.scenario import load_scenario, resolve_scenario_path
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 MASSES = [4.0, 2.0, 1.0, 0.5]
 

@@ -9,8 +9,8 @@ reference; its first planned forces must carry the weight.
 
 import numpy as np
 
-from drake_ballbot import robot
-from drake_ballbot.control.mpc import ConvexMpc
+from drake_ballbot.core import robot
+from drake_ballbot.control.mpc.mpc import ConvexMpc
 from drake_ballbot.control.signals import BodyReference
 from drake_ballbot.scenario import MpcConfig
 

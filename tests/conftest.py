@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from drake_ballbot import jit
+from drake_ballbot.core import jit
 
 ROOT = Path(__file__).resolve().parent.parent
 DIAGRAMS = ROOT / "diagrams"

@@ -35,7 +35,7 @@ from drake_ballbot.experiments.report_tables import Runs
 from drake_ballbot.experiments.sweep_cases import Sweep
 from drake_ballbot.experiments.sweep_engine import SweepResult
 from drake_ballbot.experiments.sweep_results import case_row
-from drake_ballbot.metrics import SUMMARY_KEYS
+from drake_ballbot.run.metrics import SUMMARY_KEYS
 
 from conftest import DIAGRAMS
 

@@ -8,8 +8,8 @@ sensors read from the plant."""
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot import robot
-from drake_ballbot.control.gait import Gait
+from drake_ballbot.core import robot
+from drake_ballbot.control.feet.gait import Gait
 from drake_ballbot.control.robot_model import skew
 
 RADIUS = 1.0
@@ -188,10 +188,10 @@ def run_estimator(trajectory, *, duration=2.0, moving_support=True, seed=0,
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import LogVectorOutput
 
-    from drake_ballbot.estimation.ball_sensor import BallSensor
-    from drake_ballbot.estimation.encoders import JointEncoders
+    from drake_ballbot.world.sensors.ball_sensor import BallSensor
+    from drake_ballbot.world.sensors.encoders import JointEncoders
     from drake_ballbot.estimation.estimator import StateEstimator
-    from drake_ballbot.estimation.imu import ImuSensor
+    from drake_ballbot.world.sensors.imu import ImuSensor
     from drake_ballbot.scenario import EstimationConfig, SensorsConfig
 
     sensors = sensors or SensorsConfig()

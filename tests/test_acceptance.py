@@ -12,9 +12,9 @@ import json
 import numpy as np
 import pytest
 
-from drake_ballbot.metrics import trunk_kinematics
+from drake_ballbot.run.metrics import trunk_kinematics
 from drake_ballbot.scenario import load_scenario
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 from conftest import DIAGRAMS
 

@@ -16,7 +16,7 @@ import pytest
 
 from conftest import DIAGRAMS
 from drake_ballbot.scenario import load_scenario
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 pytestmark = pytest.mark.slow
 

@@ -8,8 +8,12 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from drake_ballbot.actuators import MotorModel, limit_torque, torque_limits
-from drake_ballbot.command_delay import CommandDelay
+from drake_ballbot.world.actuators import (
+    MotorModel,
+    limit_torque,
+    torque_limits,
+)
+from drake_ballbot.world.command_delay import CommandDelay
 
 N = np.array([6.0, 6.0, 9.33])
 K_T, R_WINDING, V_MAX = 0.05, 0.173, 24.0

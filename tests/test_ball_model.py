@@ -8,7 +8,7 @@ import pytest
 
 from drake_ballbot.control import ball_model as bm
 from drake_ballbot.control.robot_model import RobotModel
-from drake_ballbot import scene as scene_module
+from drake_ballbot.world import scene as scene_module
 from drake_ballbot.scenario import scenario_from_data
 
 

@@ -1,5 +1,5 @@
-"""The ball reference (control/ball_reference.py) driven through its ports:
-a robot at rest centred over a ball that sits at its "hold" point gets a
+"""The ball reference (control/reference/ball_reference.py) driven through its
+ports: a robot at rest centred over a ball that sits at its "hold" point gets a
 zero-velocity reference and no force or torque references; a ball
 displaced from its reference gives the paper's PD torque that rolls the
 ball back (no force reference: that follows the path's acceleration);
@@ -20,15 +20,15 @@ com is level throughout."""
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
-from drake_ballbot.control.ball_reference import (
+from drake_ballbot.control.reference.ball_reference import (
     MAX_ACCELERATION,
     POSITION_LEASH,
     BallReference,
     support_height,
 )
-from drake_ballbot.control.paths import make_path
+from drake_ballbot.control.reference.paths import make_path
 from drake_ballbot.control.robot_model import (
     RobotModel,
     com_offset_in_trunk,

@@ -1,12 +1,12 @@
-"""The ball reference's tick kernel (control/ball_reference_kernels.py)
-against the formulas of ball_reference.py's docstring evaluated here with
-numpy, on random robot and ball states, desired positions and times along
-a circle (its closed form): the path's acceleration by central
-differences, the lean, tau_b_ref, f_ref, the commanded robot velocity, the
-leash, and the height from the hips dropped onto the sphere; the robot's
-centre of mass from Drake's plant.  With and without the ablations, and
-with reference.lean trunk: the trunk's z axis along (lean, h), h the
-centre of mass's height above the feet, and the height from the hips
+"""The ball reference's tick kernel
+(control/reference/ball_reference_kernels.py) against the formulas of
+ball_reference.py's docstring evaluated here with numpy, on random robot and
+ball states, desired positions and times along a circle (its closed form): the
+path's acceleration by central differences, the lean, tau_b_ref, f_ref, the
+commanded robot velocity, the leash, and the height from the hips dropped onto
+the sphere; the robot's centre of mass from Drake's plant.  With and without
+the ablations, and with reference.lean trunk: the trunk's z axis along (lean,
+h), h the centre of mass's height above the feet, and the height from the hips
 body_height lean / h behind the trunk."""
 
 import dataclasses as dc
@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
 
-from drake_ballbot import robot
-from drake_ballbot.control import ball_reference_kernels as kernels
+from drake_ballbot.core import robot
+from drake_ballbot.control.reference import ball_reference_kernels as kernels
 from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
-from drake_ballbot.control.ball_reference import BallReference
+from drake_ballbot.control.reference.ball_reference import BallReference
 from drake_ballbot.control.robot_model import RobotModel, rpy_to_rotation
 from drake_ballbot.scenario import ReferenceConfig
 

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from drake_ballbot import cli
-from drake_ballbot.metrics import SUMMARY_KEYS
+from drake_ballbot.run.metrics import SUMMARY_KEYS
 
 from conftest import BALLBOT, DIAGRAMS, ROOT
 
@@ -170,7 +170,7 @@ def test_non_finite_duration_is_bad_input(value, monkeypatch, capsys,
     """--duration inf would simulate forever: it is refused like a scenario
     file's `duration: .inf` ("must be finite").  simulate is replaced so that
     a missing check fails at once instead of running forever."""
-    import drake_ballbot.simulation as simulation
+    import drake_ballbot.run.simulation as simulation
 
     def no_simulation(*args, **kwargs):
         raise AssertionError(f"simulate() called for --duration {value}")
@@ -231,9 +231,9 @@ def test_diagram_bad_input_is_one_line(tmp_path, capsys):
 def test_the_docs_ports_page_is_what_the_command_writes():
     """docs/ports.md is `make diagram`'s output for the code as it is (a
     change of the systems' ports shows here: run `make diagram`)."""
-    from drake_ballbot.diagram import ports_markdown
+    from drake_ballbot.run.diagram import ports_markdown
     from drake_ballbot.scenario import load_scenario
-    from drake_ballbot.simulation import build_simulation
+    from drake_ballbot.run.simulation import build_simulation
     page = ROOT / "docs" / "ports.md"
     command = ("ballbot diagram ball_circle_sensors --output "
                "docs/diagram.svg --ports docs/ports.md")
@@ -281,7 +281,7 @@ def drake_logger():
     (False, "error", False)])
 def test_drake_warnings_show_with_verbose_or_the_environment(
         verbose, env, shown, drake_logger, monkeypatch, capsys):
-    from drake_ballbot import logs
+    from drake_ballbot.run import logs
     if env is None:
         monkeypatch.delenv(logs.DRAKE_LOG_ENV, raising=False)
     else:
@@ -295,7 +295,7 @@ def test_drake_warnings_show_with_verbose_or_the_environment(
 
 def test_a_bad_drake_log_level_is_bad_input(drake_logger, monkeypatch,
                                             capsys):
-    from drake_ballbot import logs
+    from drake_ballbot.run import logs
     monkeypatch.setenv(logs.DRAKE_LOG_ENV, "loud")
     assert cli.main(["list"]) == 2
     lines = _lines(capsys.readouterr().err)

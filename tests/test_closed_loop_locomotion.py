@@ -1,4 +1,4 @@
-"""Short closed-loop locomotion runs (drake_ballbot.simulation.simulate):
+"""Short closed-loop locomotion runs (drake_ballbot.run.simulation.simulate):
 the baseline trot on flat ground tracks 0.5 m/s, and the proposed controller
 trots on the ball and stays on it.  Full-length runs are in
 test_acceptance.py (slow)."""
@@ -8,7 +8,7 @@ import pytest
 
 from drake_ballbot.control.signals import MpcDiagnostics
 from drake_ballbot.scenario import load_scenario
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 from conftest import DIAGRAMS
 

@@ -13,11 +13,11 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot import robot
-from drake_ballbot import scene as scene_module
-from drake_ballbot.contact_forces import ContactForceReporter
+from drake_ballbot.core import robot
+from drake_ballbot.world import scene as scene_module
+from drake_ballbot.world.contact_forces import ContactForceReporter
 from drake_ballbot.scenario import load_scenario, scenario_from_data
-from drake_ballbot.simulation import build_simulation
+from drake_ballbot.run.simulation import build_simulation
 
 from conftest import DIAGRAMS
 

@@ -1,4 +1,4 @@
-"""The deformable (FEM) ball (drake_ballbot/deformable_ball.py and
+"""The deformable (FEM) ball (drake_ballbot/world/balls/deformable.py and
 deformable_ball_state.py): the vertex count the guard predicts is Drake's;
 the ball holds the stated mass on its mesh, whose volume is the stated
 fraction of the sphere's; the guards refuse a mesh too fine or too coarse
@@ -22,13 +22,13 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot import deformable_ball as db
+from drake_ballbot.world.balls import deformable as db
 from drake_ballbot.control.robot_model import quaternion_to_rotation
-from drake_ballbot.deformable_ball_state import (
+from drake_ballbot.world.balls.deformable_state import (
     DeformableBallState,
     best_fit_rotation,
 )
-from drake_ballbot.estimation.rotations import exp_so3, log_so3
+from drake_ballbot.core.rotations import exp_so3, log_so3
 from drake_ballbot.scenario import ScenarioError
 
 R = 0.325        # the 65 cm ball of issue 20

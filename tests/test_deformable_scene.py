@@ -8,11 +8,13 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot import cli, deformable_ball, inflated, robot
-from drake_ballbot import scene as scene_module
-from drake_ballbot.estimation.marker_sensor import MarkerBallSensor
+from drake_ballbot import cli
+from drake_ballbot.world.balls import deformable as deformable_ball, inflated
+from drake_ballbot.core import robot
+from drake_ballbot.world import scene as scene_module
+from drake_ballbot.world.sensors.marker_sensor import MarkerBallSensor
 from drake_ballbot.scenario import ScenarioError, load_scenario
-from drake_ballbot.simulation import ball_parameters, simulate
+from drake_ballbot.run.simulation import ball_parameters, simulate
 
 from conftest import DIAGRAMS
 
@@ -160,7 +162,7 @@ def test_replay_records_the_surface_nodes_at_every_frame():
     12 um steps."""
     from types import SimpleNamespace
     from pydrake.geometry import Meshcat
-    from drake_ballbot import viz
+    from drake_ballbot.run import viz
     vertices, tets, _ = deformable_ball.mesh_arrays(
         deformable_ball.sphere_mesh(0.325, 0.1625))
     reference = vertices + [0.0, 0.0, 0.325]
@@ -203,7 +205,7 @@ def test_estimator_and_sensors_read_the_fem_ball_state():
     ball's nodes, and at rest its fit is the extracted state's pose (the
     one the monitor and the loggers read); the estimate is logged under
     the rigid ball's column names."""
-    from drake_ballbot.simulation import build_simulation
+    from drake_ballbot.run.simulation import build_simulation
     s = load_scenario(FEM_FILE, ["estimation.kind=estimator"])
     sim = build_simulation(s)
     tracker = sim.diagram.GetSubsystemByName("ball_sensor")

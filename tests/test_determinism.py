@@ -10,7 +10,7 @@ import pytest
 from conftest import DIAGRAMS
 from drake_ballbot.control.signals import MpcDiagnostics, WbicDiagnostics
 from drake_ballbot.scenario import load_scenario
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 WALL_CLOCK_KEYS = {"wall_time_s", "real_time_factor", "mpc_solve_ms_p50",
                    "mpc_solve_ms_p95", "wbic_ms_p50", "wbic_ms_p95"}

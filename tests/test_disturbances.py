@@ -12,10 +12,10 @@ import pytest
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.analysis import Simulator
 
-from drake_ballbot import scene as scene_module
-from drake_ballbot.disturbances import PushGenerator
+from drake_ballbot.world import scene as scene_module
+from drake_ballbot.world.disturbances import PushGenerator
 from drake_ballbot.scenario import Push, load_scenario
-from drake_ballbot.simulation import build_simulation
+from drake_ballbot.run.simulation import build_simulation
 
 from conftest import DIAGRAMS
 

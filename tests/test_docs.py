@@ -134,7 +134,8 @@ def test_the_command_finder_sees_commands_and_skips_synopses():
 def test_readme_lists_every_mechanism_where_the_code_has_it():
     """The README's table of controller.ablate / controller.add names is
     scenario.PARTS row by row, and each `where` names a module of
-    drake_ballbot/control/ and (when it says one) a function there."""
+    drake_ballbot/control/ (in its stage's folder) and (when it says one) a
+    function there."""
     import importlib
     from drake_ballbot.scenario import PARTS
     text = (ROOT / "README.md").read_text()
@@ -146,11 +147,17 @@ def test_readme_lists_every_mechanism_where_the_code_has_it():
             for r in rows] == [
         (p.name, "yes" if p.in_paper else "no", "yes" if p.default else "no",
          p.where) for p in PARTS]
+    import pkgutil
+    import drake_ballbot.control as control
+    # A module of control/ by its name, in whichever stage's folder.
+    modules = {info.name.rpartition(".")[2]: info.name
+               for info in pkgutil.walk_packages(control.__path__,
+                                                 "drake_ballbot.control.")
+               if not info.ispkg}
     for part in PARTS:
         for place in part.where.split(", "):
             module, _, function = place.partition(".")
-            loaded = importlib.import_module(
-                f"drake_ballbot.control.{module}")
+            loaded = importlib.import_module(modules[module])
             for name in function.split("."):
                 if name:
                     loaded = getattr(loaded, name)

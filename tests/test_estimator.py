@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 from synthetic_rolling import RollingTrot, run_estimator
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control.robot_model import (
     quaternion_to_rotation,
     rpy_to_rotation,
@@ -36,7 +36,7 @@ from drake_ballbot.estimation.orientation_filter import (
     orientation_step,
     tilt_from_accelerometer,
 )
-from drake_ballbot.estimation.rotations import exp_so3, log_so3
+from drake_ballbot.core.rotations import exp_so3, log_so3
 from drake_ballbot.estimation.sinkage import FootSinkage, sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
     CREEP,

@@ -1,4 +1,4 @@
-"""The plant-state kernels (control/feet_kernels.py) against Drake: on
+"""The plant-state kernels (control/feet/feet_kernels.py) against Drake: on
 random robot states (random trunk pose, joint angles and velocities, a
 quaternion not of unit length), trunk_rotation is Drake's rotation of the
 normalized quaternion, and feet_in_world's foot points and velocities are
@@ -10,8 +10,11 @@ import pytest
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
 
-from drake_ballbot import robot
-from drake_ballbot.control.feet_kernels import feet_in_world, trunk_rotation
+from drake_ballbot.core import robot
+from drake_ballbot.control.feet.feet_kernels import (
+    feet_in_world,
+    trunk_rotation,
+)
 from drake_ballbot.control.robot_model import RobotModel
 
 

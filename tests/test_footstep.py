@@ -1,4 +1,4 @@
-"""Foot placement (control/footstep.py): the paper's foot placement QP
+"""Foot placement (control/feet/footstep.py): the paper's foot placement QP
 produces a reachable commanded ball torque with displacements tangent to the
 sphere and within their bounds; with the default weights the displacements,
 not the discarded force slacks, make the torque, and the planner driven
@@ -16,14 +16,14 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control.ball_model import drop_onto_sphere
-from drake_ballbot.control.footstep import (
+from drake_ballbot.control.feet.footstep import (
     TOUCHDOWN_DEPTH,
     FootholdPlanner,
     foot_placement_qp,
 )
-from drake_ballbot.control.gait import Gait
+from drake_ballbot.control.feet.gait import Gait
 from drake_ballbot.control.signals import BodyReference
 from drake_ballbot.scenario import FootPlacementConfig, SwingConfig
 
@@ -407,7 +407,7 @@ def test_qp_uses_each_swing_legs_first_loaded_step(monkeypatch):
     """The QP gets, for each swing leg, its force at the first step of the
     plan where it is loaded; a swing leg unloaded over the whole plan is
     left out (and not displaced)."""
-    from drake_ballbot.control import footstep
+    from drake_ballbot.control.feet import footstep
     from drake_ballbot.scenario import MpcConfig
     gait = Gait.named("trot", 0.26, start=0.0)   # FL, HR swing at 2 ms
     mpc = MpcConfig()

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
-from drake_ballbot.control.footstep import FootholdPlanner
-from drake_ballbot.control.gait import Gait
+from drake_ballbot.control.feet.footstep import FootholdPlanner
+from drake_ballbot.control.feet.gait import Gait
 from drake_ballbot.control.signals import BodyReference
 from drake_ballbot.scenario import FootPlacementConfig, MpcConfig, SwingConfig
 

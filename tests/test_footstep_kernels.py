@@ -1,4 +1,4 @@
-"""The foothold planner's kernels (control/footstep_kernels.py) against
+"""The foothold planner's kernels (control/feet/footstep_kernels.py) against
 plain computations on random inputs: points dropped onto spheres lie on
 them (|p - c| = R), straight above or below the point when inside its
 extent, on the equator towards it otherwise; the rolling ball's surface
@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
 
-from drake_ballbot import robot
-from drake_ballbot.control import footstep_kernels as kernels
-from drake_ballbot.control.gait import Gait
+from drake_ballbot.core import robot
+from drake_ballbot.control.feet import footstep_kernels as kernels
+from drake_ballbot.control.feet.gait import Gait
 from drake_ballbot.control.robot_model import RobotModel, rpy_to_rotation
 
 RADIUS = 0.9

@@ -1,11 +1,11 @@
-"""Gaits (control/gait.py): the leg pairings of each gait table, phase
+"""Gaits (control/feet/gait.py): the leg pairings of each gait table, phase
 progress through stance and swing, the MPC contact table, time to
 touch-down, the all-stance start, and the GaitScheduler's output ports."""
 
 import numpy as np
 import pytest
 
-from drake_ballbot.control.gait import GAIT_TABLES, Gait, GaitScheduler
+from drake_ballbot.control.feet.gait import GAIT_TABLES, Gait, GaitScheduler
 
 FR, FL, HR, HL = range(4)
 CYCLE = 0.26
@@ -156,9 +156,9 @@ def test_gait_scheduler_output_ports(t):
 
 
 def test_gait_scheduler_computes_ahead_for_the_tick():
-    """The periodic update runs just before each tick (control/ticks.py)
+    """The periodic update runs just before each tick (core/ticks.py)
     and holds the schedule of the tick's time."""
-    from drake_ballbot.control.ticks import STAGE_LEAD, STAGES
+    from drake_ballbot.core.ticks import STAGE_LEAD, STAGES
     gait = Gait.named("trot", CYCLE, start=0.1)
     system = GaitScheduler(gait, 6, 0.026, period=0.002)
     context = system.CreateDefaultContext()

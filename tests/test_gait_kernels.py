@@ -1,14 +1,14 @@
-"""The gait's kernels (control/gait_kernels.py) against the offset/duration
-definition evaluated leg by leg in plain Python, on random gait tables,
-start times and query times: leg i is in stance at cycle phase
+"""The gait's kernels (control/feet/gait_kernels.py) against the
+offset/duration definition evaluated leg by leg in plain Python, on random gait
+tables, start times and query times: leg i is in stance at cycle phase
 phi = (t - start) / cycle when (phi - offset_i) mod 1 < duration_i, its
 phase is its progress through that stance or swing, and the time to
 touch-down is the rest of its swing; before the start every foot stands."""
 
 import numpy as np
 
-from drake_ballbot.control import gait_kernels
-from drake_ballbot.control.gait import Gait, GaitScheduler
+from drake_ballbot.control.feet import gait_kernels
+from drake_ballbot.control.feet.gait import Gait, GaitScheduler
 
 
 def _random_gait(rng):

@@ -1,5 +1,5 @@
-"""The inflated ball: each formula of drake_ballbot/inflated.py, the
-geometry properties that give each pair its formula under Drake's
+"""The inflated ball: each formula of drake_ballbot/world/balls/inflated.py,
+the geometry properties that give each pair its formula under Drake's
 combination rules, the sag under a known load in short simulations, and
 bad input refused."""
 
@@ -18,7 +18,9 @@ from pydrake.multibody.tree import PrismaticJoint, SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot import inflated, robot, scene
+from drake_ballbot.world.balls import inflated
+from drake_ballbot.core import robot
+from drake_ballbot.world import scene
 from drake_ballbot.scenario import ScenarioError, load_scenario
 
 G = inflated.GRAVITY
@@ -241,7 +243,7 @@ def test_the_controller_plans_with_the_loaded_ball():
     landed and the stance height measured from R, the support's centre at
     r_g, the footholds pulled in; rigid: R throughout, as on a rigid ball
     (where loaded is the same, exactly)."""
-    from drake_ballbot.simulation import ball_parameters
+    from drake_ballbot.run.simulation import ball_parameters
     s = _yoga()
     ball = ball_parameters(s)
     trot = scene.inflated_contact(s, stance_feet=2)

@@ -19,7 +19,7 @@ import venv
 
 import pytest
 
-from drake_ballbot import jit
+from drake_ballbot.core import jit
 
 from conftest import ROOT
 
@@ -72,8 +72,9 @@ def installed(tmp_path_factory):
 
 def test_the_installed_package_is_the_wheel_not_the_checkout(installed):
     bin_dir, empty, purelib = installed
-    script = ("import drake_ballbot.resources as r, drake_ballbot.scene\n"
-              "from drake_ballbot import robot\n"
+    script = ("import drake_ballbot.core.resources as r\n"
+              "import drake_ballbot.world.scene\n"
+              "from drake_ballbot.core import robot\n"
               "print(r.__file__, r.diagrams_dir(), robot.URDF_PATH)\n")
     out = _run([bin_dir / "python", "-c", script], cwd=empty).stdout.split()
     for path in out:

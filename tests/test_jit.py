@@ -5,7 +5,7 @@ import io
 import numpy as np
 import pytest
 
-from drake_ballbot import jit
+from drake_ballbot.core import jit
 
 
 @jit.kernel(jit.F8_2D, jit.F8_1D, jit.F8)
@@ -48,18 +48,18 @@ def test_a_kernel_cache_is_stamped_with_the_kernels_it_calls():
     """numba checks a cache against the kernel's own file only: the stamp
     also covers the stage modules wbic_tick calls and the modules whose
     constants they read, so a change there compiles it again."""
-    tick = "drake_ballbot.control.wbic_kernels"
+    tick = "drake_ballbot.control.wbic.wbic_kernels"
     assert set(jit.source_dependencies(tick)) >= {
-        tick, "drake_ballbot.control.wbic_kinematics_kernels",
-        "drake_ballbot.control.wbic_task_kernels",
-        "drake_ballbot.control.wbic_priority_kernels",
-        "drake_ballbot.control.wbic_qp_kernels"}
-    assert "drake_ballbot.robot" in jit.source_dependencies(
-        "drake_ballbot.control.footstep_kernels")
+        tick, "drake_ballbot.control.wbic.wbic_kinematics_kernels",
+        "drake_ballbot.control.wbic.wbic_task_kernels",
+        "drake_ballbot.control.wbic.wbic_priority_kernels",
+        "drake_ballbot.control.wbic.wbic_qp_kernels"}
+    assert "drake_ballbot.core.robot" in jit.source_dependencies(
+        "drake_ballbot.control.feet.footstep_kernels")
 
 
 def test_the_stamp_changes_with_a_dependency(monkeypatch):
-    module = "drake_ballbot.control.footstep_kernels"
+    module = "drake_ballbot.control.feet.footstep_kernels"
     before = jit.source_stamp(module)
     original = jit._source
 

@@ -1,4 +1,4 @@
-"""The deformable ball's marker tracker (drake_ballbot/estimation/markers.py
+"""The deformable ball's marker tracker (drake_ballbot/world/sensors/markers.py
 and marker_sensor.py): the markers are surface vertices spread over the
 sphere; the rigid fit recovers a known rotation and translation of the
 marker set to machine precision; with marker noise its errors have the
@@ -10,23 +10,23 @@ delivers that fitted pose in BallSensor's frame, late by the latency."""
 import numpy as np
 import pytest
 
-from drake_ballbot import deformable_ball as db
+from drake_ballbot.world.balls import deformable as db
 from drake_ballbot.control.robot_model import quaternion_to_rotation
-from drake_ballbot.deformable_ball_state import ball_state_from_nodes
-from drake_ballbot.estimation.ball_sensor import (
+from drake_ballbot.world.balls.deformable_state import ball_state_from_nodes
+from drake_ballbot.world.sensors.ball_sensor import (
     POSITION,
     QUATERNION,
     STAMP,
     VALID,
 )
-from drake_ballbot.estimation.marker_sensor import MarkerBallSensor
-from drake_ballbot.estimation.markers import (
+from drake_ballbot.world.sensors.marker_sensor import MarkerBallSensor
+from drake_ballbot.world.sensors.markers import (
     choose_markers,
     fit_noise,
     fit_rigid_transform,
 )
-from drake_ballbot.estimation.noise import SAMPLE_LEAD
-from drake_ballbot.estimation.rotations import exp_so3, log_so3
+from drake_ballbot.world.sensors.noise import SAMPLE_LEAD
+from drake_ballbot.core.rotations import exp_so3, log_so3
 from drake_ballbot.scenario import BallSensorConfig
 
 R = 0.325

@@ -12,7 +12,7 @@ import types
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control.signals import (
     BallPath,
     BodyReference,
@@ -20,7 +20,7 @@ from drake_ballbot.control.signals import (
     MpcDiagnostics,
     WbicDiagnostics,
 )
-from drake_ballbot.metrics import (
+from drake_ballbot.run.metrics import (
     SUMMARY_KEYS,
     compute_summary,
     moving_mean,

@@ -14,15 +14,18 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import EventStatus
 
-from drake_ballbot import robot
-from drake_ballbot import scene as scene_module
+from drake_ballbot.core import robot
+from drake_ballbot.world import scene as scene_module
 from drake_ballbot.control.robot_model import (
     BallState,
     RobotState,
     rpy_to_rotation,
 )
-from drake_ballbot.contact_forces import ContactFlags, ContactForceReporter
-from drake_ballbot.monitor import (
+from drake_ballbot.world.contact_forces import (
+    ContactFlags,
+    ContactForceReporter,
+)
+from drake_ballbot.run.monitor import (
     FALL_REASONS,
     REASON,
     FallMonitor,

@@ -11,8 +11,8 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RollPitchYaw, RotationMatrix
 
-from drake_ballbot import monitor_kernels as kernels
-from drake_ballbot import robot
+from drake_ballbot.run import monitor_kernels as kernels
+from drake_ballbot.core import robot
 
 HALF = 0.5 * np.array(robot.TRUNK_COLLISION_BOX)
 CLEARANCE, MAX_TILT, RADIUS = 0.005, 0.7, 1.0

@@ -1,7 +1,7 @@
-"""Convex MPC (control/mpc.py): weight support at a standing state, friction
-pyramids and swing feet, the condensed prediction against a step-by-step
-rollout, the discretization against integration of the continuous model,
-the ball-torque map against the cross products, and the ConvexMpc
+"""Convex MPC (control/mpc/mpc.py): weight support at a standing state,
+friction pyramids and swing feet, the condensed prediction against a
+step-by-step rollout, the discretization against integration of the continuous
+model, the ball-torque map against the cross products, and the ConvexMpc
 LeafSystem driven through its input ports: on flat ground and on the ball,
 and the R-MPC in a two-foot stance on a sphere, where a requested change of
 tau_b_ref moves the planned ball torque by at least half of that change
@@ -15,8 +15,8 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
-from drake_ballbot.control.mpc import (
+from drake_ballbot.core import robot
+from drake_ballbot.control.mpc.mpc import (
     GRAVITY,
     NU,
     NX,
@@ -546,7 +546,7 @@ def test_reference_trajectory_per_step():
 
 
 def test_pattern_program_places_each_stance_foot_pyramid(config):
-    from drake_ballbot.control.mpc_program import _PatternProgram
+    from drake_ballbot.control.mpc.mpc_program import _PatternProgram
     rng = np.random.default_rng(14)
     contact = TROT.copy()
     contact[2] = [1.0, 1.0, 0.0, 1.0]
@@ -568,7 +568,7 @@ def test_pattern_program_places_each_stance_foot_pyramid(config):
 
 
 def test_contact_frames_of_mixed_normals_are_each_normals_frame():
-    from drake_ballbot.control.mpc import contact_frames
+    from drake_ballbot.control.mpc.mpc import contact_frames
     normals = np.array([[0.0, 0.0, 1.0], [3.0, 0.0, 0.0], [0.2, -0.1, 1.0],
                         [-1.0, 1e-9, 0.0], [0.0, 0.5, 0.5]])
     frames = contact_frames(normals)

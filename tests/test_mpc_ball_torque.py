@@ -1,4 +1,4 @@
-"""The R-MPC's ball-torque term (control/mpc.py, ConvexMpc with
+"""The R-MPC's ball-torque term (control/mpc/mpc.py, ConvexMpc with
 track_ball_torque on a ball) driven through its ports: a requested torque
 about one horizontal axis moves the planned torque on the ball (the plan's
 forces about the ball's ground point, sum (p_i - p_G) x (-f_i), at every
@@ -21,8 +21,8 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
-from drake_ballbot.control.mpc import ConvexMpc
+from drake_ballbot.core import robot
+from drake_ballbot.control.mpc.mpc import ConvexMpc
 from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import BodyReference
 from drake_ballbot.scenario import MpcConfig

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_ballbot.control.mpc import MpcProblem
+from drake_ballbot.control.mpc.mpc import MpcProblem
 from drake_ballbot.scenario import MpcConfig
 
 CAPTURED = Path(__file__).parent / "data" / "mpc_captured_qps.npz"

@@ -1,4 +1,4 @@
-"""The MPC's kernels (control/mpc_kernels.py, mpc_horizon_kernels.py)
+"""The MPC's kernels (control/mpc/mpc_kernels.py, mpc_horizon_kernels.py)
 against independent computations on random inputs: the zero-order hold
 against
 scipy.linalg.expm of the continuous model written foot by foot, the
@@ -13,7 +13,10 @@ import pytest
 import scipy.linalg
 import scipy.sparse
 
-from drake_ballbot.control import mpc_horizon_kernels, mpc_kernels as kernels
+from drake_ballbot.control.mpc import (
+    mpc_horizon_kernels,
+    mpc_kernels as kernels,
+)
 from drake_ballbot.control.robot_model import (
     RobotState,
     quaternion_to_rotation,

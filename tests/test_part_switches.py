@@ -14,7 +14,7 @@ import pytest
 from conftest import DIAGRAMS
 from drake_ballbot.control.controller import controller_parts
 from drake_ballbot.scenario import PARTS, ScenarioError, load_scenario
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 THRESHOLD = 1e-6
 QUIET = ["output.replay=false", "output.plots=false"]
@@ -114,7 +114,7 @@ def test_the_default_parts_of_each_kind_can_act_on_the_circle():
     # rocking frequency against the paper ball's: on the paper's ball its
     # factor is 1 by construction (its switch is shown on a light ball).
     from drake_ballbot.control.controller import idle_parts
-    from drake_ballbot.simulation import ball_parameters
+    from drake_ballbot.run.simulation import ball_parameters
     for kind in ("proposed", "paper", "baseline"):
         scenario = load_scenario(DIAGRAMS / "ball_circle.yaml",
                                  [f"controller.kind={kind}"])

@@ -14,15 +14,16 @@ from pydrake.multibody.tree import BodyIndex, SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot import inflated, scene
-from drake_ballbot.patch_friction import (
+from drake_ballbot.world.balls import inflated
+from drake_ballbot.world import scene
+from drake_ballbot.world.patch_friction import (
     PatchSpinFriction,
     drake_combined_friction,
     patch_spin_torque,
     stable_slip_rate,
 )
 from drake_ballbot.scenario import load_scenario
-from drake_ballbot.simulation import build_simulation
+from drake_ballbot.run.simulation import build_simulation
 
 DIAGRAMS = Path(__file__).parents[1] / "diagrams"
 G = inflated.GRAVITY

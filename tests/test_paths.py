@@ -1,5 +1,5 @@
-"""Ball reference paths (control/paths.py make_path): the circle of the
-paper, line, sinusoid, ramp, turn, hold and waypoints; their velocities are
+"""Ball reference paths (control/reference/paths.py make_path): the circle of
+the paper, line, sinusoid, ramp, turn, hold and waypoints; their velocities are
 the derivatives of their positions; read_waypoints rejects bad files."""
 
 import dataclasses as dc
@@ -7,7 +7,7 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot.control.paths import make_path, read_waypoints
+from drake_ballbot.control.reference.paths import make_path, read_waypoints
 from drake_ballbot.scenario import ReferenceConfig
 
 START = np.array([0.4, -0.3])

@@ -1,7 +1,7 @@
-"""The path kernel (control/paths_kernels.py, through paths.make_path)
-against each path's closed form written out here, on random paths and
-times: the ease-in's path time (integral of a rate rising linearly over
-ramp_time), the line, circle, turn, ramp and hold; the sinusoid's point on
+"""The path kernel (control/reference/paths_kernels.py, through
+paths.make_path) against each path's closed form written out here, on random
+paths and times: the ease-in's path time (integral of a rate rising linearly
+over ramp_time), the line, circle, turn, ramp and hold; the sinusoid's point on
 its curve, moving along it at the eased speed; the waypoint spline as the
 Hermite form of its segment."""
 
@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_ballbot.control.paths import make_path
-from drake_ballbot.control.paths_kernels import eased_time
+from drake_ballbot.control.reference.paths import make_path
+from drake_ballbot.control.reference.paths_kernels import eased_time
 from drake_ballbot.scenario import ReferenceConfig
 
 

@@ -1,4 +1,4 @@
-"""A run's plots (drake_ballbot.plots): every figure has a title, every
+"""A run's plots (drake_ballbot.run.plots): every figure has a title, every
 axis a unit, yaw is unwrapped, and a long run's force figures show its
 last seconds beside the whole run."""
 
@@ -7,7 +7,7 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot import plots
+from drake_ballbot.run import plots
 from drake_ballbot.scenario import load_scenario
 
 from conftest import DIAGRAMS
@@ -15,7 +15,7 @@ from conftest import DIAGRAMS
 
 @pytest.fixture(scope="module")
 def ball_run():
-    from drake_ballbot.simulation import simulate
+    from drake_ballbot.run.simulation import simulate
     scenario = load_scenario(DIAGRAMS / "ball_circle.yaml",
                              ["output.replay=false"])
     return simulate(scenario, duration=0.6)

@@ -10,7 +10,8 @@ import subprocess
 
 import pytest
 
-from drake_ballbot import cli, provenance
+from drake_ballbot import cli
+from drake_ballbot.run import provenance
 from drake_ballbot.scenario import (
     SMALL_SOFT_BALL_DEFAULTS,
     SMALL_SOFT_BALL_RADIUS,

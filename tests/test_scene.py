@@ -1,5 +1,5 @@
-"""The scene (drake_ballbot.scene): the initial stance puts every foot on the
-ball (or the ground) with nothing penetrating and the trunk level, for the
+"""The scene (drake_ballbot.world.scene): the initial stance puts every foot on
+the ball (or the ground) with nothing penetrating and the trunk level, for the
 default ball, an offset robot, a small ball and flat ground; and a ball on
 its own rolls without slip after a horizontal push."""
 
@@ -8,10 +8,10 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot import robot
-from drake_ballbot import scene as scene_module
+from drake_ballbot.core import robot
+from drake_ballbot.world import scene as scene_module
 from drake_ballbot.control.robot_model import BallState, RobotState
-from drake_ballbot.monitor import geometric_fall_reason
+from drake_ballbot.run.monitor import geometric_fall_reason
 from drake_ballbot.scenario import (
     FallConfig,
     ScenarioError,

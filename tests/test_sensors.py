@@ -12,17 +12,20 @@ import numpy as np
 import pytest
 
 from drake_ballbot.control.robot_model import rpy_to_rotation
-from drake_ballbot.estimation.ball_sensor import (
+from drake_ballbot.world.sensors.ball_sensor import (
     POSITION,
     QUATERNION,
     STAMP,
     VALID,
     BallSensor,
 )
-from drake_ballbot.estimation.encoders import JointEncoders, joint_resolution
-from drake_ballbot.estimation.imu import ImuSensor
-from drake_ballbot.estimation.noise import SAMPLE_LEAD
-from drake_ballbot.estimation.rotations import (
+from drake_ballbot.world.sensors.encoders import (
+    JointEncoders,
+    joint_resolution,
+)
+from drake_ballbot.world.sensors.imu import ImuSensor
+from drake_ballbot.world.sensors.noise import SAMPLE_LEAD
+from drake_ballbot.core.rotations import (
     log_so3,
     rotation_to_quaternion,
 )

@@ -1,14 +1,14 @@
-"""Closed-loop runs of the stand controller (drake_ballbot.simulation):
+"""Closed-loop runs of the stand controller (drake_ballbot.run.simulation):
 standing on flat ground holds the height for the full 10 s, and standing
 passively on the ball falls, and the fall is reported."""
 
 import numpy as np
 import pytest
 
-from drake_ballbot.metrics import SUMMARY_KEYS
-from drake_ballbot.monitor import FALL_REASONS
+from drake_ballbot.run.metrics import SUMMARY_KEYS
+from drake_ballbot.run.monitor import FALL_REASONS
 from drake_ballbot.scenario import load_scenario
-from drake_ballbot.simulation import simulate
+from drake_ballbot.run.simulation import simulate
 
 from conftest import DIAGRAMS
 

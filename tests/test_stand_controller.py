@@ -5,7 +5,7 @@ state; actuation (the feed-forward torque) is zero."""
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control.stand import StandController
 
 

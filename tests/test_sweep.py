@@ -20,7 +20,7 @@ import pytest
 
 from drake_ballbot import cli
 from drake_ballbot.experiments import sweep, sweep_engine
-from drake_ballbot.metrics import SUMMARY_KEYS
+from drake_ballbot.run.metrics import SUMMARY_KEYS
 
 from conftest import BALLBOT, DIAGRAMS, ROOT
 

@@ -1,11 +1,11 @@
-"""Swing-foot trajectories (control/swing.py swing_point): end points with
+"""Swing-foot trajectories (control/feet/swing.py swing_point): end points with
 zero velocity, apex height at mid-swing, and velocity/acceleration that are
 the time derivatives of the position."""
 
 import numpy as np
 import pytest
 
-from drake_ballbot.control.swing import smoothstep, swing_point
+from drake_ballbot.control.feet.swing import smoothstep, swing_point
 
 CASES = [
     (np.array([0.1, -0.2, 0.02]), np.array([0.25, -0.15, 0.02]), 0.13, 0.06),

@@ -1,5 +1,5 @@
-"""The SwingController LeafSystem (control/swing.py) driven through its ports:
-the lift-off latch copies the stance feet's positions (and, matching the
+"""The SwingController LeafSystem (control/feet/swing.py) driven through its
+ports: the lift-off latch copies the stance feet's positions (and, matching the
 support, their horizontal velocities, bounded); a swing leg's reference
 starts at its latched lift-off point and ends at its foothold, leaving and
 landing with the latched and the given support velocities when
@@ -9,10 +9,10 @@ lift-off point with zero velocity and acceleration."""
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
-from drake_ballbot.control.gait import Gait
+from drake_ballbot.core import robot
+from drake_ballbot.control.feet.gait import Gait
 from drake_ballbot.control.robot_model import RobotState, rotation_z
-from drake_ballbot.control.swing import (
+from drake_ballbot.control.feet.swing import (
     MAX_LIFTOFF_SPEED,
     SwingController,
     swing_point,

@@ -1,4 +1,4 @@
-"""The swing kernels (control/swing_kernels.py) against plain evaluations
+"""The swing kernels (control/feet/swing_kernels.py) against plain evaluations
 on random knots, durations, heights and phases: the curve is the cubic
 Hermite polynomial (horizontal) and the two smoothstep halves (height)
 written out here, its velocity and acceleration the finite differences of
@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control.robot_model import RobotModel, rpy_to_rotation
-from drake_ballbot.control.swing_kernels import (
+from drake_ballbot.control.feet.swing_kernels import (
     MAX_LIFTOFF_SPEED,
     swing_curve,
     swing_tick,

@@ -1,4 +1,4 @@
-"""Once per tick (control/ticks.py): over a short closed-loop run on the
+"""Once per tick (core/ticks.py): over a short closed-loop run on the
 ball and on flat ground, every 500 Hz controller system computes its
 outputs exactly once per control tick (plus once at initialization), the
 MPC once per MPC step, whatever reads their outputs and however often the
@@ -14,16 +14,16 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_ballbot import scene as scene_module
-from drake_ballbot.control import ticks
-from drake_ballbot.control.ticks import (
+from drake_ballbot.world import scene as scene_module
+from drake_ballbot.core import ticks
+from drake_ballbot.core.ticks import (
     STAGE_LEAD,
     STAGES,
     stage_offset,
     tick_time,
 )
 from drake_ballbot.scenario import load_scenario
-from drake_ballbot.simulation import build_simulation
+from drake_ballbot.run.simulation import build_simulation
 
 from conftest import DIAGRAMS
 

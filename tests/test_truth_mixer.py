@@ -87,7 +87,7 @@ def test_ball_parts_need_a_ball():
 
 
 def test_in_a_run_the_controller_reads_the_mixture_and_the_log_the_estimate():
-    from drake_ballbot.simulation import build_simulation, simulate
+    from drake_ballbot.run.simulation import build_simulation, simulate
     scenario = load_scenario(DIAGRAMS / "ball_hold.yaml", [
         "estimation.kind=estimator",
         "estimation.use_truth=[trunk_velocity,ball_velocity]"])

@@ -1,15 +1,15 @@
-"""The flat-ground velocity reference (control/velocity_reference.py): the
-command ramp and the interpolated profile; the VelocityReference system's
-initialization at the measured x, y, yaw, its periodic integration of the
-command rotated by the measured yaw, the position leash, and the
-body_reference output."""
+"""The flat-ground velocity reference
+(control/reference/velocity_reference.py): the command ramp and the
+interpolated profile; the VelocityReference system's initialization at the
+measured x, y, yaw, its periodic integration of the command rotated by the
+measured yaw, the position leash, and the body_reference output."""
 
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control.signals import BodyReference
-from drake_ballbot.control.velocity_reference import (
+from drake_ballbot.control.reference.velocity_reference import (
     POSITION_LEASH,
     VelocityReference,
     velocity_command,

@@ -1,15 +1,17 @@
-"""The velocity reference's kernels (control/velocity_reference_kernels.py)
-against the command written out here on random states and times: the
-profile interpolated column by column (np.interp) or the constant command
-ramped; rotated into W by the measured yaw (Drake's rotation); the desired
-pose integrated and held on its leash; the body reference level at the
-given height."""
+"""The velocity reference's kernels
+(control/reference/velocity_reference_kernels.py) against the command written
+out here on random states and times: the profile interpolated column by column
+(np.interp) or the constant command ramped; rotated into W by the measured yaw
+(Drake's rotation); the desired pose integrated and held on its leash; the body
+reference level at the given height."""
 
 import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw, RotationMatrix
 
-from drake_ballbot.control import velocity_reference_kernels as kernels
+from drake_ballbot.control.reference import (
+    velocity_reference_kernels as kernels,
+)
 
 
 def _state(rng):

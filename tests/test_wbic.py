@@ -1,4 +1,4 @@
-"""Whole-body impulse control (control/wbic.py), driven through its input
+"""Whole-body impulse control (control/wbic/wbic.py), driven through its input
 ports: the torques it outputs, applied with the contact forces it commands,
 give (through the robot's full dynamics M qdd + nle = B tau + J^T f) the
 task accelerations: stance feet still, floating base as commanded up to the
@@ -9,10 +9,10 @@ rolling-ball model of control/ball_model.py."""
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
-from drake_ballbot import scene as scene_module
+from drake_ballbot.core import robot
+from drake_ballbot.world import scene as scene_module
 from drake_ballbot.control.ball_model import BallParameters
-from drake_ballbot.control.mpc import GRAVITY, contact_frame
+from drake_ballbot.control.mpc.mpc import GRAVITY, contact_frame
 from drake_ballbot.control.robot_model import (
     RobotModel,
     RobotState,
@@ -20,8 +20,8 @@ from drake_ballbot.control.robot_model import (
     skew,
 )
 from drake_ballbot.control.signals import BodyReference, WbicDiagnostics
-from drake_ballbot.control.wbic import EFFORT_LIMITS, Wbic, rotation_error
-from drake_ballbot.control.wbic_task_kernels import BALL_PARTS
+from drake_ballbot.control.wbic.wbic import EFFORT_LIMITS, Wbic, rotation_error
+from drake_ballbot.control.wbic.wbic_task_kernels import BALL_PARTS
 from drake_ballbot.scenario import WbicConfig, scenario_from_data
 
 MU = 0.4

@@ -1,8 +1,8 @@
 """The WBIC's compiled kinematics and task stack
-(control/wbic_kinematics_kernels.py, control/wbic_task_kernels.py) against
-independent computations: Drake's own foot Jacobians, bias accelerations
-and rotations, the numpy ball model, the leg kinematics of robot.py, and
-the tasks' formulas written out here."""
+(control/wbic/wbic_kinematics_kernels.py, control/wbic/wbic_task_kernels.py)
+against independent computations: Drake's own foot Jacobians, bias
+accelerations and rotations, the numpy ball model, the leg kinematics of
+robot.py, and the tasks' formulas written out here."""
 
 import numpy as np
 import pytest
@@ -10,14 +10,14 @@ from pydrake.common.eigen_geometry import AngleAxis, Quaternion
 from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control import ball_model
-from drake_ballbot.control import feet_kernels as fk
-from drake_ballbot.control import wbic_kinematics_kernels as wk
-from drake_ballbot.control import wbic_task_kernels as wt
-from drake_ballbot.control.mpc import friction_pyramids
+from drake_ballbot.control.feet import feet_kernels as fk
+from drake_ballbot.control.wbic import wbic_kinematics_kernels as wk
+from drake_ballbot.control.wbic import wbic_task_kernels as wt
+from drake_ballbot.control.mpc.mpc import friction_pyramids
 from drake_ballbot.control.robot_model import RobotModel, skew
-from drake_ballbot.control.wbic_qp_kernels import friction_rows
+from drake_ballbot.control.wbic.wbic_qp_kernels import friction_rows
 
 NV = 18
 
@@ -384,7 +384,7 @@ def test_stance_damping_is_mits_cartesian_damping_in_the_body_frame(model):
     # LocomotionControlStep: tau_leg += J_leg^T Kd (v_des,leg - v_leg), in
     # the leg's (body) frame, v_des,leg = R_WB^T (0 - v_B), v_leg = J_leg
     # qd_leg; written here from Drake's foot Jacobian in the body frame.
-    from drake_ballbot.control import wbic_kernels as wkern
+    from drake_ballbot.control.wbic import wbic_kernels as wkern
     rng = np.random.default_rng(71)
     x = _random_state(rng)
     contact = np.array([1.0, 0.0, 1.0, 1.0])

@@ -1,19 +1,20 @@
-"""The WBIC's compiled solve (control/wbic_priority_kernels.py,
-control/wbic_qp_kernels.py) and the fused tick (control/wbic_kernels.py)
-against independent computations: numpy's factorizations, Kim 2019's
-recursion written out level by level, the relaxation QP's definition
-evaluated at random points; and the WBIC system's rare paths and NaN
-guard."""
+"""The WBIC's compiled solve (control/wbic/wbic_priority_kernels.py,
+control/wbic/wbic_qp_kernels.py) and the fused tick
+(control/wbic/wbic_kernels.py) against independent computations: numpy's
+factorizations, Kim 2019's recursion written out level by level, the relaxation
+QP's definition evaluated at random points; and the WBIC system's rare paths
+and NaN guard."""
 
 import numpy as np
 import pytest
 
-from drake_ballbot.control import ball_model, wbic_kernels
-from drake_ballbot.control import wbic_priority_kernels as wp
-from drake_ballbot.control import wbic_qp_kernels as wq
-from drake_ballbot.control.wbic import Wbic
-from drake_ballbot.control.wbic_task_kernels import BALL_PARTS
-from drake_ballbot import scene as scene_module
+from drake_ballbot.control import ball_model
+from drake_ballbot.control.wbic import wbic_kernels
+from drake_ballbot.control.wbic import wbic_priority_kernels as wp
+from drake_ballbot.control.wbic import wbic_qp_kernels as wq
+from drake_ballbot.control.wbic.wbic import Wbic
+from drake_ballbot.control.wbic.wbic_task_kernels import BALL_PARTS
+from drake_ballbot.world import scene as scene_module
 from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import WbicDiagnostics
 from drake_ballbot.scenario import WbicConfig, scenario_from_data

@@ -15,7 +15,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 
 NQ = 19
 NV = 18

@@ -1,4 +1,5 @@
-"""Sensors, the state estimator and the fault injector: the systems that sit
-between the plant and the controller when a scenario asks for them
-(`estimation.kind: estimator`, `faults.nan_time`).  One LeafSystem per
-module; `noise.py` and the filters are plain classes they use."""
+"""What a controller computes from the sensors: the state estimator
+(estimator.py), its trunk, orientation and ball filters, the feet's
+sinkage, and the truth mixer that takes chosen parts of the true state
+instead.  One LeafSystem per module; the filters are plain functions and
+classes it uses."""

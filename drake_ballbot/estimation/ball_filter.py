@@ -13,7 +13,7 @@ angle then, psi - age w_z).
 
 import numpy as np
 
-from drake_ballbot.estimation.rotations import log_so3
+from drake_ballbot.core.rotations import log_so3
 
 # [spin angle, spin rate, their 2 x 2 covariance, the accumulated measured
 # angle, the last frame's time stamp (-1: none yet), its orientation (9)].

@@ -29,7 +29,7 @@ dimples).
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_ballbot import robot
+from drake_ballbot.core import robot
 from drake_ballbot.control.robot_model import (
     BALL_STATE_SIZE,
     NQ,
@@ -43,21 +43,21 @@ from drake_ballbot.estimation.ball_filter import (
     new_frame,
     spin_step,
 )
-from drake_ballbot.estimation.ball_sensor import (
+from drake_ballbot.world.sensors.ball_sensor import (
     FRAME_SIZE,
     POSITION,
     QUATERNION,
     STAMP,
     VALID,
 )
-from drake_ballbot.estimation.imu import IMU_SIZE
-from drake_ballbot.estimation.noise import SAMPLE_LEAD
+from drake_ballbot.world.sensors.imu import IMU_SIZE
+from drake_ballbot.world.sensors.noise import SAMPLE_LEAD
 from drake_ballbot.estimation.orientation_filter import (
     motion_tilt_correction,
     orientation_step,
     tilt_from_accelerometer,
 )
-from drake_ballbot.estimation.rotations import rotation_to_quaternion
+from drake_ballbot.core.rotations import rotation_to_quaternion
 from drake_ballbot.estimation.sinkage import sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
     NX_TRUNK,

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_ballbot.control.signals import BallPath, BodyReference  # noqa
-from drake_ballbot.metrics import ball_torque, trunk_kinematics  # noqa
+from drake_ballbot.run.metrics import ball_torque, trunk_kinematics  # noqa
 from drake_ballbot.control.robot_model import (  # noqa: E402
     quaternion_to_rotation,
 )

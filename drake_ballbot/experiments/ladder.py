@@ -168,7 +168,7 @@ def effective(row, draws):
     from drake_ballbot.control.controller import controller_parts, idle_parts
     from drake_ballbot.scenario.names import resolve_scenario_path
     from drake_ballbot.scenario.loading import load_scenario
-    from drake_ballbot.simulation import ball_parameters
+    from drake_ballbot.run.simulation import ball_parameters
     from drake_ballbot.experiments.sweep_cases import override_text
     first = [override_text(k, v) for k, v in draws.cases[0].items()]
     scenario = load_scenario(resolve_scenario_path(draws.scenario),

@@ -38,8 +38,8 @@ from drake_ballbot.experiments.sweep_results import (
     write_results_csv,
     write_sweep_json,
 )
-from drake_ballbot.jit import compile_kernels
-from drake_ballbot.logs import configure_drake_logs
+from drake_ballbot.core.jit import compile_kernels
+from drake_ballbot.run.logs import configure_drake_logs
 from drake_ballbot.scenario.loading import load_scenario
 
 CONNECT_TIMEOUT_S = 5     # an unreachable --scheduler is reported this fast
@@ -121,9 +121,9 @@ def run_case(spec):
     {name: bytes}}: the record `ballbot run` writes (scenario.yaml,
     run.json) and, with keep_logs, the log, replay and plots, written by
     the same writer into a scratch folder."""
-    from drake_ballbot.outputs import write_outputs, write_record
-    from drake_ballbot.provenance import RunStart
-    from drake_ballbot.simulation import make_meshcat, simulate
+    from drake_ballbot.run.outputs import write_outputs, write_record
+    from drake_ballbot.run.provenance import RunStart
+    from drake_ballbot.run.simulation import make_meshcat, simulate
 
     configure_drake_logs()   # BALLBOT_DRAKE_LOG reaches the workers
     start = RunStart(command=spec.command(), scenario_file=spec.scenario,

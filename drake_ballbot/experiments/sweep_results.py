@@ -9,7 +9,7 @@ import json
 import math
 from pathlib import Path
 
-from drake_ballbot import provenance as provenance_module
+from drake_ballbot.run import provenance as provenance_module
 
 WILSON_Z = 1.959964       # 95 % two-sided
 
@@ -47,7 +47,7 @@ def read_summary(folder):
 def results_columns(keys, rows):
     """case, the swept keys, every summary key (metrics.SUMMARY_KEYS first,
     then any other a summary has), status, error."""
-    from drake_ballbot.metrics import SUMMARY_KEYS
+    from drake_ballbot.run.metrics import SUMMARY_KEYS
     fixed = {"case", "status", "error", *keys}
     summary_keys = list(SUMMARY_KEYS)
     for row in rows:
@@ -115,13 +115,13 @@ def success_figures(rows):
 
 
 def versions():
-    """Versions of what produced the results (drake_ballbot.provenance)."""
+    """Versions of what produced the results (drake_ballbot.run.provenance)."""
     return provenance_module.versions()
 
 
 def git_commit():
     """(commit, dirty) of the checkout the package runs from, or (None,
-    None) outside a git checkout (drake_ballbot.provenance)."""
+    None) outside a git checkout (drake_ballbot.run.provenance)."""
     return provenance_module.git_commit()
 
 

@@ -334,7 +334,7 @@ class ControllerConfig:
             plus one of ours, for example).
         ball_model: the ball the controller plans with (reference, MPC,
             footholds, WBIC, estimator): loaded (the rolling radius and the
-            feet's surface under the load, drake_ballbot/simulation.py
+            feet's surface under the load, drake_ballbot/run/simulation.py
             ball_parameters; on a rigid ball the same as rigid) or rigid
             (the unloaded sphere of radius R, for comparison).
         mpc, swing, wbic, foot_placement, stand: the parts' parameters.

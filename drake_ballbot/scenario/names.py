@@ -4,7 +4,7 @@ folder), and a waypoints file is relative to its scenario file."""
 
 from pathlib import Path
 
-from drake_ballbot import resources
+from drake_ballbot.core import resources
 
 
 def diagrams_dir():

@@ -42,10 +42,10 @@ class BallConfig:
             resolution_hint, dissipation) or inflated (an air-filled thin
             shell of gauge `pressure`: point contact whose stiffness and
             dissipation follow from pressure, radius and damping_ratio,
-            drake_ballbot/inflated.py, docs/model.md "The inflated ball")
-            or deformable (a solid FEM sphere, Drake's DeformableModel:
+            drake_ballbot/world/balls/inflated.py, docs/model.md "The inflated
+            ball") or deformable (a solid FEM sphere, Drake's DeformableModel:
             youngs_modulus, poissons_ratio, resolution_hint;
-            drake_ballbot/deformable_ball.py, docs/model.md "The FEM
+            drake_ballbot/world/balls/deformable.py, docs/model.md "The FEM
             ball").
         radius: sphere radius R (m); half the diameter.
         mass: ball mass (kg).
@@ -72,7 +72,7 @@ class BallConfig:
         poissons_ratio: deformable: Poisson's ratio nu of the solid.
         spin_friction: inflated: the ground patch's friction torque
             against the ball's spin about the vertical, which its point
-            contact lacks (drake_ballbot/patch_friction.py); false leaves
+            contact lacks (drake_ballbot/world/patch_friction.py); false leaves
             the spin free.
     """
     kind: str = "rigid"
@@ -212,9 +212,9 @@ class ReferenceConfig:
             are the same on the paper's ball.
         lean: how the robot makes the lean the ball's acceleration needs
             (its centre of mass `lean` ahead of the ball's ground point,
-            control/ball_reference.py): com slides the level trunk over its
-            feet; trunk tilts the trunk's vertical axis onto the line from
-            the feet to that centre of mass (pitch, roll with
+            control/reference/ball_reference.py): com slides the level trunk
+            over its feet; trunk tilts the trunk's vertical axis onto the line
+            from the feet to that centre of mass (pitch, roll with
             tan = lean / h, h the centre of mass's height above the feet)
             and puts the feet under the hips along that axis.
     """
@@ -354,7 +354,7 @@ class BallSensorConfig:
 
     On the deformable ball the tracker fits the pose to `markers` surface
     vertices of the FEM mesh, each seen with `marker_noise`
-    (estimation/marker_sensor.py); position_noise and orientation_noise
+    (world/sensors/marker_sensor.py); position_noise and orientation_noise
     are the rigid and inflated balls' (the pose is read from their state).
 
     Args:
@@ -364,7 +364,7 @@ class BallSensorConfig:
         latency: time from capture to delivery (s).
         markers: markers on the deformable ball (4 to 18: the coarsest
             FEM mesh has 18 surface vertices), spread by farthest-point
-            sampling (estimation/markers.py).
+            sampling (world/sensors/markers.py).
         marker_noise: white noise on each marker's position (m, per axis).
     """
     rate: float = 100.0
@@ -433,8 +433,9 @@ class ActuatorsConfig:
             plant.time_step.
         torque_speed_limit: limit each joint's torque by the Mini Cheetah
             motor's torque-speed curve (battery voltage, K_T 0.05, winding
-            0.173 ohm, gear ratios 6 / 6 / 9.33; drake_ballbot/actuators.py).
-            The joint PD then runs in that motor model instead of the plant.
+            0.173 ohm, gear ratios 6 / 6 / 9.33;
+            drake_ballbot/world/actuators.py). The joint PD then runs in that
+            motor model instead of the plant.
         battery_voltage: V_max of the torque-speed curve (V).
     """
     latency: float = 0.0

@@ -269,7 +269,7 @@ def _validate_inflated(s, origin):
     _require(s.plant.feet_contact == "point", origin, "plant.feet_contact",
              s.plant.feet_contact, "the inflated ball is point contact: "
              "allowed: point")
-    from drake_ballbot.scene import inflated_contact
+    from drake_ballbot.world.scene import inflated_contact
     try:
         inflated_contact(s)
     except ValueError as e:
@@ -281,8 +281,8 @@ def _validate_deformable(s, origin):
     """The FEM ball: a solid, a modulus (or a pressure to take it from), a
     mesh that runs, a plant SAP serves, point-contact feet, no pushes on
     it (deformable_ball.py's guards name the keys)."""
-    from drake_ballbot import deformable_ball
-    from drake_ballbot.scene import fem_resolution_hint
+    from drake_ballbot.world.balls import deformable as deformable_ball
+    from drake_ballbot.world.scene import fem_resolution_hint
     b = s.ball
     _require(not b.shell, origin, "ball.shell", b.shell,
              "a deformable ball is a solid FEM sphere: must be false")
@@ -310,7 +310,7 @@ def _validate_deformable(s, origin):
 
 def _validate_initial_stance(s, origin):
     """The starting stance must exist: feet on the ball, legs in reach."""
-    from drake_ballbot.scene import nominal_stance
+    from drake_ballbot.world.scene import nominal_stance
     try:
         nominal_stance(s)
     except ValueError as e:
@@ -417,7 +417,7 @@ def _validate_reference(s, origin):
         path = waypoints_path(s)
         _require(path.is_file(), origin, "reference.waypoints_file",
                  r.waypoints_file, f"no such file ({path})")
-        from drake_ballbot.control.paths import read_waypoints
+        from drake_ballbot.control.reference.paths import read_waypoints
         try:
             read_waypoints(path)
         except ValueError as e:
