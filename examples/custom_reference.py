@@ -11,11 +11,12 @@ ports of the part it replaces (input robot_state, output body_reference).
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_ballbot.core import robot
-from drake_ballbot.control.robot_model import RobotState, rotation_z
+from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import BodyReference
-from drake_ballbot.scenario import load_scenario, resolve_scenario_path
+from drake_ballbot.core import robot
+from drake_ballbot.core.rotations import rotation_z
 from drake_ballbot.run.simulation import simulate
+from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 
 
 

@@ -14,14 +14,12 @@ import argparse
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import (
-    com_offset_in_trunk,
-    quaternion_to_rotation,
-)
+from drake_ballbot.control.robot_model import com_offset_in_trunk
+from drake_ballbot.core.rotations import quaternion_to_rotation
 from drake_ballbot.run.logs import quiet_drake_logs
 from drake_ballbot.run.metrics import trunk_kinematics
-from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 from drake_ballbot.run.simulation import simulate
+from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 
 
 def in_heading_frame(vectors_W, robot_states):

@@ -17,7 +17,7 @@ import argparse
 import numpy as np
 
 from drake_ballbot.core import robot
-from drake_ballbot.control.robot_model import quaternion_to_rotation
+from drake_ballbot.core.rotations import quaternion_to_rotation
 from drake_ballbot.estimation.estimator import (
     feet_relative,
     shank_angular_velocity,
@@ -25,8 +25,8 @@ from drake_ballbot.estimation.estimator import (
 from drake_ballbot.estimation.trunk_filter import contact_lever
 from drake_ballbot.run.interface import foot_sinkage
 from drake_ballbot.run.logs import quiet_drake_logs
-from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 from drake_ballbot.run.simulation import simulate
+from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 
 
 def slips(log, radius, contact_fraction):

@@ -8,9 +8,9 @@ sensors read from the plant."""
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot.core import robot
 from drake_ballbot.control.feet.gait import Gait
-from drake_ballbot.control.robot_model import skew
+from drake_ballbot.core import robot
+from drake_ballbot.core.rotations import skew
 
 RADIUS = 1.0
 SPEED = 0.3          # ball centre, along world x (m/s)

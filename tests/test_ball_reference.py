@@ -20,7 +20,6 @@ com is level throughout."""
 import numpy as np
 import pytest
 
-from drake_ballbot.core import robot
 from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
 from drake_ballbot.control.reference.ball_reference import (
     MAX_ACCELERATION,
@@ -29,13 +28,10 @@ from drake_ballbot.control.reference.ball_reference import (
     support_height,
 )
 from drake_ballbot.control.reference.paths import make_path
-from drake_ballbot.control.robot_model import (
-    RobotModel,
-    com_offset_in_trunk,
-    rotation_z,
-    rpy_to_rotation,
-)
+from drake_ballbot.control.robot_model import RobotModel, com_offset_in_trunk
 from drake_ballbot.control.signals import BallPath, BodyReference
+from drake_ballbot.core import robot
+from drake_ballbot.core.rotations import rotation_z, rpy_to_rotation
 from drake_ballbot.scenario import BallPdGains, ReferenceConfig
 
 RADIUS, BALL_MASS = 1.0, 2.0

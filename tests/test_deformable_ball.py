@@ -22,14 +22,17 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from drake_ballbot.core.rotations import (
+    exp_so3,
+    log_so3,
+    quaternion_to_rotation,
+)
+from drake_ballbot.scenario import ScenarioError
 from drake_ballbot.world.balls import deformable as db
-from drake_ballbot.control.robot_model import quaternion_to_rotation
 from drake_ballbot.world.balls.deformable_state import (
     DeformableBallState,
     best_fit_rotation,
 )
-from drake_ballbot.core.rotations import exp_so3, log_so3
-from drake_ballbot.scenario import ScenarioError
 
 R = 0.325        # the 65 cm ball of issue 20
 MASS = 1.0

@@ -25,7 +25,9 @@ import pytest
 from synthetic_rolling import RollingTrot, run_estimator
 
 from drake_ballbot.core import robot
-from drake_ballbot.control.robot_model import (
+from drake_ballbot.core.rotations import (
+    exp_so3,
+    log_so3,
     quaternion_to_rotation,
     rpy_to_rotation,
     skew,
@@ -36,7 +38,6 @@ from drake_ballbot.estimation.orientation_filter import (
     orientation_step,
     tilt_from_accelerometer,
 )
-from drake_ballbot.core.rotations import exp_so3, log_so3
 from drake_ballbot.estimation.sinkage import FootSinkage, sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
     CREEP,

@@ -16,20 +16,20 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from conftest import BALLBOT, DIAGRAMS, ROOT
-from drake_ballbot.core import robot
 from drake_ballbot.control.mpc.mpc import NU, ConvexMpc
 from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
-from drake_ballbot.world.sensors.fault_injector import NonFiniteInjector
-from drake_ballbot.world.sensors.noise import SAMPLE_LEAD
+from drake_ballbot.core import robot
+from drake_ballbot.core.ticks import SAMPLE_LEAD
 from drake_ballbot.run.metrics import SUMMARY_KEYS
 from drake_ballbot.run.monitor import (
     FALL_REASONS,
     NUM_CONTACT_FLAGS,
     FallMonitor,
 )
-from drake_ballbot.scenario import FallConfig, MpcConfig, load_scenario
 from drake_ballbot.run.simulation import simulate
+from drake_ballbot.scenario import FallConfig, MpcConfig, load_scenario
+from drake_ballbot.world.sensors.fault_injector import NonFiniteInjector
 
 TROT = np.array([[1, 0, 0, 1]] * 5 + [[0, 1, 1, 0]] * 5, float)
 

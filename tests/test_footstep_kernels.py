@@ -16,10 +16,11 @@ import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
 
-from drake_ballbot.core import robot
 from drake_ballbot.control.feet import footstep_kernels as kernels
 from drake_ballbot.control.feet.gait import Gait
-from drake_ballbot.control.robot_model import RobotModel, rpy_to_rotation
+from drake_ballbot.control.robot_model import RobotModel
+from drake_ballbot.core import robot
+from drake_ballbot.core.rotations import rpy_to_rotation
 
 RADIUS = 0.9
 # The feet's surface radius and the landing radius, apart from the rolling

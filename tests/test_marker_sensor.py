@@ -10,24 +10,27 @@ delivers that fitted pose in BallSensor's frame, late by the latency."""
 import numpy as np
 import pytest
 
-from drake_ballbot.world.balls import deformable as db
-from drake_ballbot.control.robot_model import quaternion_to_rotation
-from drake_ballbot.world.balls.deformable_state import ball_state_from_nodes
-from drake_ballbot.world.sensors.ball_sensor import (
-    POSITION,
-    QUATERNION,
-    STAMP,
-    VALID,
+from drake_ballbot.core.layouts import (
+    FRAME_POSITION,
+    FRAME_QUATERNION,
+    FRAME_STAMP,
+    FRAME_VALID,
 )
+from drake_ballbot.core.rotations import (
+    exp_so3,
+    log_so3,
+    quaternion_to_rotation,
+)
+from drake_ballbot.core.ticks import SAMPLE_LEAD
+from drake_ballbot.scenario import BallSensorConfig
+from drake_ballbot.world.balls import deformable as db
+from drake_ballbot.world.balls.deformable_state import ball_state_from_nodes
 from drake_ballbot.world.sensors.marker_sensor import MarkerBallSensor
 from drake_ballbot.world.sensors.markers import (
     choose_markers,
     fit_noise,
     fit_rigid_transform,
 )
-from drake_ballbot.world.sensors.noise import SAMPLE_LEAD
-from drake_ballbot.core.rotations import exp_so3, log_so3
-from drake_ballbot.scenario import BallSensorConfig
 
 R = 0.325
 CENTRE = np.array([0.3, -0.2, R])
@@ -178,23 +181,24 @@ def test_sensor_delivers_the_fitted_pose_through_its_ports(mesh):
     first = sensor.period - 2 * SAMPLE_LEAD
     _advance(sensor, context, first)
     context.SetTime(first + config.latency - 1e-4)
-    assert sensor.get_output_port().Eval(context)[VALID] == 0.0
+    assert sensor.get_output_port().Eval(context)[FRAME_VALID] == 0.0
     for k in (1, 2):   # the captures up to the first frame's delivery
         _advance(sensor, context, first + k * sensor.period)
     context.SetTime(first + config.latency)
     frame = sensor.get_output_port().Eval(context)
-    assert frame[VALID] == 1.0 and frame[STAMP] == pytest.approx(first)
-    assert np.allclose(frame[POSITION], p_WC, rtol=0, atol=1e-12)
-    assert np.allclose(quaternion_to_rotation(frame[QUATERNION]), R_WC,
+    assert frame[FRAME_VALID] == 1.0
+    assert frame[FRAME_STAMP] == pytest.approx(first)
+    assert np.allclose(frame[FRAME_POSITION], p_WC, rtol=0, atol=1e-12)
+    assert np.allclose(quaternion_to_rotation(frame[FRAME_QUATERNION]), R_WC,
                        rtol=0, atol=1e-12)
 
     noisy = MarkerBallSensor(BallSensorConfig(marker_noise=0.002),
                              reference, markers, CENTRE, seed=2)
-    positions = np.array([noisy.measure(nodes.ravel(), j)[POSITION]
+    positions = np.array([noisy.measure(nodes.ravel(), j)[FRAME_POSITION]
                           for j in range(2000)])
     expected = np.sqrt(np.diag(R_WC @ fit_noise(noisy.r_CM, 0.002)[0]
                                @ R_WC.T))
     np.testing.assert_allclose(positions.std(axis=0), expected,
                                rtol=4.5 / np.sqrt(4000))
     np.testing.assert_array_equal(
-        positions[5], noisy.measure(nodes.ravel(), 5)[POSITION])
+        positions[5], noisy.measure(nodes.ravel(), 5)[FRAME_POSITION])

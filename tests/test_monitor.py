@@ -14,17 +14,9 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import EventStatus
 
+from drake_ballbot.control.robot_model import BallState, RobotState
 from drake_ballbot.core import robot
-from drake_ballbot.world import scene as scene_module
-from drake_ballbot.control.robot_model import (
-    BallState,
-    RobotState,
-    rpy_to_rotation,
-)
-from drake_ballbot.world.contact_forces import (
-    ContactFlags,
-    ContactForceReporter,
-)
+from drake_ballbot.core.rotations import rpy_to_rotation
 from drake_ballbot.run.monitor import (
     FALL_REASONS,
     REASON,
@@ -34,6 +26,11 @@ from drake_ballbot.run.monitor import (
     geometric_fall_reason,
 )
 from drake_ballbot.scenario import FallConfig, scenario_from_data
+from drake_ballbot.world import scene as scene_module
+from drake_ballbot.world.contact_forces import (
+    ContactFlags,
+    ContactForceReporter,
+)
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 

@@ -15,7 +15,6 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot.core import robot
 from drake_ballbot.control.mpc.mpc import (
     GRAVITY,
     NU,
@@ -32,6 +31,7 @@ from drake_ballbot.control.mpc.mpc import (
 )
 from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
+from drake_ballbot.core import robot
 from drake_ballbot.scenario import MpcConfig
 
 FEET = np.array([[0.19, -0.115, 0.0], [0.19, 0.115, 0.0],
@@ -522,7 +522,7 @@ def test_force_reference_plan_shares_among_stance_feet(problem, config):
 
 
 def test_reference_trajectory_per_step():
-    from drake_ballbot.control.robot_model import rpy_to_rotation
+    from drake_ballbot.core.rotations import rpy_to_rotation
     ref = BodyReference(np.zeros(12))
     ref.x, ref.y, ref.z = 0.3, -0.2, 0.31
     ref.roll, ref.pitch, ref.yaw = 0.05, -0.1, 3.0

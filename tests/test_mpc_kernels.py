@@ -17,8 +17,8 @@ from drake_ballbot.control.mpc import (
     mpc_horizon_kernels,
     mpc_kernels as kernels,
 )
-from drake_ballbot.control.robot_model import (
-    RobotState,
+from drake_ballbot.control.robot_model import RobotState
+from drake_ballbot.core.rotations import (
     quaternion_to_rotation,
     rotation_to_rpy,
     rotation_z,

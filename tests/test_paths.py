@@ -7,7 +7,8 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot.control.reference.paths import make_path, read_waypoints
+from drake_ballbot.control.reference.paths import make_path
+from drake_ballbot.core.waypoints import read_waypoints
 from drake_ballbot.scenario import ReferenceConfig
 
 START = np.array([0.4, -0.3])

@@ -11,30 +11,30 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot.control.robot_model import rpy_to_rotation
-from drake_ballbot.world.sensors.ball_sensor import (
-    POSITION,
-    QUATERNION,
-    STAMP,
-    VALID,
-    BallSensor,
+from drake_ballbot.core.layouts import (
+    FRAME_POSITION,
+    FRAME_QUATERNION,
+    FRAME_STAMP,
+    FRAME_VALID,
 )
-from drake_ballbot.world.sensors.encoders import (
-    JointEncoders,
-    joint_resolution,
-)
-from drake_ballbot.world.sensors.imu import ImuSensor
-from drake_ballbot.world.sensors.noise import SAMPLE_LEAD
 from drake_ballbot.core.rotations import (
     log_so3,
+    quaternion_to_rotation,
     rotation_to_quaternion,
+    rpy_to_rotation,
 )
-from drake_ballbot.control.robot_model import quaternion_to_rotation
+from drake_ballbot.core.ticks import SAMPLE_LEAD
 from drake_ballbot.scenario import (
     BallSensorConfig,
     ImuConfig,
     JointSensorsConfig,
 )
+from drake_ballbot.world.sensors.ball_sensor import BallSensor
+from drake_ballbot.world.sensors.encoders import (
+    JointEncoders,
+    joint_resolution,
+)
+from drake_ballbot.world.sensors.imu import ImuSensor
 
 PERIOD = 0.002
 N = 4000
@@ -194,12 +194,12 @@ def test_ball_sensor_noise_statistics():
         frames.append(sensor.get_output_port().Eval(context).copy())
     frames = np.array(frames)
     n = len(frames)
-    assert n >= 1990 and np.all(frames[:, VALID] == 1.0)
-    p = frames[:, POSITION]
+    assert n >= 1990 and np.all(frames[:, FRAME_VALID] == 1.0)
+    p = frames[:, FRAME_POSITION]
     _within(p.mean(axis=0), p.std(axis=0), x[4:7], np.full(3, 0.002), n)
     R_true = quaternion_to_rotation(x[:4])
     angles = np.array([log_so3(quaternion_to_rotation(q) @ R_true.T)
-                       for q in frames[:, QUATERNION]])
+                       for q in frames[:, FRAME_QUATERNION]])
     _within(angles.mean(axis=0), angles.std(axis=0), np.zeros(3),
             np.full(3, 0.01), n)
 
@@ -225,7 +225,8 @@ def test_ball_sensor_latency_by_a_step():
             captures = captures[1:]
         context.SetTime(t)
         frame = sensor.get_output_port().Eval(context)
-        seen.append((t, frame[VALID], frame[STAMP], frame[POSITION][0]))
+        seen.append((t, frame[FRAME_VALID], frame[FRAME_STAMP],
+                     frame[FRAME_POSITION][0]))
     seen = np.array(seen)
     first_capture = _capture_times(sensor, 1.0)
     first_capture = first_capture[first_capture >= step_time][0]
@@ -247,7 +248,7 @@ def test_ball_sensor_dropout_fraction_and_reproducibility():
         stamps = []
         for t in _capture_times(sensor, 30.0):
             _advance(sensor, context, t)
-            stamps.append(sensor.get_output_port().Eval(context)[STAMP])
+            stamps.append(sensor.get_output_port().Eval(context)[FRAME_STAMP])
         return np.array(stamps)
 
     stamps = delivered_stamps(1, 0.3)

@@ -9,14 +9,15 @@ lift-off point with zero velocity and acceleration."""
 import numpy as np
 import pytest
 
-from drake_ballbot.core import robot
 from drake_ballbot.control.feet.gait import Gait
-from drake_ballbot.control.robot_model import RobotState, rotation_z
 from drake_ballbot.control.feet.swing import (
     MAX_LIFTOFF_SPEED,
     SwingController,
     swing_point,
 )
+from drake_ballbot.control.robot_model import RobotState
+from drake_ballbot.core import robot
+from drake_ballbot.core.rotations import rotation_z
 from drake_ballbot.scenario import SwingConfig
 
 PERIOD = 0.002

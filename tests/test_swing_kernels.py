@@ -10,13 +10,14 @@ import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
 
-from drake_ballbot.core import robot
-from drake_ballbot.control.robot_model import RobotModel, rpy_to_rotation
 from drake_ballbot.control.feet.swing_kernels import (
     MAX_LIFTOFF_SPEED,
     swing_curve,
     swing_tick,
 )
+from drake_ballbot.control.robot_model import RobotModel
+from drake_ballbot.core import robot
+from drake_ballbot.core.rotations import rpy_to_rotation
 
 
 def _plain(knots, phi, T, h):

@@ -7,7 +7,7 @@ refused with one line."""
 import numpy as np
 import pytest
 
-from drake_ballbot.control.robot_model import BALL_STATE_SIZE, ROBOT_STATE_SIZE
+from drake_ballbot.core.layouts import BALL_STATE_SIZE, ROBOT_STATE_SIZE
 from drake_ballbot.estimation.truth_mixer import (
     BALL_PARTS,
     ROBOT_PARTS,

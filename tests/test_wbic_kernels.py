@@ -10,14 +10,17 @@ from pydrake.common.eigen_geometry import AngleAxis, Quaternion
 from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from drake_ballbot.core import robot
 from drake_ballbot.control import ball_model
 from drake_ballbot.control.feet import feet_kernels as fk
-from drake_ballbot.control.wbic import wbic_kinematics_kernels as wk
-from drake_ballbot.control.wbic import wbic_task_kernels as wt
 from drake_ballbot.control.mpc.mpc import friction_pyramids
-from drake_ballbot.control.robot_model import RobotModel, skew
+from drake_ballbot.control.robot_model import RobotModel
+from drake_ballbot.control.wbic import (
+    wbic_kinematics_kernels as wk,
+    wbic_task_kernels as wt,
+)
 from drake_ballbot.control.wbic.wbic_qp_kernels import friction_rows
+from drake_ballbot.core import robot
+from drake_ballbot.core.rotations import skew
 
 NV = 18
 

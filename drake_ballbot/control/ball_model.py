@@ -21,7 +21,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import cross_rows, skew, skews
+from drake_ballbot.core.rotations import cross_rows, skew, skews
 
 # Singular values of J_b below this (relative) are treated as zero: one foot
 # cannot turn the ball about the line through itself and p_G.

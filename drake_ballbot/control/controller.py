@@ -15,23 +15,23 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from drake_ballbot.control.feet.footstep import FootholdPlanner
+from drake_ballbot.control.feet.gait import Gait, GaitScheduler
+from drake_ballbot.control.feet.swing import SwingController
+from drake_ballbot.control.mpc.mpc import ConvexMpc
 from drake_ballbot.control.reference.ball_reference import (
     PAPER_BALL_ROLLING_INERTIA,
     BallReference,
     rolling_inertia,
 )
-from drake_ballbot.control.feet.footstep import FootholdPlanner
-from drake_ballbot.control.feet.gait import Gait, GaitScheduler
-from drake_ballbot.control.mpc.mpc import ConvexMpc
-from drake_ballbot.control.reference.paths import read_waypoints
-from drake_ballbot.control.stand import StandController
-from drake_ballbot.control.feet.swing import SwingController
 from drake_ballbot.control.reference.velocity_reference import (
     VelocityReference,
 )
+from drake_ballbot.control.stand import StandController
 from drake_ballbot.control.wbic.wbic import Wbic
-from drake_ballbot.world.sensors.noise import stream_seed
 from drake_ballbot.core.jit import compile_kernels
+from drake_ballbot.core.seeds import stream_seed
+from drake_ballbot.core.waypoints import read_waypoints
 from drake_ballbot.scenario import (
     BASELINE_PARTS,
     DEFAULT_PARTS,

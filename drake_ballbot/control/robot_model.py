@@ -9,91 +9,32 @@ body-frame conversion happens anywhere.
 
 import dataclasses as dc
 import functools
-import math
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_ballbot.core import robot
-
-NQ = 19
-NV = 18
-ROBOT_STATE_SIZE = NQ + NV
-BALL_STATE_SIZE = 13
-
-
-def quaternion_to_rotation(wxyz):
-    """R_WB from a (not necessarily unit) quaternion (w, x, y, z)."""
-    # Scalar math: at this size numpy's per-call cost is all there is.
-    w, x, y, z = (float(c) for c in wxyz)
-    norm = math.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z = w / norm, x / norm, y / norm, z / norm
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
-
-
-def rotation_to_rpy(R):
-    """Roll, pitch, yaw (ZYX Euler) of R_WB."""
-    pitch = math.asin(min(max(-float(R[2, 0]), -1.0), 1.0))
-    roll = math.atan2(R[2, 1], R[2, 2])
-    yaw = math.atan2(R[1, 0], R[0, 0])
-    return np.array([roll, pitch, yaw])
-
-
-def rpy_to_rotation(rpy):
-    """R_WB = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p),
-                              math.sin(p), math.cos(y), math.sin(y))
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
-
-
-def rotation_z(yaw):
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def cross(a, b):
-    """a x b for 3-vectors (numpy's cross costs ~10x more at this size)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
-
-
-def cross_rows(a, b):
-    """Row-wise a x b for arrays of 3-vectors (n x 3, or a 3-vector against
-    n x 3), without numpy.cross's overhead at these sizes."""
-    a, b = np.asarray(a), np.asarray(b)
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2,
-                     a0 * b1 - a1 * b0], axis=-1)
-
-
-def skew(v):
-    """[v]x such that skew(v) @ u = v x u."""
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]],
-                     [-v[1], v[0], 0.0]])
-
-
-def skews(v):
-    """[v]x of each 3-vector in v (..., 3), shape (..., 3, 3), in one
-    product with the basis [e_c]x (each entry is +-1 times one component, so
-    it equals skew's exactly)."""
-    v = np.asarray(v, float)
-    return (v @ _SKEW_BASIS).reshape(v.shape + (3,))
-
-
-# [e_c]x for c = x, y, z, as rows of 9: v @ _SKEW_BASIS = [v]x, flattened.
-_SKEW_BASIS = np.array([skew(e) for e in np.eye(3)]).reshape(3, 9)
-
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_SPIN,
+    BALL_VELOCITY,
+    NQ,
+    NV,
+    Q_JOINTS,
+    Q_POSITION,
+    Q_QUATERNION,
+    V_ANGULAR,
+    V_JOINTS,
+    V_LINEAR,
+    X_Q,
+    X_V,
+)
+from drake_ballbot.core.rotations import (
+    cross_rows,
+    quaternion_to_rotation,
+    rotation_to_rpy,
+)
 
 _RECENT_STATES = {}
 _RECENT_STATES_SIZE = 8
@@ -110,12 +51,13 @@ class RobotState:
 
     def __init__(self, x):
         x = np.asarray(x)
-        self.q, self.v = x[:NQ], x[NQ:]
-        self.R_WB = quaternion_to_rotation(self.q[:4])
+        self.q, self.v = x[X_Q], x[X_V]
+        self.R_WB = quaternion_to_rotation(self.q[Q_QUATERNION])
         self.rpy = rotation_to_rpy(self.R_WB)
-        self.p_WB = self.q[4:7]
-        self.w_WB, self.v_WB = self.v[:3], self.v[3:6]
-        self.q_joints, self.v_joints = self.q[7:], self.v[6:]
+        self.p_WB = self.q[Q_POSITION]
+        self.w_WB, self.v_WB = self.v[V_ANGULAR], self.v[V_LINEAR]
+        self.q_joints = self.q[Q_JOINTS]
+        self.v_joints = self.v[V_JOINTS]
 
     @classmethod
     def from_vector(cls, x):
@@ -160,8 +102,9 @@ class BallState:
     @classmethod
     def from_vector(cls, x):
         x = np.asarray(x)
-        return cls(p_WC=x[4:7].copy(), v_WC=x[10:13].copy(),
-                   w_WC=x[7:10].copy())
+        return cls(p_WC=x[BALL_POSITION].copy(),
+                   v_WC=x[BALL_VELOCITY].copy(),
+                   w_WC=x[BALL_SPIN].copy())
 
 
 class RobotModel:
@@ -228,9 +171,9 @@ def com_offset_in_trunk(q_joints=None):
     """p_BCm: the whole robot's centre of mass in the trunk frame at a pose
     (the stand pose by default)."""
     model = RobotModel()
-    q = np.zeros(19)
+    q = np.zeros(NQ)
     q[0] = 1.0
-    q[7:] = (np.tile(robot.STAND_JOINT_ANGLES, 4) if q_joints is None
+    q[Q_JOINTS] = (np.tile(robot.STAND_JOINT_ANGLES, 4) if q_joints is None
              else q_joints)
-    model.update(q, np.zeros(18))
+    model.update(q, np.zeros(NV))
     return model.plant.CalcCenterOfMassPositionInWorld(model.context)

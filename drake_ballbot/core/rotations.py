@@ -1,8 +1,82 @@
-"""Small rotation helpers (numpy) shared by the sensors and the estimator."""
+"""Rotations and small vector helpers (numpy), shared by the sensors, the
+estimator and the controller: quaternions, roll-pitch-yaw, cross products
+and skew matrices, SO(3)'s exp and log."""
+
+import math
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import skew
+
+def quaternion_to_rotation(wxyz):
+    """R_WB from a (not necessarily unit) quaternion (w, x, y, z)."""
+    # Scalar math: at this size numpy's per-call cost is all there is.
+    w, x, y, z = (float(c) for c in wxyz)
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def rotation_to_rpy(R):
+    """Roll, pitch, yaw (ZYX Euler) of R_WB."""
+    pitch = math.asin(min(max(-float(R[2, 0]), -1.0), 1.0))
+    roll = math.atan2(R[2, 1], R[2, 2])
+    yaw = math.atan2(R[1, 0], R[0, 0])
+    return np.array([roll, pitch, yaw])
+
+
+def rpy_to_rotation(rpy):
+    """R_WB = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p),
+                              math.sin(p), math.cos(y), math.sin(y))
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def rotation_z(yaw):
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def cross(a, b):
+    """a x b for 3-vectors (numpy's cross costs ~10x more at this size)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def cross_rows(a, b):
+    """Row-wise a x b for arrays of 3-vectors (n x 3, or a 3-vector against
+    n x 3), without numpy.cross's overhead at these sizes."""
+    a, b = np.asarray(a), np.asarray(b)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2,
+                     a0 * b1 - a1 * b0], axis=-1)
+
+
+def skew(v):
+    """[v]x such that skew(v) @ u = v x u."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]],
+                     [-v[1], v[0], 0.0]])
+
+
+def skews(v):
+    """[v]x of each 3-vector in v (..., 3), shape (..., 3, 3), in one
+    product with the basis [e_c]x (each entry is +-1 times one component, so
+    it equals skew's exactly)."""
+    v = np.asarray(v, float)
+    return (v @ _SKEW_BASIS).reshape(v.shape + (3,))
+
+
+# [e_c]x for c = x, y, z, as rows of 9: v @ _SKEW_BASIS = [v]x, flattened.
+_SKEW_BASIS = np.array([skew(e) for e in np.eye(3)]).reshape(3, 9)
 
 
 def exp_so3(phi):

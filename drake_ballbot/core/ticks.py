@@ -8,8 +8,8 @@ discrete, stepping at whole milliseconds, so in the last STAGE_LEAD * 4
 before a tick its state does not change: every system sees exactly the
 plant state the tick sees, with its inputs already computed for this tick,
 and computes time-dependent outputs for the tick's time.  (The sensors and
-the estimator, when a scenario has them, run earlier still: SAMPLE_LEAD in
-world/sensors/noise.py.)  Outputs computed on demand would instead be
+the estimator, when a scenario has them, run earlier still: SAMPLE_LEAD
+below.)  Outputs computed on demand would instead be
 recomputed at every plant step and for every reader.
 """
 
@@ -18,6 +18,11 @@ import math
 import time
 
 STAGE_LEAD = 1e-5  # s
+# The time before each controller tick at which the sensors are sampled and
+# the estimator runs: the plant is discrete, so its state there is the one
+# the controller would read at the tick, and the estimate is ready for it
+# (no extra tick of delay; see docs/estimation.md, "Timing").
+SAMPLE_LEAD = 1e-4  # s
 STAGES = {"gait": 4, "reference": 3, "footholds": 2, "swing": 1, "wbic": 0}
 
 

@@ -30,34 +30,46 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot.core import robot
-from drake_ballbot.control.robot_model import (
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_QUATERNION,
+    BALL_SPIN,
     BALL_STATE_SIZE,
-    NQ,
+    BALL_VELOCITY,
+    FRAME_POSITION,
+    FRAME_QUATERNION,
+    FRAME_SIZE,
+    FRAME_STAMP,
+    FRAME_VALID,
+    IMU_ACCEL,
+    IMU_GYRO,
+    IMU_SIZE,
     ROBOT_STATE_SIZE,
+    X_ANGULAR,
+    X_JOINTS,
+    X_JOINT_RATES,
+    X_LINEAR,
+    X_POSITION,
+    X_QUATERNION,
+)
+from drake_ballbot.core.physics import GRAVITY
+from drake_ballbot.core.rotations import (
     quaternion_to_rotation,
+    rotation_to_quaternion,
     skew,
 )
+from drake_ballbot.core.ticks import SAMPLE_LEAD
 from drake_ballbot.estimation.ball_filter import (
     N_STATE as SPIN_STATE_SIZE,
     SpinState,
     new_frame,
     spin_step,
 )
-from drake_ballbot.world.sensors.ball_sensor import (
-    FRAME_SIZE,
-    POSITION,
-    QUATERNION,
-    STAMP,
-    VALID,
-)
-from drake_ballbot.world.sensors.imu import IMU_SIZE
-from drake_ballbot.world.sensors.noise import SAMPLE_LEAD
 from drake_ballbot.estimation.orientation_filter import (
     motion_tilt_correction,
     orientation_step,
     tilt_from_accelerometer,
 )
-from drake_ballbot.core.rotations import rotation_to_quaternion
 from drake_ballbot.estimation.sinkage import sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
     NX_TRUNK,
@@ -75,7 +87,7 @@ from drake_ballbot.estimation.trunk_filter import (
     trunk_step,
 )
 
-GRAVITY_W = np.array([0.0, 0.0, -9.81])
+GRAVITY_W = np.array([0.0, 0.0, -GRAVITY])
 BALL_POSITION_VARIANCE0 = 1e-4   # m^2: the ball's nominal place, +- 1 cm
 BALL_VELOCITY_VARIANCE0 = 1e-4   # (m/s)^2: at rest
 # The ball's spin about the vertical changes only under the feet's yaw
@@ -216,15 +228,16 @@ class StateEstimator(LeafSystem):
 
     def _read_frame(self, context):
         frame = self._frame.Eval(context)
-        return (frame[VALID] > 0, frame[STAMP], frame[POSITION],
-                quaternion_to_rotation(frame[QUATERNION])
-                if frame[VALID] > 0 else np.eye(3))
+        return (frame[FRAME_VALID] > 0, frame[FRAME_STAMP],
+                frame[FRAME_POSITION],
+                quaternion_to_rotation(frame[FRAME_QUATERNION])
+                if frame[FRAME_VALID] > 0 else np.eye(3))
 
     def _initialize(self, context, discrete_state):
         t = context.get_time()
         imu = self._imu.Eval(context)
         joints = self._joints.Eval(context)
-        R_WB = tilt_from_accelerometer(imu[3:], self._yaw0)
+        R_WB = tilt_from_accelerometer(imu[IMU_ACCEL], self._yaw0)
         r_WF, _ = feet_relative(R_WB, joints[:12], joints[12:], np.zeros(3))
         P = initial_covariance(self.noise, self.nx)
         spin = None
@@ -232,7 +245,7 @@ class StateEstimator(LeafSystem):
             spin = SpinState.initial()
             frame = self._read_frame(context)
             p_WC = (frame[2] if new_frame(spin, frame)
-                    else self._guess_ball[4:7])
+                    else self._guess_ball[BALL_POSITION])
             spin = spin_step(spin, dt=0.0, t=t, frame=frame,
                              process_noise=self._spin_process_noise(),
                              orientation_variance=self._orientation_variance)
@@ -275,11 +288,11 @@ class StateEstimator(LeafSystem):
         cfg = self.config
         motion_tilt = cfg.tilt_reference == "motion"
         R_WB, bias, w_B = orientation_step(
-            R_WB, bias, imu[:3], imu[3:], dt, tilt_gain=cfg.tilt_gain,
-            bias_gain=cfg.gyro_bias_gain,
+            R_WB, bias, imu[IMU_GYRO], imu[IMU_ACCEL], dt,
+            tilt_gain=cfg.tilt_gain, bias_gain=cfg.gyro_bias_gain,
             correction=orientation[13:16] if motion_tilt else None)
         w_WB = R_WB @ w_B
-        a_W = R_WB @ imu[3:] + GRAVITY_W
+        a_W = R_WB @ imu[IMU_ACCEL] + GRAVITY_W
 
         spin = frame = None
         fresh = False
@@ -315,7 +328,7 @@ class StateEstimator(LeafSystem):
         tilt = np.zeros(3)
         if motion_tilt and dt > 0.0:
             # The trunk's acceleration is its velocity estimate's rate.
-            tilt = motion_tilt_correction(R_WB, imu[3:],
+            tilt = motion_tilt_correction(R_WB, imu[IMU_ACCEL],
                                           (x[V_B] - trunk[V_B]) / dt)
         self._store(discrete_state, t, R_WB, bias, x, P, spin, joints, w_WB,
                     tilt)
@@ -327,18 +340,18 @@ class StateEstimator(LeafSystem):
         discrete_state.set_value(self._trunk, np.concatenate(
             [x, P.ravel()]))
         robot_state = np.zeros(ROBOT_STATE_SIZE)
-        robot_state[:4] = rotation_to_quaternion(R_WB)
-        robot_state[4:7] = x[0:3]
-        robot_state[7:NQ] = joints[:12]
-        robot_state[NQ:NQ + 3] = w_WB
-        robot_state[NQ + 3:NQ + 6] = x[3:6]
-        robot_state[NQ + 6:] = joints[12:]
+        robot_state[X_QUATERNION] = rotation_to_quaternion(R_WB)
+        robot_state[X_POSITION] = x[0:3]
+        robot_state[X_JOINTS] = joints[:12]
+        robot_state[X_ANGULAR] = w_WB
+        robot_state[X_LINEAR] = x[3:6]
+        robot_state[X_JOINT_RATES] = joints[12:]
         discrete_state.set_value(self._robot, robot_state)
         if spin is not None:
             discrete_state.set_value(self._spin, spin.vector())
             ball_state = np.zeros(BALL_STATE_SIZE)
-            ball_state[:4] = rotation_to_quaternion(spin.last_R)
-            ball_state[4:7] = x[P_C]
-            ball_state[7:10] = ball_spin(x[P_C], x[V_C], spin.w_z)
-            ball_state[10:13] = x[V_C]
+            ball_state[BALL_QUATERNION] = rotation_to_quaternion(spin.last_R)
+            ball_state[BALL_POSITION] = x[P_C]
+            ball_state[BALL_SPIN] = ball_spin(x[P_C], x[V_C], spin.w_z)
+            ball_state[BALL_VELOCITY] = x[V_C]
             discrete_state.set_value(self._ball, ball_state)

@@ -20,10 +20,9 @@ does, a_WB the trunk filter's, whose velocity the legs anchor.
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import cross
-from drake_ballbot.core.rotations import exp_so3
+from drake_ballbot.core.physics import GRAVITY
+from drake_ballbot.core.rotations import cross, exp_so3
 
-GRAVITY = 9.81
 TILT_WINDOW = 0.25  # accelerometer used for tilt only within 1 g +- this
 
 

@@ -76,7 +76,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import skew
+from drake_ballbot.core.rotations import skew
 
 NX_TRUNK = NX_FLAT = 18
 NX_BALL = 24

@@ -20,10 +20,11 @@ v_WC]):
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot.control.robot_model import (
+from drake_ballbot.core.layouts import (
     BALL_STATE_SIZE,
-    NQ,
     ROBOT_STATE_SIZE,
+    X_ANGULAR,
+    X_LINEAR,
 )
 from drake_ballbot.scenario.schema import BALL_TRUTH_PARTS, ROBOT_TRUTH_PARTS
 
@@ -32,8 +33,8 @@ from drake_ballbot.scenario.schema import BALL_TRUTH_PARTS, ROBOT_TRUTH_PARTS
 ROBOT_PARTS = {
     "orientation": slice(0, 4),
     "trunk_position": slice(4, 7),
-    "angular_velocity": slice(NQ, NQ + 3),
-    "trunk_velocity": slice(NQ + 3, NQ + 6),
+    "angular_velocity": X_ANGULAR,
+    "trunk_velocity": X_LINEAR,
 }
 BALL_PARTS = {
     "ball_position": slice(4, 7),

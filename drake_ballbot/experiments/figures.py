@@ -17,10 +17,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_ballbot.control.signals import BallPath, BodyReference  # noqa
+from drake_ballbot.core.layouts import X_QUATERNION
+from drake_ballbot.core.rotations import quaternion_to_rotation
 from drake_ballbot.run.metrics import ball_torque, trunk_kinematics  # noqa
-from drake_ballbot.control.robot_model import (  # noqa: E402
-    quaternion_to_rotation,
-)
 
 LEGS = ("FR", "FL", "HR", "HL")
 REF = {"color": "tab:orange", "lw": 1.2, "label": "reference"}
@@ -200,7 +199,7 @@ def _heading_sphere(ax, run, label):
     ax.plot_wireframe(np.cos(u) * np.sin(v), np.sin(u) * np.sin(v),
                       np.cos(v), color="0.85", lw=0.4)
     heading = np.array([quaternion_to_rotation(q)[:, 0]
-                        for q in run.log["robot_state"][:, :4]])
+                        for q in run.log["robot_state"][:, X_QUATERNION]])
     yaw = _ref(run.log, "yaw")
     ax.plot(np.cos(yaw), np.sin(yaw), np.zeros_like(yaw), **REF)
     ax.plot(*heading.T, **ACT)

@@ -16,19 +16,25 @@ import dataclasses as dc
 
 import numpy as np
 
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    ROBOT_STATE_SIZE,
+    X_JOINTS,
+    X_POSITION,
+    X_QUATERNION,
+)
+from drake_ballbot.estimation.estimator import StateEstimator
+from drake_ballbot.estimation.sinkage import FootSinkage
+from drake_ballbot.estimation.truth_mixer import TruthMixer
 from drake_ballbot.world import scene as scene_module
 from drake_ballbot.world.actuators import MotorModel
 from drake_ballbot.world.command_delay import CommandDelay
-from drake_ballbot.control.robot_model import ROBOT_STATE_SIZE
 from drake_ballbot.world.sensors.ball_sensor import BallSensor
 from drake_ballbot.world.sensors.encoders import JointEncoders
-from drake_ballbot.estimation.estimator import StateEstimator
 from drake_ballbot.world.sensors.fault_injector import NonFiniteInjector
 from drake_ballbot.world.sensors.imu import ImuSensor
 from drake_ballbot.world.sensors.marker_sensor import MarkerBallSensor
 from drake_ballbot.world.sensors.markers import choose_markers, fit_noise
-from drake_ballbot.estimation.sinkage import FootSinkage
-from drake_ballbot.estimation.truth_mixer import TruthMixer
 
 
 @dc.dataclass
@@ -49,14 +55,14 @@ def _guess_states(scenario):
         scenario.initial, robot_offset=[0.0, 0.0]))
     X_WB, q_joints = scene_module.nominal_stance(guess)
     robot_state = np.zeros(ROBOT_STATE_SIZE)
-    robot_state[:4] = X_WB.rotation().ToQuaternion().wxyz()
-    robot_state[4:7] = X_WB.translation()
-    robot_state[7:19] = q_joints
+    robot_state[X_QUATERNION] = X_WB.rotation().ToQuaternion().wxyz()
+    robot_state[X_POSITION] = X_WB.translation()
+    robot_state[X_JOINTS] = q_joints
     ball_state = None
     if scenario.ball is not None:
         ball_state = np.zeros(13)
         ball_state[0] = 1.0
-        ball_state[4:7] = [*scenario.ball.initial_position,
+        ball_state[BALL_POSITION] = [*scenario.ball.initial_position,
                            scene_module.loaded_radii(scenario)[0]]
     return robot_state, ball_state
 

@@ -8,7 +8,6 @@ stand controller) are None.  Tracking figures skip the first
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import quaternion_to_rotation
 from drake_ballbot.control.signals import (
     BallPath,
     BodyReference,
@@ -16,6 +15,15 @@ from drake_ballbot.control.signals import (
     MpcDiagnostics,
     WbicDiagnostics,
 )
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_VELOCITY,
+    X_ANGULAR,
+    X_LINEAR,
+    X_POSITION,
+    X_QUATERNION,
+)
+from drake_ballbot.core.rotations import quaternion_to_rotation
 
 COMMON_KEYS = ("scenario", "sim_time_s", "wall_time_s", "real_time_factor",
                "fell", "fall_time_s", "fall_reason", "mpc_solve_ms_p50",
@@ -77,10 +85,11 @@ def _timing_figures(diagnostics, fields, counter, value, prefix):
 def trunk_kinematics(robot_state):
     """Yaw, pitch, roll (N each), position (N, 3), velocity (N, 3),
     angular velocity (N, 3) from the logged robot state."""
-    q = robot_state[:, :4]
+    q = robot_state[:, X_QUATERNION]
     rpy = np.array([_rpy(quaternion_to_rotation(qi)) for qi in q])
-    return {"rpy": rpy, "p": robot_state[:, 4:7],
-            "w": robot_state[:, 19:22], "v": robot_state[:, 22:25]}
+    return {"rpy": rpy, "p": robot_state[:, X_POSITION],
+            "w": robot_state[:, X_ANGULAR],
+            "v": robot_state[:, X_LINEAR]}
 
 
 def _rpy(R):
@@ -188,8 +197,8 @@ def _flat_figures(log, t, trunk, settled):
 def _ball_figures(result, log, t, trunk, settled):
     scenario = result.scenario
     ball = log["ball_state"]
-    p_ball = ball[:, 4:7]
-    v_ball = ball[:, 10:13]
+    p_ball = ball[:, BALL_POSITION]
+    v_ball = ball[:, BALL_VELOCITY]
     out = {"on_ball": not result.fell}
     speed = np.linalg.norm(v_ball[:, :2], axis=1)
     out["ball_speed_max_mps"] = sustained_max(t, speed, SUSTAINED_WINDOW)
@@ -291,7 +300,8 @@ def ball_torque(log, radius, forces="mpc_forces"):
     "mpc_forces" (the plan, the paper's definition of the torque "exerted on
     the ball from the R-MPC") or "foot_forces" (the simulated ones)."""
     p_feet = feet_positions(log["robot_state"])
-    p_ground = log["ball_state"][:, 4:7] - np.array([0.0, 0.0, radius])
+    p_ground = (log["ball_state"][:, BALL_POSITION]
+                - np.array([0.0, 0.0, radius]))
     f = log[forces].reshape(-1, 4, 3)
     r = p_feet - p_ground[:, None, :]
     return np.sum(np.cross(r, -f), axis=1)

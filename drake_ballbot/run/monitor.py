@@ -23,11 +23,10 @@ refuse it).  A check is one compiled call (monitor_kernels.py).
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from drake_ballbot.core.ticks import SAMPLE_LEAD, counted
 from drake_ballbot.run import monitor_kernels as kernels
-from drake_ballbot.world.contact_forces import LEG_NAMES, ContactFlags
-from drake_ballbot.core.ticks import counted
-from drake_ballbot.world.sensors.noise import SAMPLE_LEAD
 from drake_ballbot.run.monitor_kernels import FALL_REASONS, NON_FINITE  # noqa
+from drake_ballbot.world.contact_forces import LEG_NAMES, ContactFlags
 
 REASON = {name: index for index, name in enumerate(FALL_REASONS)}
 NUM_CONTACT_FLAGS = len(ContactFlags._fields)

@@ -12,8 +12,9 @@ import math
 
 import numpy as np
 
-from drake_ballbot.core import jit, robot
 from drake_ballbot.control.feet.feet_kernels import trunk_rotation
+from drake_ballbot.core import jit, robot
+from drake_ballbot.core.layouts import BALL_POSITION, X_POSITION
 
 FALL_REASONS = ("", "trunk touched the ground", "trunk touched the ball",
                 "roll beyond limit", "pitch beyond limit",
@@ -66,7 +67,7 @@ def geometric_reason(x_robot, p_WC, on_ball_scene, ball_radius,
     ball's centre p_WC on the ball's scene: trunk clearance to the ground
     and the ball, then tilt; 0 if none."""
     R_WB = trunk_rotation(x_robot)
-    p_WB = x_robot[4:7]
+    p_WB = x_robot[X_POSITION]
     # The collision box's lowest corner: p_WB_z + sum_c |R_zc| half_c.
     lowest = p_WB[2]
     for c in range(3):
@@ -104,7 +105,8 @@ def fall_check(t, last_on_ball, x_robot, flags, x_ball, on_ball_scene,
         return NON_FINITE, last_on_ball
     reason = contact_reason(flags, on_ball_scene)
     if reason == NONE:
-        reason = geometric_reason(x_robot, x_ball[4:7], on_ball_scene,
+        reason = geometric_reason(x_robot, x_ball[BALL_POSITION],
+                                  on_ball_scene,
                                   ball_radius, trunk_clearance, max_tilt)
     if on_ball_scene:
         on_ball = False

@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_ballbot.control.signals import BallPath, BodyReference  # noqa
+from drake_ballbot.core.layouts import BALL_POSITION
 from drake_ballbot.run.metrics import (  # noqa: E402
     TORQUE_MEAN_WINDOW,
     ball_torque,
@@ -53,7 +54,7 @@ def plot_trunk_and_ball(result, out):
     ax.legend(loc="best")
     if rows == 2:
         ax = axes[1, 0]
-        p = log["ball_state"][:, 4:7]
+        p = log["ball_state"][:, BALL_POSITION]
         ax.plot(t, p[:, 0], label="ball x")
         ax.plot(t, p[:, 1], label="ball y")
         if "ball_path" in log:

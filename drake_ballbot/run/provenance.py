@@ -116,7 +116,7 @@ def run_record(start, scenario):
         "overrides": list(start.overrides),
         "duration_s": start.duration,
         # Every random draw of the run comes from this seed
-        # (world/sensors/noise.stream_seed); scenario.yaml holds it too.
+        # (core/seeds.stream_seed); scenario.yaml holds it too.
         "seeds": {"seed": scenario.seed},
         "package": {"name": PACKAGE, "version": versions()[PACKAGE]},
         "git": None if commit is None else {"commit": commit,

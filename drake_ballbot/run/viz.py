@@ -36,7 +36,8 @@ def reference_path_points(scenario, duration, samples=400):
     """Ball reference path points (3 x n) on the ground, or None."""
     if scenario.ball is None:
         return None
-    from drake_ballbot.control.reference.paths import make_path, read_waypoints
+    from drake_ballbot.control.reference.paths import make_path
+    from drake_ballbot.core.waypoints import read_waypoints
     waypoints = (read_waypoints(waypoints_path(scenario))
                  if scenario.reference.kind == "waypoints" else None)
     path = make_path(scenario.reference, scenario.ball.initial_position,

@@ -10,6 +10,7 @@ import dataclasses as dc
 import typing
 from typing import Optional
 
+from drake_ballbot.core.errors import ScenarioError  # noqa: F401 (API)
 from drake_ballbot.scenario.controller import ControllerConfig
 
 FLAT_REFERENCES = ("velocity",)
@@ -27,10 +28,6 @@ BALL_TRUTH_PARTS = ("ball_position", "ball_velocity", "ball_angular_velocity")
 KD_VELOCITY_SCHEDULES = ("rocking", "constant")
 LEAN_MODES = ("com", "trunk")
 BALL_KINDS = ("rigid", "inflated", "deformable")
-
-
-class ScenarioError(ValueError):
-    """Bad scenario input; the message is one line meant for the user."""
 
 
 @dc.dataclass

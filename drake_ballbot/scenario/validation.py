@@ -417,7 +417,7 @@ def _validate_reference(s, origin):
         path = waypoints_path(s)
         _require(path.is_file(), origin, "reference.waypoints_file",
                  r.waypoints_file, f"no such file ({path})")
-        from drake_ballbot.control.reference.paths import read_waypoints
+        from drake_ballbot.core.waypoints import read_waypoints
         try:
             read_waypoints(path)
         except ValueError as e:

@@ -30,7 +30,11 @@ discrete plant's state: no algebraic loop.
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot.control.robot_model import NQ, ROBOT_STATE_SIZE
+from drake_ballbot.core.layouts import (
+    ROBOT_STATE_SIZE,
+    X_JOINTS,
+    X_JOINT_RATES,
+)
 
 GEAR_RATIOS = np.tile([6.0, 6.0, 9.33], 4)
 TORQUE_CONSTANT = 0.05      # K_T, N m / A (MIT: flux linkage x pole pairs)
@@ -84,7 +88,7 @@ class MotorModel(LeafSystem):
         self.DeclareVectorOutputPort("actuation", 12, self._calc)
 
     def torque(self, tau_ff, desired, x):
-        q, v = x[7:NQ], x[NQ + 6:]
+        q, v = x[X_JOINTS], x[X_JOINT_RATES]
         tau = (tau_ff + self._kp * (desired[:12] - q)
                + self._kd * (desired[12:] - v))
         return limit_torque(tau, v, self.battery_voltage)

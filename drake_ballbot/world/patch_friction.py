@@ -37,7 +37,7 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem
 
-from drake_ballbot.control.robot_model import BALL_STATE_SIZE
+from drake_ballbot.core.layouts import BALL_STATE_SIZE
 
 # Explicit damping's stability: c dt / I < 2; kept under 1/2.
 STABILITY_MARGIN = 4.0

@@ -46,8 +46,10 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import SpatialInertia
 
-from drake_ballbot.world.balls import deformable as deformable_ball, inflated
 from drake_ballbot.core import robot
+from drake_ballbot.core.layouts import Q_JOINTS, Q_POSITION, Q_QUATERNION
+from drake_ballbot.core.physics import GRAVITY
+from drake_ballbot.world.balls import deformable as deformable_ball, inflated
 from drake_ballbot.world.balls.deformable_state import DeformableBallState
 
 GROUND_SIZE = 60.0  # visual box edge (m); Meshcat does not draw half-spaces.
@@ -191,7 +193,7 @@ def fem_resolution_hint(ball):
 
 def ball_load(scenario):
     """W = (robot + ball) g (N): what the ball's ground contact carries."""
-    return (robot.TOTAL_MASS + scenario.ball.mass) * inflated.GRAVITY
+    return (robot.TOTAL_MASS + scenario.ball.mass) * GRAVITY
 
 
 def fem_youngs_modulus(scenario):
@@ -217,7 +219,7 @@ def fem_sags(scenario, stance_feet=inflated.STANDING_FEET):
                    ball.radius, robot.FOOT_RADIUS)
     ground = deformable_ball.hertz_sag(ball_load(scenario), R, E, nu)
     foot = deformable_ball.hertz_sag(
-        robot.TOTAL_MASS * inflated.GRAVITY / stance_feet, R * r / (R + r),
+        robot.TOTAL_MASS * GRAVITY / stance_feet, R * r / (R + r),
         E, nu)
     return ground, foot
 
@@ -476,9 +478,9 @@ def set_initial_state(scene, plant_context):
     plant = scene.plant
     X_WB, q_joints = nominal_stance(scene.scenario)
     q = np.zeros(plant.num_positions(scene.robot))
-    q[7:] = q_joints
-    q[:4] = RollPitchYaw(X_WB.rotation()).ToQuaternion().wxyz()
-    q[4:7] = X_WB.translation()
+    q[Q_JOINTS] = q_joints
+    q[Q_QUATERNION] = RollPitchYaw(X_WB.rotation()).ToQuaternion().wxyz()
+    q[Q_POSITION] = X_WB.translation()
     plant.SetPositions(plant_context, scene.robot, q)
     plant.SetVelocities(plant_context, scene.robot,
                         np.zeros(plant.num_velocities(scene.robot)))

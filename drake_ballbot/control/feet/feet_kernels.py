@@ -17,6 +17,15 @@ import math
 import numpy as np
 
 from drake_ballbot.core import jit, robot
+from drake_ballbot.core.layouts import (
+    Q_JOINTS,
+    Q_POSITION,
+    Q_QUATERNION,
+    V_ANGULAR,
+    X_Q,
+    X_QUATERNION,
+    X_V,
+)
 
 NQ, NV = 19, 18
 P_BA = np.ascontiguousarray(robot.p_BA, dtype=float)  # ab/ad pivots in B
@@ -57,7 +66,7 @@ def quaternion_rotation(wxyz):
 @jit.kernel(jit.F8_1D)
 def trunk_rotation(x_robot):
     """R_WB (3 x 3) from the state's (not necessarily unit) quaternion."""
-    return quaternion_rotation(x_robot[0:4])
+    return quaternion_rotation(x_robot[X_QUATERNION])
 
 
 @jit.kernel(jit.F8_1D, jit.F8_1D, jit.F8)
@@ -109,9 +118,9 @@ def feet_kinematics(x_robot):
     u = R_WB J_leg qd_leg (its velocity relative to the trunk):
         v_WF = v_WBo + w_WB x r + u,  J = [-[r]x, I, R_WB J_leg],
         Jdot v = w x (w x r) + 2 w x u + R_WB (Jdot_leg qd_leg)."""
-    q, v = x_robot[:NQ], x_robot[NQ:NQ + NV]
-    R_WB = quaternion_rotation(q[0:4])
-    w_WB = v[0:3]
+    q, v = x_robot[X_Q], x_robot[X_V]
+    R_WB = quaternion_rotation(q[Q_QUATERNION])
+    w_WB = v[V_ANGULAR]
     p_WF = np.empty((4, 3))
     v_WF = np.empty((4, 3))
     J = np.zeros((4, 3, NV))
@@ -122,7 +131,8 @@ def feet_kinematics(x_robot):
     for leg in range(4):
         joints = 6 + 3 * leg
         p_leg, J_leg, Jdot_qd = leg_kinematics(
-            q[7 + 3 * leg:10 + 3 * leg], v[joints:joints + 3],
+            q[Q_JOINTS.start + 3 * leg:Q_JOINTS.start + 3 * leg + 3],
+            v[joints:joints + 3],
             SIDE_SIGN[leg])
         for i in range(3):
             r[i] = u[i] = a[i] = 0.0
@@ -137,7 +147,7 @@ def feet_kinematics(x_robot):
         w_x_u = cross(w_WB, u)
         w_x_w_x_r = cross(w_WB, w_x_r)
         for i in range(3):
-            p_WF[leg, i] = q[4 + i] + r[i]
+            p_WF[leg, i] = q[Q_POSITION.start + i] + r[i]
             v_WF[leg, i] = v[3 + i] + w_x_r[i] + u[i]
             Jdv[leg, i] = w_x_w_x_r[i] + 2.0 * w_x_u[i] + a[i]
             J[leg, i, 3 + i] = 1.0

@@ -47,17 +47,10 @@ from drake_ballbot.control.feet.footstep_kernels import (  # noqa: F401
     touchdown_ball_torque,
 )
 from drake_ballbot.control.feet.gait_kernels import schedule
-from drake_ballbot.control.robot_model import (
-    BALL_STATE_SIZE,
-    ROBOT_STATE_SIZE,
-    com_offset_in_trunk,
-)
+from drake_ballbot.control.robot_model import com_offset_in_trunk
 from drake_ballbot.control.signals import FootPlacementDiagnostics
-from drake_ballbot.core.ticks import (
-    counted,
-    declare_staged_update,
-    tick_time,
-)
+from drake_ballbot.core.layouts import BALL_STATE_SIZE, ROBOT_STATE_SIZE
+from drake_ballbot.core.ticks import counted, declare_staged_update, tick_time
 
 # FootPlacementDiagnostics' entries.
 _HEURISTIC_ERROR, _ADJUSTED_ERROR, _SOLVES = (

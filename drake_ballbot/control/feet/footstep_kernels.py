@@ -11,16 +11,22 @@ import math
 
 import numpy as np
 
-from drake_ballbot.core import jit, robot
 from drake_ballbot.control.feet.feet_kernels import (
     feet_in_world,
     trunk_rotation,
 )
 from drake_ballbot.control.feet.gait_kernels import schedule
+from drake_ballbot.core import jit, robot
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_SPIN,
+    BALL_VELOCITY,
+    X_POSITION,
+)
+from drake_ballbot.core.physics import GRAVITY
 
 # Footholds aim this far into the support so that the foot really lands.
 TOUCHDOWN_DEPTH = 0.003
-GRAVITY = 9.81
 MIN_HEIGHT = 0.05  # m, the height the centrifugal term uses at least
 
 _FOOT_RADIUS = robot.FOOT_RADIUS
@@ -72,8 +78,9 @@ def ball_at_touchdown(x_ball, time_to_touchdown):
     centres = np.empty((4, 3))
     for i in range(4):
         for k in range(3):
-            centres[i, k] = x_ball[4 + k] + time_to_touchdown[i] * x_ball[
-                10 + k]
+            centres[i, k] = (x_ball[BALL_POSITION.start + k]
+                             + time_to_touchdown[i]
+                             * x_ball[BALL_VELOCITY.start + k])
     return centres
 
 
@@ -108,7 +115,7 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
     (the sphere the feet stand on less FOOT_RADIUS, ball_model.py)."""
     R_WB = trunk_rotation(x_robot)
     yaw = math.atan2(R_WB[1, 0], R_WB[0, 0])
-    p_WB = x_robot[4:7]
+    p_WB = x_robot[X_POSITION]
     vx, vy = x_robot[22], x_robot[23]          # v_WB (xy)
     vx_ref, vy_ref, wz_ref = reference[6], reference[7], reference[11]
     support = _FOOT_RADIUS
@@ -151,7 +158,7 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
         centres = ball_at_touchdown(x_ball, t_td)
         v_support = surface_velocity(
             drop_onto_sphere(p_hip, centres, surface_radius + _FOOT_RADIUS),
-            centres, x_ball[7:10], radius)
+            centres, x_ball[BALL_SPIN], radius)
     footholds = p_hip
     for i in range(4):
         half_stance = stance_time[i] / 2
@@ -204,7 +211,7 @@ def footholds_tick(t, gait_start, gait_cycle, offsets, durations,
     if on_ball and landing_velocity:
         velocities = surface_velocity(
             landed, ball_at_touchdown(x_ball, time_to_touchdown),
-            x_ball[7:10], radius)
+            x_ball[BALL_SPIN], radius)
     return landed.ravel(), velocities.ravel()
 
 
@@ -305,7 +312,7 @@ def foot_placement_problem(x_robot, plan, contact, heuristic, x_ball,
     landed = land(heuristic, x_ball, time_to_touchdown, True, landing_radius)
     centres = ball_at_touchdown(x_ball, time_to_touchdown)
     R_WB = trunk_rotation(x_robot)
-    p_WCm = x_robot[4:7].copy()
+    p_WCm = x_robot[X_POSITION].copy()
     for k in range(3):
         for c in range(3):
             p_WCm[k] += R_WB[k, c] * p_BCm[c]

@@ -21,8 +21,8 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_ballbot.control.feet import swing_kernels
-from drake_ballbot.control.robot_model import ROBOT_STATE_SIZE
 from drake_ballbot.control.feet.swing_kernels import MAX_LIFTOFF_SPEED  # noqa
+from drake_ballbot.core.layouts import ROBOT_STATE_SIZE
 from drake_ballbot.core.ticks import counted, declare_staged_update
 
 

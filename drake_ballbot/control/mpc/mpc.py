@@ -60,12 +60,9 @@ from drake_ballbot.control.mpc.mpc_program import (  # noqa: F401 (the API)
     friction_pyramid_rows,
     friction_pyramids,
 )
-from drake_ballbot.control.robot_model import (
-    BALL_STATE_SIZE,
-    ROBOT_STATE_SIZE,
-    com_offset_in_trunk,
-)
+from drake_ballbot.control.robot_model import com_offset_in_trunk
 from drake_ballbot.control.signals import MpcDiagnostics
+from drake_ballbot.core.layouts import BALL_STATE_SIZE, ROBOT_STATE_SIZE
 from drake_ballbot.core.ticks import counted
 
 # MpcDiagnostics' entries, written by index (a namedview's attribute costs

@@ -9,12 +9,19 @@ import math
 
 import numpy as np
 
-from drake_ballbot.core import jit
 from drake_ballbot.control.feet.feet_kernels import (
     feet_in_world,
     trunk_rotation,
 )
 from drake_ballbot.control.mpc.mpc_kernels import NX
+from drake_ballbot.core import jit
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_SPIN,
+    BALL_VELOCITY,
+    X_POSITION,
+    X_TWIST,
+)
 
 
 @jit.kernel(jit.F8_1D, jit.F8, jit.I8, jit.F8, jit.F8_1D)
@@ -107,8 +114,8 @@ def srb_state(x_robot):
     state[0] = math.atan2(R_WB[2, 1], R_WB[2, 2])
     state[1] = math.asin(min(max(-R_WB[2, 0], -1.0), 1.0))
     state[2] = math.atan2(R_WB[1, 0], R_WB[0, 0])
-    state[3:6] = x_robot[4:7]
-    state[6:12] = x_robot[19:25]
+    state[3:6] = x_robot[X_POSITION]
+    state[6:12] = x_robot[X_TWIST]
     return R_WB, state
 
 
@@ -146,7 +153,8 @@ def horizon_data(x_robot, p_BCm, reference, footholds, contact, dt, x_ball,
         x0[3 + a] += p_BCm_W[a]
         x0[9 + a] += w_WB[b] * p_BCm_W[c] - w_WB[c] * p_BCm_W[b]
     x_ref = reference_states(reference, x0[2], N, dt, p_BCm)
-    p_WC, w_WC, v_WC = x_ball[4:7], x_ball[7:10], x_ball[10:13]
+    p_WC, w_WC, v_WC = (x_ball[BALL_POSITION], x_ball[BALL_SPIN],
+                         x_ball[BALL_VELOCITY])
     feet = loaded_feet(feet_in_world(x_robot)[0], footholds, contact, dt,
                        p_WC, w_WC, radius if moving_support else 0.0)
     r = np.empty((N, 4, 3))

@@ -13,8 +13,8 @@ import math
 import numpy as np
 
 from drake_ballbot.core import jit
+from drake_ballbot.core.physics import GRAVITY
 
-GRAVITY = 9.81
 NX = 12
 NU = 12
 ROWS_PER_FOOT = 5

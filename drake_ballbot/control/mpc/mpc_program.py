@@ -27,7 +27,7 @@ from drake_ballbot.control.mpc.mpc_kernels import (
     NX,
     ROWS_PER_FOOT,
 )
-from drake_ballbot.control.robot_model import rotation_z, skews
+from drake_ballbot.core.rotations import rotation_z, skews
 
 
 def floats(a):

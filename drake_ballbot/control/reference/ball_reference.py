@@ -122,9 +122,8 @@ for the robot where it is.
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_ballbot.core import robot
-from drake_ballbot.control.reference import ball_reference_kernels as kernels
 from drake_ballbot.control.ball_model import BallParameters
+from drake_ballbot.control.reference import ball_reference_kernels as kernels
 from drake_ballbot.control.reference.ball_reference_kernels import (  # noqa: F401
     FINITE_DIFFERENCE_STEP,
     MAX_ACCELERATION,
@@ -133,21 +132,14 @@ from drake_ballbot.control.reference.ball_reference_kernels import (  # noqa: F4
     support_height,
 )
 from drake_ballbot.control.reference.paths import make_path
-from drake_ballbot.control.robot_model import (
-    BALL_STATE_SIZE,
-    ROBOT_STATE_SIZE,
-    RobotState,
-    com_offset_in_trunk,
-)
-from drake_ballbot.core.ticks import (
-    counted,
-    declare_staged_update,
-    tick_time,
-)
+from drake_ballbot.control.robot_model import RobotState, com_offset_in_trunk
+from drake_ballbot.core import robot
+from drake_ballbot.core.layouts import BALL_STATE_SIZE, ROBOT_STATE_SIZE
+from drake_ballbot.core.physics import GRAVITY
+from drake_ballbot.core.ticks import counted, declare_staged_update, tick_time
 from drake_ballbot.scenario.controller import REFERENCE_PARTS
 
 ROBOT_MASS = robot.TOTAL_MASS
-GRAVITY = 9.81
 
 
 def rolling_inertia(ball):

@@ -10,9 +10,10 @@ import math
 
 import numpy as np
 
-from drake_ballbot.core import jit, robot
 from drake_ballbot.control.feet.feet_kernels import trunk_rotation
 from drake_ballbot.control.reference.paths_kernels import path_point
+from drake_ballbot.core import jit, robot
+from drake_ballbot.core.layouts import BALL_POSITION
 
 POSITION_LEASH = 0.1  # m
 MAX_CORRECTION = 0.3  # m/s, bound on the path feedback velocity
@@ -215,7 +216,7 @@ def reference_tick(t, step, xy, integral, x_robot, x_ball, kind,
     # The support under the ball's centre as it is, or (centre_height > 0,
     # a ball that gives) at its loaded rest height, so that the trunk does
     # not follow the ball bouncing on the ground.
-    p_WC = x_ball[4:7].copy()
+    p_WC = x_ball[BALL_POSITION].copy()
     if S[CENTRE_HEIGHT] > 0:
         p_WC[2] = S[CENTRE_HEIGHT]
     z = support_height(support_xy, point[4], p_WC,

@@ -10,19 +10,15 @@ Each tick is one compiled call (velocity_reference_kernels.py).
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_ballbot.core import robot
 from drake_ballbot.control.reference import (
     velocity_reference_kernels as kernels,
-)
-from drake_ballbot.control.robot_model import ROBOT_STATE_SIZE
-from drake_ballbot.core.ticks import (
-    counted,
-    declare_staged_update,
-    tick_time,
 )
 from drake_ballbot.control.reference.velocity_reference_kernels import (  # noqa: F401
     POSITION_LEASH,
 )
+from drake_ballbot.core import robot
+from drake_ballbot.core.layouts import ROBOT_STATE_SIZE
+from drake_ballbot.core.ticks import counted, declare_staged_update, tick_time
 
 
 def _profile(config):

@@ -59,6 +59,8 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 import quadprog
 
+from drake_ballbot.control.robot_model import RobotModel
+from drake_ballbot.control.signals import WbicDiagnostics
 from drake_ballbot.control.wbic import (
     wbic_kernels,
     wbic_kinematics_kernels,
@@ -66,17 +68,15 @@ from drake_ballbot.control.wbic import (
     wbic_qp_kernels,
     wbic_task_kernels,
 )
-from drake_ballbot.control.robot_model import (
+from drake_ballbot.core.layouts import (
     BALL_STATE_SIZE,
     ROBOT_STATE_SIZE,
-    RobotModel,
+    X_JOINTS,
 )
-from drake_ballbot.control.signals import WbicDiagnostics
 from drake_ballbot.core.ticks import counted
 
 PINV_RCOND = wbic_priority_kernels.PINV_RCOND
 EFFORT_LIMITS = np.tile([17.0, 17.0, 26.0], 4)
-NV = 18
 # WbicDiagnostics' fields by index: the namedview's attribute access costs
 # more than the rest of a tick's bookkeeping.
 _TICK_MS, _QP_ACTIVE, _TICKS, _FAILURES = (
@@ -221,7 +221,8 @@ class Wbic(LeafSystem):
             # Never send NaN to the plant: no feed-forward, hold the joints
             # where they are (the joint PD damps), and count the failure.
             diag[_FAILURES] += 1
-            command = np.concatenate([np.zeros(12), x[7:19], np.zeros(12)])
+            command = np.concatenate([np.zeros(12), x[X_JOINTS],
+                                      np.zeros(12)])
             wbic_forces = np.zeros(12)
         discrete_state.set_value(self._command, command)
         discrete_state.set_value(self._wbic_forces, wbic_forces)

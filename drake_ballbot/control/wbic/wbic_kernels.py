@@ -15,13 +15,14 @@ its cache with the stage modules' sources too.
 
 import numpy as np
 
-from drake_ballbot.core import jit
 from drake_ballbot.control.wbic import (
     wbic_kinematics_kernels,
     wbic_priority_kernels,
     wbic_qp_kernels,
     wbic_task_kernels,
 )
+from drake_ballbot.core import jit
+from drake_ballbot.core.layouts import NQ, X_LINEAR
 
 # wbic_tick's status.
 SOLVED, BOUND_VIOLATED, DEGENERATE = 0, 1, 2
@@ -68,7 +69,7 @@ def add_stance_damping(x, contact, J_feet, kd, tau, limits):
     rBody (v_foot,des - v_body), v_foot,des = 0 in stance).  Both in W: an
     isotropic kd is the same in the body frame.  J_feet (4 x 3 x 18): the
     feet's world Jacobians (their leg columns are R_WB J_leg); x (37): the
-    robot's state, v_B at x[22:25].  Nothing is added when kd is 0."""
+    robot's state, v_B at x[X_LINEAR].  Nothing is added when kd is 0."""
     out = tau.copy()
     if kd <= 0.0:
         return out
@@ -80,8 +81,8 @@ def add_stance_damping(x, contact, J_feet, kd, tau, limits):
         for i in range(3):
             v_leg = 0.0
             for j in range(3):
-                v_leg += J_feet[leg, i, first + j] * x[19 + first + j]
-            F[i] = -kd * (x[22 + i] + v_leg)
+                v_leg += J_feet[leg, i, first + j] * x[NQ + first + j]
+            F[i] = -kd * (x[X_LINEAR.start + i] + v_leg)
         for j in range(3):
             extra = 0.0
             for i in range(3):

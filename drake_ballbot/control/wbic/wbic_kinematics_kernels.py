@@ -15,7 +15,6 @@ import math
 
 import numpy as np
 
-from drake_ballbot.core import jit
 from drake_ballbot.control.feet.feet_kernels import (
     L1,
     L2,
@@ -27,6 +26,8 @@ from drake_ballbot.control.feet.feet_kernels import (
     feet_kinematics,
     quaternion_rotation,
 )
+from drake_ballbot.core import jit
+from drake_ballbot.core.layouts import X_JOINTS, X_QUATERNION
 
 # -- 3-vectors and rotations -------------------------------------------------
 
@@ -166,7 +167,7 @@ def joint_targets(x, reference, swing, contact, p_WF, v_WF):
                                           SIDE_SIGN[leg])[0]
         for i in range(3):
             targets[3 * leg + i] = (q_leg[i] if reachable
-                                    else x[7 + 3 * leg + i])
+                                    else x[X_JOINTS.start + 3 * leg + i])
             targets[12 + 3 * leg + i] = qd_leg[i]
     return targets
 
@@ -181,6 +182,6 @@ def tick_kinematics(x, reference, swing, contact):
     joint targets (24, joint_targets)."""
     p_WF, v_WF, J_feet, Jdv_feet = feet_kinematics(x)
     e_R = rotation_error(rpy_rotation(reference[3:6]),
-                         quaternion_rotation(x[0:4]))
+                         quaternion_rotation(x[X_QUATERNION]))
     targets = joint_targets(x, reference, swing, contact, p_WF, v_WF)
     return p_WF, v_WF, J_feet, Jdv_feet, e_R, targets

@@ -22,10 +22,10 @@ import math
 
 import numpy as np
 
-from drake_ballbot.core import jit
 from drake_ballbot.control.wbic.wbic_task_kernels import thin_svd
+from drake_ballbot.core import jit
+from drake_ballbot.core.layouts import NV
 
-NV = 18
 # Kim's per-level test: a level's J A^-1 J^T in the null space above has
 # smallest over largest eigenvalue above PINV_RCOND.
 PINV_RCOND = 1e-4

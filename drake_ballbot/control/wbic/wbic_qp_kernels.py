@@ -15,10 +15,10 @@ import math
 
 import numpy as np
 
-from drake_ballbot.core import jit
 from drake_ballbot.control.wbic.wbic_task_kernels import matmul, matvec
+from drake_ballbot.core import jit
+from drake_ballbot.core.layouts import NV, V_FLOATING
 
-NV = 18
 # quadprog wants a positive definite H: a small regularization of z.
 H_REGULARIZATION = 1e-9
 # Tolerance of the bound check on the equality-only optimum.
@@ -139,7 +139,7 @@ def force_qp(A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals, mu,
         f0 = matvec(P, f_mpc)
         place(F, 0, 6, P, 1.0)
     E = -matmul(J_fb.T, F)
-    e = matvec(J_fb.T, f0) - matvec(A[:6], qdd)
+    e = matvec(J_fb.T, f0) - matvec(A[V_FLOATING], qdd)
     for i in range(6):
         e[i] -= nle[i]
         for j in range(6):
@@ -235,7 +235,8 @@ def relaxation(A, nle, contact, qdd, J_c, a_c, P, K, coupled, f_mpc,
     Returns tau (12), forces (12), whether a bound is violated at that
     optimum (or its KKT system was singular: then z = 0), and z."""
     if J_c.shape[0] == 0:
-        z = lu_solve(A[:6, :6], -(matvec(A[:6], qdd) + nle[:6]))[0]
+        z = lu_solve(A[V_FLOATING, V_FLOATING],
+                     -(matvec(A[V_FLOATING], qdd) + nle[V_FLOATING]))[0]
         tau, forces = relaxed_command(A, nle, contact, qdd, J_c,
                                       np.zeros(0), np.zeros((0, 6)), z,
                                       limits)

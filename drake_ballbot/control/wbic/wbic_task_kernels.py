@@ -13,8 +13,18 @@ import math
 import numpy as np
 
 from drake_ballbot.core import jit
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_SPIN,
+    BALL_VELOCITY,
+    NV,
+    Q_POSITION,
+    V_ANGULAR,
+    V_LINEAR,
+    X_Q,
+    X_V,
+)
 
-NV = 18
 # ball_model.PINV_RCOND: singular values of J_b below this (relative) are
 # zero (one foot cannot turn the ball about the line through itself and
 # the ground point).
@@ -284,7 +294,7 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
             a_c[3 * k + i] = Jdv_feet[leg, i]
             f_mpc[3 * k + i] = forces[3 * leg + i]
             p_c[k, i], v_c[k, i] = p_WF[leg, i], v_WF[leg, i]
-            normals[k, i] = p_WF[leg, i] - ball[4 + i]
+            normals[k, i] = p_WF[leg, i] - ball[BALL_POSITION.start + i]
         if on_ball:
             norm = math.sqrt(_dot(normals[k], normals[k]))
             for i in range(3):
@@ -308,8 +318,9 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
     if (with_mass or with_rolling or with_split or with_ball_task
             or with_projection):
         J_b, J_b_pinv, N, P_ball, K, bias, A_b = ball_coupling(
-            p_c, v_c, ball[4:7], ball[10:13], ball[7:10],
-            ball_parameters[0], ball_parameters[1], ball_parameters[2])
+            p_c, v_c, ball[BALL_POSITION], ball[BALL_VELOCITY],
+            ball[BALL_SPIN], ball_parameters[0], ball_parameters[1],
+            ball_parameters[2])
         if with_projection:
             P = P_ball
         # The feet's accelerations relative to the turning ball (the pinned
@@ -332,14 +343,16 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
         b[i] = contact_b[i]
     levels[0], levels[1], levels[2] = m0, 3, 3
     # Body orientation and position: J = [I 0 0] and [0 I 0], Jdot v = 0.
-    q, v = x[:19], x[19:37]
+    q, v = x[X_Q], x[X_V]
     for i in range(3):
         J[m0 + i, i] = 1.0
         J[m0 + 3 + i, 3 + i] = 1.0
-        b[m0 + i] = (gains[0, i] * e_R[i]
-                     + gains[1, i] * (reference[9 + i] - v[i]))
-        b[m0 + 3 + i] = (gains[2, i] * (reference[i] - q[4 + i])
-                         + gains[3, i] * (reference[6 + i] - v[3 + i]))
+        b[m0 + i] = (gains[0, i] * e_R[i] + gains[1, i]
+                     * (reference[9 + i] - v[V_ANGULAR.start + i]))
+        b[m0 + 3 + i] = (gains[2, i]
+                         * (reference[i] - q[Q_POSITION.start + i])
+                         + gains[3, i]
+                         * (reference[6 + i] - v[V_LINEAR.start + i]))
     # Swing feet: PD on the swing reference plus its acceleration.
     row = m0 + 6
     for k in range(n_swing):

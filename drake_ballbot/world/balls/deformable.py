@@ -62,7 +62,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.fem import DeformableBodyConfig, MaterialModel
 from pydrake.multibody.plant import CoulombFriction
 
-from drake_ballbot.scenario.schema import ScenarioError
+from drake_ballbot.core.errors import ScenarioError
 
 MAX_VERTICES = 400   # L <= 2 (129 vertices); L = 3 has 833, runs 0.007 x
 MIN_VERTICES = 25    # L >= 1; L = 0 is an octahedron (7 vertices), no ball

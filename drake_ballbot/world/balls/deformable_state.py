@@ -61,7 +61,12 @@ from pydrake.common.value import AbstractValue
 from pydrake.geometry import GeometryConfigurationVector
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot.control.robot_model import BALL_STATE_SIZE
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_QUATERNION,
+    BALL_RATES,
+    BALL_STATE_SIZE,
+)
 from drake_ballbot.core.rotations import rotation_to_quaternion
 
 
@@ -111,11 +116,11 @@ def ball_state_from_nodes(positions, previous, reference, masses, time_step):
     (previous None: at rest); `reference` about its own centroid."""
     c = centroid(positions, masses)
     x = np.zeros(BALL_STATE_SIZE)
-    x[:4] = rotation_to_quaternion(best_fit_rotation(reference,
-                                                     positions - c, masses))
-    x[4:7] = c
+    x[BALL_QUATERNION] = rotation_to_quaternion(best_fit_rotation(
+        reference, positions - c, masses))
+    x[BALL_POSITION] = c
     if previous is not None:
-        x[7:13] = step_velocities(previous, positions, masses, time_step)
+        x[BALL_RATES] = step_velocities(previous, positions, masses, time_step)
     return x
 
 
@@ -171,8 +176,8 @@ class DeformableBallState(LeafSystem):
             self._positions(context).reshape(-1, 3), None,
             self._reference_centred, self._masses, self._h)
         if previous is not None:
-            x[7:13] = step_velocities(previous, positions, self._masses,
-                                      self._h)
+            x[BALL_RATES] = step_velocities(previous, positions,
+                                            self._masses, self._h)
         output.SetFromVector(x)
 
     def _calc_node_positions(self, context, output: BasicVector):

@@ -26,7 +26,8 @@ their pair with the ball's.
 import dataclasses as dc
 import math
 
-GRAVITY = 9.81
+from drake_ballbot.core.physics import GRAVITY
+
 # The pairs are damped for the robot standing: its weight on four feet.
 STANDING_FEET = 4
 

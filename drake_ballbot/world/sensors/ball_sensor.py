@@ -18,18 +18,24 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot.control.robot_model import (
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_QUATERNION,
     BALL_STATE_SIZE,
-    quaternion_to_rotation,
+    FRAME_POSITION,
+    FRAME_QUATERNION,
+    FRAME_SIZE,
+    FRAME_STAMP,
+    FRAME_VALID,
 )
-from drake_ballbot.world.sensors.noise import SAMPLE_LEAD, IndexedNoise
-from drake_ballbot.core.rotations import exp_so3, rotation_to_quaternion
+from drake_ballbot.core.rotations import (
+    exp_so3,
+    quaternion_to_rotation,
+    rotation_to_quaternion,
+)
+from drake_ballbot.core.ticks import SAMPLE_LEAD
+from drake_ballbot.world.sensors.noise import IndexedNoise
 
-# A frame: [valid, capture time, p_WC (3), quaternion wxyz (4)].
-FRAME_SIZE = 9
-VALID, STAMP = 0, 1
-POSITION = slice(2, 5)
-QUATERNION = slice(5, 9)
 
 
 class BallSensor(LeafSystem):
@@ -68,7 +74,7 @@ class BallSensor(LeafSystem):
         self._frames = self.DeclareDiscreteState(
             self.buffer_size * FRAME_SIZE)
         self.DeclareInitializationDiscreteUpdateEvent(self._capture)
-        # Captures just before the controller's tick (see noise.SAMPLE_LEAD)
+        # Captures just before the controller's tick (see ticks.SAMPLE_LEAD)
         # and before the estimator reads the output at that tick.
         self.DeclarePeriodicDiscreteUpdateEvent(
             self.period, self.period - 2 * SAMPLE_LEAD, self._capture)
@@ -83,17 +89,19 @@ class BallSensor(LeafSystem):
         """Frame j captured from ball state x (noise and dropout applied)."""
         noise = self._noise.sample(j)
         R_WC = exp_so3(self._orientation_noise * noise[3:]) @ (
-            quaternion_to_rotation(x[:4]))
-        return self.frame(j, x[4:7] + self._position_noise * noise[:3],
+            quaternion_to_rotation(x[BALL_QUATERNION]))
+        return self.frame(j, x[BALL_POSITION]
+                          + self._position_noise * noise[:3],
                           R_WC)
 
     def frame(self, j, p_WC, R_WC):
         """Frame j showing the pose (p_WC, R_WC), lost (valid 0) with the
         dropout rate; its time stamp is set at capture."""
         frame = np.zeros(FRAME_SIZE)
-        frame[VALID] = float(self._dropout.sample(j)[0] >= self._dropout_rate)
-        frame[POSITION] = p_WC
-        frame[QUATERNION] = rotation_to_quaternion(R_WC)
+        frame[FRAME_VALID] = float(
+            self._dropout.sample(j)[0] >= self._dropout_rate)
+        frame[FRAME_POSITION] = p_WC
+        frame[FRAME_QUATERNION] = rotation_to_quaternion(R_WC)
         return frame
 
     def _capture(self, context, discrete_state):
@@ -101,16 +109,17 @@ class BallSensor(LeafSystem):
         frames = context.get_discrete_state(self._frames).value().reshape(
             self.buffer_size, FRAME_SIZE)
         frame = self.measure(self._ball.Eval(context), self.frame_index(t))
-        if frame[VALID] == 0:
+        if frame[FRAME_VALID] == 0:
             return  # lost: nothing arrives (the state is left as it was)
-        frame[STAMP] = t
+        frame[FRAME_STAMP] = t
         discrete_state.set_value(self._frames, np.vstack(
             [frame, frames[:-1]]).ravel())
 
     def delivered(self, frames, t):
         """The newest valid frame with capture time + latency <= t."""
         for frame in frames:
-            if frame[VALID] > 0 and frame[STAMP] + self.latency <= t + 1e-9:
+            if (frame[FRAME_VALID] > 0
+                    and frame[FRAME_STAMP] + self.latency <= t + 1e-9):
                 return frame
         return np.zeros(FRAME_SIZE)
 

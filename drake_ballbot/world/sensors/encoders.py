@@ -10,7 +10,11 @@ per sample, reproducible from the scenario's seed.
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot.control.robot_model import NQ, ROBOT_STATE_SIZE
+from drake_ballbot.core.layouts import (
+    ROBOT_STATE_SIZE,
+    X_JOINTS,
+    X_JOINT_RATES,
+)
 from drake_ballbot.world.sensors.noise import IndexedNoise, sample_index
 
 GEAR_RATIOS = np.tile([6.0, 6.0, 9.33], 4)
@@ -57,5 +61,6 @@ class JointEncoders(LeafSystem):
     def _calc(self, context, output: BasicVector):
         x = self._state.Eval(context)
         k = sample_index(context.get_time(), self._period)
-        clean = np.concatenate([self.quantize(x[7:NQ]), x[NQ + 6:]])
+        clean = np.concatenate([self.quantize(x[X_JOINTS]),
+                                x[X_JOINT_RATES]])
         output.SetFromVector(clean + self._noise_std * self._noise.sample(k))

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot.world.sensors.noise import SAMPLE_LEAD
+from drake_ballbot.core.ticks import SAMPLE_LEAD
 
 
 class NonFiniteInjector(LeafSystem):

@@ -17,17 +17,20 @@ both reproducible from the scenario's seed.
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_ballbot.control.robot_model import (
+from drake_ballbot.core.layouts import (
+    IMU_SIZE,
     ROBOT_STATE_SIZE,
-    quaternion_to_rotation,
+    V_LINEAR,
+    X_ANGULAR,
+    X_QUATERNION,
 )
+from drake_ballbot.core.physics import GRAVITY
+from drake_ballbot.core.rotations import quaternion_to_rotation
 from drake_ballbot.world.sensors.noise import (
     IndexedNoise,
     constant_draw,
     sample_index,
 )
-
-IMU_SIZE = 6
 
 
 class ImuSensor(LeafSystem):
@@ -49,7 +52,8 @@ class ImuSensor(LeafSystem):
         gravity_W: the plant's gravity vector.
     """
 
-    def __init__(self, config, *, period, seed, gravity_W=(0.0, 0.0, -9.81)):
+    def __init__(self, config, *, period, seed,
+                 gravity_W=(0.0, 0.0, -GRAVITY)):
         super().__init__()
         self._period = period
         self._g_W = np.asarray(gravity_W, float)
@@ -66,9 +70,9 @@ class ImuSensor(LeafSystem):
 
     def true_reading(self, x, vdot):
         """[w_B, f_B] without noise for robot state x and vdot."""
-        R_WB = quaternion_to_rotation(x[:4])
-        w_B = R_WB.T @ x[19:22]
-        f_B = R_WB.T @ (vdot[3:6] - self._g_W)
+        R_WB = quaternion_to_rotation(x[X_QUATERNION])
+        w_B = R_WB.T @ x[X_ANGULAR]
+        f_B = R_WB.T @ (vdot[V_LINEAR] - self._g_W)
         return np.concatenate([w_B, f_B])
 
     def _calc(self, context, output: BasicVector):

@@ -30,7 +30,7 @@ centroid's offset from C (`fit_noise`).
 
 import numpy as np
 
-from drake_ballbot.control.robot_model import skew
+from drake_ballbot.core.rotations import skew
 from drake_ballbot.world.balls.deformable_state import best_fit_rotation
 
 

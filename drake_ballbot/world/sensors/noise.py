@@ -7,22 +7,12 @@ sample directly.  Noise is drawn in blocks of BLOCK samples (drawing a
 Generator per sample costs ~100 us; a block costs the same once).
 """
 
-import zlib
-
 import numpy as np
 
+from drake_ballbot.core.seeds import stream_seed
+from drake_ballbot.core.ticks import SAMPLE_LEAD
+
 BLOCK = 1024
-
-# The time before each controller tick at which the sensors are sampled and
-# the estimator runs: the plant is discrete, so its state there is the one
-# the controller would read at the tick, and the estimate is ready for it
-# (no extra tick of delay; see docs/estimation.md, "Timing").
-SAMPLE_LEAD = 1e-4
-
-
-def stream_seed(seed, name):
-    """A seed for the named stream (a sensor, a fault) of a run's seed."""
-    return [int(seed) & 0xFFFFFFFF, zlib.crc32(name.encode())]
 
 
 class IndexedNoise:
