@@ -44,12 +44,12 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from drake_ballbot.world import scene as scene_module
-from drake_ballbot.core import ticks
 from drake_ballbot.control.signals import MpcDiagnostics, WbicDiagnostics
+from drake_ballbot.core import ticks
 from drake_ballbot.run.metrics import unique_events
-from drake_ballbot.scenario import load_scenario
 from drake_ballbot.run.simulation import build_simulation
+from drake_ballbot.scenario import load_scenario
+from drake_ballbot.world import stance
 
 ROOT = Path(__file__).resolve().parent.parent
 PARTS = ("gait", "reference", "footholds", "mpc", "swing", "wbic")
@@ -123,7 +123,7 @@ def simulator_for(scenario):
     """(Simulation, Simulator) of `scenario`, at its initial state."""
     sim = build_simulation(scenario)
     simulator = Simulator(sim.diagram)
-    scene_module.set_initial_state(
+    stance.set_initial_state(
         sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(
             simulator.get_mutable_context()))
     return sim, simulator

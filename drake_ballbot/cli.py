@@ -24,9 +24,9 @@ from pathlib import Path
 import sys
 import time
 
-from drake_ballbot.run import diagram
 from drake_ballbot.experiments import report, sweep
 from drake_ballbot.experiments.sweep_cases import SweepError
+from drake_ballbot.run import diagram
 from drake_ballbot.run.diagram import DiagramError
 from drake_ballbot.run.logs import (
     LogLevelError,
@@ -34,9 +34,9 @@ from drake_ballbot.run.logs import (
     configure_drake_logs,
     quiet_drake_logs,
 )
+from drake_ballbot.run.scenarios import load_scenario
 from drake_ballbot.scenario import (
     ScenarioError,
-    load_scenario,
     resolve_scenario_path,
     scenario_files,
 )

@@ -8,8 +8,9 @@ import pytest
 
 from drake_ballbot.control import ball_model as bm
 from drake_ballbot.control.robot_model import RobotModel
-from drake_ballbot.world import scene as scene_module
 from drake_ballbot.scenario import scenario_from_data
+from drake_ballbot.world import stance as stance_module
+from drake_ballbot.world.balls import kinds
 
 
 def _is_psd(A, tol):
@@ -27,7 +28,7 @@ def _coupling(ball, p_WC, p_WF, v_WF=None, v_WC=None, w_WC=None):
 @pytest.fixture(scope="module")
 def robot_on_ball():
     scenario = scenario_from_data({"ball": {}})
-    X_WB, q_joints = scene_module.nominal_stance(scenario)
+    X_WB, q_joints = stance_module.nominal_stance(scenario)
     model = RobotModel()
     q = np.zeros(19)
     q[0] = 1.0
@@ -47,7 +48,7 @@ def _params(scenario, scale=1.0):
     ball = scenario.ball
     return bm.BallParameters(
         radius=ball.radius, mass=scale * ball.mass,
-        inertia=scale * scene_module.ball_rotational_inertia(ball))
+        inertia=scale * kinds.ball_rotational_inertia(ball))
 
 
 def test_ball_generalized_mass():

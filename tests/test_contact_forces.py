@@ -14,10 +14,10 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_ballbot.core import robot
-from drake_ballbot.world import scene as scene_module
-from drake_ballbot.world.contact_forces import ContactForceReporter
-from drake_ballbot.scenario import load_scenario, scenario_from_data
 from drake_ballbot.run.simulation import build_simulation
+from drake_ballbot.scenario import load_scenario, scenario_from_data
+from drake_ballbot.world import scene as scene_module, stance
+from drake_ballbot.world.contact_forces import ContactForceReporter
 
 from conftest import DIAGRAMS
 
@@ -58,7 +58,7 @@ def _run(sim_or_scene, diagram, reporter):
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     plant_context = sim_or_scene.plant.GetMyMutableContextFromRoot(context)
-    scene_module.set_initial_state(sim_or_scene, plant_context)
+    stance.set_initial_state(sim_or_scene, plant_context)
     simulator.Initialize()
     simulator.AdvanceTo(SETTLE)
     reporter_context = reporter.GetMyContextFromRoot(context)

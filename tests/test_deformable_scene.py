@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 from drake_ballbot import cli
-from drake_ballbot.world.balls import deformable as deformable_ball, inflated
 from drake_ballbot.core import robot
-from drake_ballbot.world import scene as scene_module
-from drake_ballbot.world.sensors.marker_sensor import MarkerBallSensor
-from drake_ballbot.scenario import ScenarioError, load_scenario
+from drake_ballbot.run.scenarios import load_scenario
 from drake_ballbot.run.simulation import ball_parameters, simulate
+from drake_ballbot.scenario import ScenarioError
+from drake_ballbot.world import scene as scene_module, stance
+from drake_ballbot.world.balls import deformable as deformable_ball, inflated
+from drake_ballbot.world.sensors.marker_sensor import MarkerBallSensor
 
 from conftest import DIAGRAMS
 
@@ -60,7 +61,7 @@ def test_a_given_modulus_needs_no_pressure_and_pushes_on_the_trunk_load():
     s = load_scenario(FEM_FILE, ["ball.pressure=0",
                                  "ball.youngs_modulus=3e4",
                                  PUSH_ON_BALL.replace("ball,", "trunk,")])
-    assert scene_module.fem_youngs_modulus(s) == 3e4
+    assert deformable_ball.fem_youngs_modulus(s) == 3e4
 
 
 def test_bad_resolution_exits_2_with_one_line(tmp_path, capsys):
@@ -77,9 +78,9 @@ def test_modulus_sags_as_the_inflated_ball_at_its_pressure():
     inflated yoga ball's ground sag (3.0 cm), and the controller's rolling
     radius is then the inflated ball's."""
     fem, air = load_scenario(FEM_FILE), load_scenario(INFLATED_FILE)
-    E = scene_module.fem_youngs_modulus(fem)
+    E = deformable_ball.fem_youngs_modulus(fem)
     load = (robot.TOTAL_MASS + fem.ball.mass) * inflated.GRAVITY
-    air_sag = scene_module.inflated_contact(air).ground_sag
+    air_sag = inflated.contact(air).ground_sag
     assert deformable_ball.hertz_sag(load, 0.325, E, 0.45) == pytest.approx(
         air_sag, rel=1e-12)
     assert 0.029 < air_sag < 0.031 and 1.9e4 < E < 2.0e4
@@ -99,8 +100,8 @@ def test_feet_start_on_the_mesh_not_inside_it():
     a deformable falls through)."""
     s = load_scenario(FEM_FILE)
     vertices, facets = deformable_ball.reference_surface(
-        0.325, scene_module.fem_resolution_hint(s.ball))
-    X_WB, q = scene_module.nominal_stance(s)
+        0.325, deformable_ball.fem_resolution_hint(s.ball))
+    X_WB, q = stance.nominal_stance(s)
     a, b, c = (vertices[facets[:, k]] for k in range(3))
     n = np.cross(b - a, c - a)
     n /= np.linalg.norm(n, axis=1)[:, None]
@@ -109,12 +110,12 @@ def test_feet_start_on_the_mesh_not_inside_it():
     builder = DiagramBuilder()
     scene = scene_module.add_scene(builder, s)
     context = scene.plant.CreateDefaultContext()
-    scene_module.set_initial_state(scene, context)
+    stance.set_initial_state(scene, context)
     for foot in scene.foot_bodies:
         p = scene.plant.EvalBodyPoseInWorld(context, foot).translation()
         gap = np.max(np.sum(n * (p - [0, 0, 0.325] - a), axis=1))
         assert robot.FOOT_RADIUS < gap <= (
-            robot.FOOT_RADIUS + scene_module.FEM_FOOT_CLEARANCE + 1e-9)
+            robot.FOOT_RADIUS + stance.FEM_FOOT_CLEARANCE + 1e-9)
     assert scene.ball_body is None and scene.ball is None
     assert scene.deformable_ball.num_vertices == 129
 
@@ -213,7 +214,7 @@ def test_estimator_and_sensors_read_the_fem_ball_state():
     assert sim.labels["estimated_ball_state"] == sim.labels["ball_state"]
     assert sim.labels["ball_state"][4:7] == ["ball_x", "ball_y", "ball_z"]
     context = sim.diagram.CreateDefaultContext()
-    scene_module.set_initial_state(
+    stance.set_initial_state(
         sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(context))
     nodes = tracker.GetInputPort("node_positions").Eval(
         tracker.GetMyContextFromRoot(context))

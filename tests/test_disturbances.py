@@ -12,10 +12,10 @@ import pytest
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.analysis import Simulator
 
-from drake_ballbot.world import scene as scene_module
-from drake_ballbot.world.disturbances import PushGenerator
-from drake_ballbot.scenario import Push, load_scenario
 from drake_ballbot.run.simulation import build_simulation
+from drake_ballbot.scenario import Push, load_scenario
+from drake_ballbot.world import stance
+from drake_ballbot.world.disturbances import PushGenerator
 
 from conftest import DIAGRAMS
 
@@ -100,7 +100,7 @@ def _push_run(overrides):
     context = simulator.get_mutable_context()
     plant = sim.scene.plant
     plant_context = plant.GetMyMutableContextFromRoot(context)
-    scene_module.set_initial_state(sim.scene, plant_context)
+    stance.set_initial_state(sim.scene, plant_context)
     simulator.Initialize()
     reporter = sim.diagram.GetSubsystemByName("contact_forces")
     reporter_context = reporter.GetMyContextFromRoot(context)

@@ -268,7 +268,7 @@ def test_estimator_config_fixed_feet_changes_only_the_support():
 
 
 # The 65 cm yoga ball at 1600 Pa under the standing robot: its centre 3 cm
-# low, each foot 3.7 cm deep (scene.loaded_radii).
+# low, each foot 3.7 cm deep (kinds.loaded_radii).
 YOGA_R, YOGA_CENTRE, YOGA_DEPTH = 0.325, 0.295, 0.037
 
 

@@ -18,10 +18,11 @@ from pydrake.multibody.tree import PrismaticJoint, SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot.world.balls import inflated
 from drake_ballbot.core import robot
-from drake_ballbot.world import scene
-from drake_ballbot.scenario import ScenarioError, load_scenario
+from drake_ballbot.run.scenarios import load_scenario
+from drake_ballbot.scenario import ScenarioError
+from drake_ballbot.world import ground, scene, stance
+from drake_ballbot.world.balls import inflated, kinds, rigid as rigid_ball
 
 G = inflated.GRAVITY
 R, P = 0.325, 1600.0      # the yoga ball: 65 cm at 1600 Pa gauge
@@ -90,17 +91,17 @@ def test_the_yoga_ball_pairs_and_sag():
     """The shipped yoga ball: its pairs are the formulas', and the standing
     robot sinks it 2-4 cm into the ground (the scenario's premise)."""
     s = _yoga()
-    c = scene.inflated_contact(s)
+    c = inflated.contact(s)
     k_g = inflated.ground_stiffness(R, P)
     k_f = inflated.foot_stiffness(R, P, robot.FOOT_RADIUS)
     assert c.ground_stiffness == k_g and c.foot_stiffness == k_f
     assert inflated.series_stiffness(
-        c.ball_stiffness, scene.GROUND_STIFFNESS) == pytest.approx(k_g)
+        c.ball_stiffness, ground.GROUND_STIFFNESS) == pytest.approx(k_g)
     assert inflated.series_stiffness(
         c.feet_stiffness, c.ball_stiffness) == pytest.approx(k_f)
     assert inflated.series_dissipation(
-        c.ball_stiffness, c.ball_dissipation, scene.GROUND_STIFFNESS,
-        scene.GROUND_DISSIPATION) == pytest.approx(c.ground_dissipation)
+        c.ball_stiffness, c.ball_dissipation, ground.GROUND_STIFFNESS,
+        ground.GROUND_DISSIPATION) == pytest.approx(c.ground_dissipation)
     assert inflated.series_dissipation(
         c.feet_stiffness, c.feet_dissipation, c.ball_stiffness,
         c.ball_dissipation) == pytest.approx(c.foot_dissipation)
@@ -114,16 +115,16 @@ def test_the_robot_starts_on_the_loaded_ball():
     """The ball's centre at R - delta_g, the feet R - delta_f + r_foot from
     it, so that nothing drops at t = 0."""
     s = _yoga()
-    c = scene.inflated_contact(s)
-    assert scene.loaded_radii(s) == (R - c.ground_sag, R - c.foot_sag)
-    X_WB, q = scene.nominal_stance(s)
+    c = inflated.contact(s)
+    assert kinds.loaded_radii(s) == (R - c.ground_sag, R - c.foot_sag)
+    X_WB, q = stance.nominal_stance(s)
     p_WF = np.array([X_WB @ p for p in robot.feet_in_trunk(q)])
     centre = np.array([0.0, 0.0, R - c.ground_sag])
     np.testing.assert_allclose(
         np.linalg.norm(p_WF - centre, axis=1),
         R - c.foot_sag + robot.FOOT_RADIUS, atol=1e-9)
     rigid = _yoga(["ball.kind=rigid"])
-    assert scene.loaded_radii(rigid) == (R, R)
+    assert kinds.loaded_radii(rigid) == (R, R)
 
 
 def _settle(builder, plant, seconds=2.0, context_setup=None):
@@ -153,8 +154,8 @@ def test_ball_sags_under_a_known_load_as_the_formula():
     s = _yoga()
     load_mass = 9.0
     builder, plant = _plant()
-    _, ball = scene.add_ball(plant, s)
-    scene.add_ground(plant, s.ground.friction)
+    _, ball = rigid_ball.add_ball(plant, s)
+    ground.add_ground(plant, s.ground.friction)
     weight = plant.AddRigidBody(
         "load", ball.model_instance(),
         SpatialInertia.SolidSphereWithMass(load_mass, 0.05))
@@ -188,7 +189,7 @@ def test_foot_sinks_under_a_known_load_as_the_formula():
     s = _yoga()
     load = 20.0
     builder, plant = _plant()
-    _, ball = scene.add_ball(plant, s)
+    _, ball = rigid_ball.add_ball(plant, s)
     plant.WeldFrames(plant.world_frame(), ball.body_frame(),
                      RigidTransform([0, 0, R]))
     instance = plant.AddModelInstance("foot")
@@ -246,7 +247,7 @@ def test_the_controller_plans_with_the_loaded_ball():
     from drake_ballbot.run.simulation import ball_parameters
     s = _yoga()
     ball = ball_parameters(s)
-    trot = scene.inflated_contact(s, stance_feet=2)
+    trot = inflated.contact(s, stance_feet=2)
     assert ball.radius == R - trot.ground_sag
     assert ball.surface_radius == R - trot.foot_sag
     assert trot.foot_sag == pytest.approx(

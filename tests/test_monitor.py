@@ -26,7 +26,7 @@ from drake_ballbot.run.monitor import (
     geometric_fall_reason,
 )
 from drake_ballbot.scenario import FallConfig, scenario_from_data
-from drake_ballbot.world import scene as scene_module
+from drake_ballbot.world import scene as scene_module, stance
 from drake_ballbot.world.contact_forces import (
     ContactFlags,
     ContactForceReporter,
@@ -67,7 +67,7 @@ def _ball(centre):
 
 def _on_the_ball():
     """The scene's starting stance: feet on the default ball, trunk level."""
-    X_WB, q_joints = scene_module.nominal_stance(scenario_from_data(
+    X_WB, q_joints = stance.nominal_stance(scenario_from_data(
         {"ball": {}}))
     return _robot(X_WB.translation(), q_joints=q_joints), _ball(
         [0.0, 0.0, RADIUS])

@@ -14,16 +14,16 @@ from pydrake.multibody.tree import BodyIndex, SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot.world.balls import inflated
-from drake_ballbot.world import scene
+from drake_ballbot.run.simulation import build_simulation
+from drake_ballbot.scenario import load_scenario
+from drake_ballbot.world import ground
+from drake_ballbot.world.balls import inflated, kinds, rigid as rigid_ball
 from drake_ballbot.world.patch_friction import (
     PatchSpinFriction,
     drake_combined_friction,
     patch_spin_torque,
     stable_slip_rate,
 )
-from drake_ballbot.scenario import load_scenario
-from drake_ballbot.run.simulation import build_simulation
 
 DIAGRAMS = Path(__file__).parents[1] / "diagrams"
 G = inflated.GRAVITY
@@ -106,8 +106,8 @@ def _spun_loaded_ball(with_friction, w0=2.0, duration=1.0):
         time_step=s.plant.time_step,
         discrete_contact_approximation=s.plant.discrete_contact_approximation,
         contact_model="hydroelastic_with_fallback"), builder)
-    _, ball = scene.add_ball(plant, s)
-    scene.add_ground(plant, s.ground.friction)
+    _, ball = rigid_ball.add_ball(plant, s)
+    ground.add_ground(plant, s.ground.friction)
     load = plant.AddRigidBody(
         "load", ball.model_instance(),
         SpatialInertia.SolidSphereWithMass(9.0, 0.05))
@@ -118,7 +118,7 @@ def _spun_loaded_ball(with_friction, w0=2.0, duration=1.0):
     mu = drake_combined_friction(s.ball.friction, s.ground.friction)
     weight = (9.0 + s.ball.mass) * G
     limit = patch_spin_torque(weight, p, mu)
-    inertia = (scene.ball_rotational_inertia(s.ball)
+    inertia = (kinds.ball_rotational_inertia(s.ball)
                + 0.4 * 9.0 * 0.05**2)
     if with_friction:
         spin = builder.AddSystem(PatchSpinFriction(

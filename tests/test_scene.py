@@ -8,15 +8,18 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot.core import robot
-from drake_ballbot.world import scene as scene_module
 from drake_ballbot.control.robot_model import BallState, RobotState
+from drake_ballbot.core import robot
+from drake_ballbot.run import scenarios as run_scenarios
 from drake_ballbot.run.monitor import geometric_fall_reason
+from drake_ballbot.run.simulation import build_simulation
 from drake_ballbot.scenario import (
     FallConfig,
     ScenarioError,
     scenario_from_data,
 )
+from drake_ballbot.world import scene as scene_module, stance
+from drake_ballbot.world.balls import kinds
 
 CONTACT_TOLERANCE = 1e-6
 
@@ -28,7 +31,7 @@ def _build(data):
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     plant_context = scene.plant.GetMyMutableContextFromRoot(context)
-    scene_module.set_initial_state(scene, plant_context)
+    stance.set_initial_state(scene, plant_context)
     return scenario, scene, diagram, context, plant_context
 
 
@@ -152,11 +155,14 @@ def test_yawed_stance_feet_on_ball():
 
 
 def test_offset_beyond_the_ball_is_refused():
-    # Refused when the scenario is loaded (a one-line ScenarioError naming
-    # the key), before any scene is built.
+    # Refused when the scenario is loaded to simulate (a one-line
+    # ScenarioError naming the key), before any scene is built; and by
+    # build_simulation when it was loaded without the world's checks.
+    data = {"ball": {"radius": 0.2}, "initial": {"robot_offset": [0.3, 0.0]}}
     with pytest.raises(ScenarioError, match="initial.robot_offset"):
-        scenario_from_data({"ball": {"radius": 0.2},
-                            "initial": {"robot_offset": [0.3, 0.0]}})
+        run_scenarios.scenario_from_data(data)
+    with pytest.raises(ScenarioError, match="initial.robot_offset"):
+        build_simulation(scenario_from_data(data))
 
 
 def test_scene_contact_properties():
@@ -175,7 +181,7 @@ def test_scene_contact_properties():
     np.testing.assert_allclose(
         spatial.CalcRotationalInertia().CopyToFullMatrix3(),
         np.eye(3) * 0.4 * 3.0 * 0.8**2, rtol=1e-9)
-    assert scene_module.ball_rotational_inertia(scenario.ball) == (
+    assert kinds.ball_rotational_inertia(scenario.ball) == (
         pytest.approx(0.4 * 3.0 * 0.8**2))
 
 

@@ -14,16 +14,16 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_ballbot.world import scene as scene_module
 from drake_ballbot.core import ticks
 from drake_ballbot.core.ticks import (
-    STAGE_LEAD,
     STAGES,
+    STAGE_LEAD,
     stage_offset,
     tick_time,
 )
-from drake_ballbot.scenario import load_scenario
 from drake_ballbot.run.simulation import build_simulation
+from drake_ballbot.scenario import load_scenario
+from drake_ballbot.world import stance
 
 from conftest import DIAGRAMS
 
@@ -37,7 +37,7 @@ def _run(name):
     sim = build_simulation(scenario)
     simulator = Simulator(sim.diagram)
     context = simulator.get_mutable_context()
-    scene_module.set_initial_state(
+    stance.set_initial_state(
         sim.scene, sim.scene.plant.GetMyMutableContextFromRoot(context))
     ticks.RECORD_CALLS = True    # the contact reporter's times
     try:

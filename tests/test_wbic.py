@@ -18,7 +18,8 @@ from drake_ballbot.control.wbic.wbic_task_kernels import BALL_PARTS
 from drake_ballbot.core import robot
 from drake_ballbot.core.rotations import rpy_to_rotation, skew
 from drake_ballbot.scenario import WbicConfig, scenario_from_data
-from drake_ballbot.world import scene as scene_module
+from drake_ballbot.world import stance as stance_module
+from drake_ballbot.world.balls import kinds
 
 MU = 0.4
 LIMITS = np.tile([17.0, 17.0, 26.0], 4)
@@ -43,7 +44,7 @@ def _ball_state(rng, v_scale=0.05):
     """The robot in the scene's nominal stance on the default ball, with
     small velocities; the ball rolling slowly."""
     scenario = scenario_from_data({"ball": {}})
-    X_WB, q_joints = scene_module.nominal_stance(scenario)
+    X_WB, q_joints = stance_module.nominal_stance(scenario)
     q = np.zeros(19)
     q[0] = 1.0
     q[4:7] = X_WB.translation()
@@ -334,7 +335,7 @@ def test_ball_variant_consistent_with_rolling_ball(model, contact):
         radius = scenario.ball.radius
         params = BallParameters(
             radius=radius, mass=scenario.ball.mass,
-            inertia=scene_module.ball_rotational_inertia(scenario.ball))
+            inertia=kinds.ball_rotational_inertia(scenario.ball))
         system = Wbic(config, mu=MU, ball=params,
                       parts=dict.fromkeys(BALL_PARTS, True))
         state = RobotState(x)

@@ -9,15 +9,18 @@ import numpy as np
 import pytest
 
 from drake_ballbot.control import ball_model
-from drake_ballbot.control.wbic import wbic_kernels
-from drake_ballbot.control.wbic import wbic_priority_kernels as wp
-from drake_ballbot.control.wbic import wbic_qp_kernels as wq
-from drake_ballbot.control.wbic.wbic import Wbic
-from drake_ballbot.control.wbic.wbic_task_kernels import BALL_PARTS
-from drake_ballbot.world import scene as scene_module
 from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import WbicDiagnostics
+from drake_ballbot.control.wbic import (
+    wbic_kernels,
+    wbic_priority_kernels as wp,
+    wbic_qp_kernels as wq,
+)
+from drake_ballbot.control.wbic.wbic import Wbic
+from drake_ballbot.control.wbic.wbic_task_kernels import BALL_PARTS
 from drake_ballbot.scenario import WbicConfig, scenario_from_data
+from drake_ballbot.world import stance
+from drake_ballbot.world.balls import kinds
 
 ALL_WBIC_PARTS = dict.fromkeys(BALL_PARTS, True)
 
@@ -278,7 +281,7 @@ def _ball_inputs(rng):
     """A trot on the ball: FR and HL in stance on the default ball, the
     trunk above it, forces along the normals carrying the weight."""
     scenario = scenario_from_data({"ball": {}})
-    X_WB, q_joints = scene_module.nominal_stance(scenario)
+    X_WB, q_joints = stance.nominal_stance(scenario)
     x = np.zeros(37)
     x[0] = 1.0
     x[4:7] = X_WB.translation()
@@ -290,7 +293,7 @@ def _ball_inputs(rng):
     ball[7:10] = [0.05, -0.1, 0.0]
     params = ball_model.BallParameters(
         radius=scenario.ball.radius, mass=scenario.ball.mass,
-        inertia=scene_module.ball_rotational_inertia(scenario.ball))
+        inertia=kinds.ball_rotational_inertia(scenario.ball))
     p_WF = RobotState(x).p_WF
     normals = (p_WF - ball[4:7]) / np.linalg.norm(p_WF - ball[4:7], axis=1,
                                                    keepdims=True)

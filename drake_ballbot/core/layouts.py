@@ -55,6 +55,8 @@ BALL_POSITION = slice(4, 7)
 BALL_SPIN = slice(7, 10)
 BALL_VELOCITY = slice(10, 13)
 BALL_RATES = slice(7, 13)    # [w_WC, v_WC]
+BALL_POSITION_XY = slice(4, 6)
+BALL_VELOCITY_XY = slice(10, 12)
 
 # The IMU's sample.
 IMU_SIZE = 6

@@ -38,6 +38,10 @@ p_BF_nominal_xy = p_BA[:, :2] + np.column_stack(
     [np.zeros(4), SIDE_SIGN * (ABAD_LINK_LENGTH + KNEE_LINK_Y_OFFSET)])
 
 STAND_JOINT_ANGLES = np.array([0.0, -0.8, 1.6])  # MIT recovery-stand pose
+# Per joint (12, the legs' abad, hip, knee): the gear ratios and the
+# motors' effort limits at the joint (N m), MIT's.
+GEAR_RATIOS = np.tile([6.0, 6.0, 9.33], 4)
+EFFORT_LIMITS = np.tile([17.0, 17.0, 26.0], 4)
 
 
 def add_mini_cheetah(plant, model_name="mini_cheetah"):

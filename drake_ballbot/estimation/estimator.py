@@ -73,6 +73,7 @@ from drake_ballbot.estimation.orientation_filter import (
 from drake_ballbot.estimation.sinkage import sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
     NX_TRUNK,
+    P_B,
     P_C,
     V_B,
     V_C,
@@ -341,10 +342,10 @@ class StateEstimator(LeafSystem):
             [x, P.ravel()]))
         robot_state = np.zeros(ROBOT_STATE_SIZE)
         robot_state[X_QUATERNION] = rotation_to_quaternion(R_WB)
-        robot_state[X_POSITION] = x[0:3]
+        robot_state[X_POSITION] = x[P_B]
         robot_state[X_JOINTS] = joints[:12]
         robot_state[X_ANGULAR] = w_WB
-        robot_state[X_LINEAR] = x[3:6]
+        robot_state[X_LINEAR] = x[V_B]
         robot_state[X_JOINT_RATES] = joints[12:]
         discrete_state.set_value(self._robot, robot_state)
         if spin is not None:

@@ -1,16 +1,15 @@
 """How deep the stance feet sink into a soft ball: the estimator's dimples.
 
-A foot on the inflated ball dents its wall.  Under n scheduled stance feet
-each carries 1/n of the robot's weight and its centre settles
-depth(n) = R - r_f(n) closer to the ball's centre than on the rigid sphere
-(r_f(n) the controller's surface radius for n feet, scene.loaded_radii):
-3.7 cm on four feet, 7.5 cm on two on the 1600 Pa yoga ball.  The dimple
-follows its load with the contact's own lag: Hunt-Crossley's
-f = k x (1 + d xdot) linearized at the sag x0 is the spring k beside the
-damper k d x0, time constant tau = d x0 (5 cm/s of lag at 7.5 cm: the
-foot takes about half its stance to sink).  A swing foot's dimple is gone
-(it lands on R).  The model needs no force sensing: the load is the
-schedule's share of the weight, as the contact is the schedule's.
+A foot on the inflated ball dents its wall.  Under n scheduled stance feet each
+carries 1/n of the robot's weight and its centre settles depth(n) = R - r_f(n)
+closer to the ball's centre than on the rigid sphere (r_f(n) the controller's
+surface radius for n feet, the world's kinds.loaded_radii): 3.7 cm on four
+feet, 7.5 cm on two on the 1600 Pa yoga ball.  The dimple follows its load with
+the contact's own lag: Hunt-Crossley's f = k x (1 + d xdot) linearized at the
+sag x0 is the spring k beside the damper k d x0, time constant tau = d x0 (5
+cm/s of lag at 7.5 cm: the foot takes about half its stance to sink).  A swing
+foot's dimple is gone (it lands on R).  The model needs no force sensing: the
+load is the schedule's share of the weight, as the contact is the schedule's.
 
 Where the foot grips the ball moves with its depth too: Drake puts a point
 contact between the two surfaces' deepest points, k_b / (k_b + k_a) of

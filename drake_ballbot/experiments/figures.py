@@ -18,10 +18,10 @@ import numpy as np  # noqa: E402
 
 from drake_ballbot.control.signals import BallPath, BodyReference  # noqa
 from drake_ballbot.core.layouts import X_QUATERNION
+from drake_ballbot.core.robot import LEGS
 from drake_ballbot.core.rotations import quaternion_to_rotation
 from drake_ballbot.run.metrics import ball_torque, trunk_kinematics  # noqa
 
-LEGS = ("FR", "FL", "HR", "HL")
 REF = {"color": "tab:orange", "lw": 1.2, "label": "reference"}
 ACT = {"color": "tab:blue", "lw": 1.0, "label": "actual"}
 

@@ -167,7 +167,7 @@ def effective(row, draws):
     dropped, so that the row shares the runs of the row it equals."""
     from drake_ballbot.control.controller import controller_parts, idle_parts
     from drake_ballbot.scenario.names import resolve_scenario_path
-    from drake_ballbot.scenario.loading import load_scenario
+    from drake_ballbot.run.scenarios import load_scenario
     from drake_ballbot.run.simulation import ball_parameters
     from drake_ballbot.experiments.sweep_cases import override_text
     first = [override_text(k, v) for k, v in draws.cases[0].items()]

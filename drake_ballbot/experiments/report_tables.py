@@ -17,9 +17,11 @@ from drake_ballbot.experiments.report_set import (
     PAPER,
     mc_variants,
 )
-from drake_ballbot.experiments.sweep_results import success_figures
-from drake_ballbot.experiments.sweep_results import succeeded as stayed_up
-from drake_ballbot.scenario.loading import load_scenario
+from drake_ballbot.experiments.sweep_results import (
+    succeeded as stayed_up,
+    success_figures,
+)
+from drake_ballbot.run.scenarios import load_scenario
 
 
 @dc.dataclass

@@ -17,7 +17,7 @@ import sys
 import numpy as np
 import yaml
 
-from drake_ballbot.scenario.loading import load_scenario
+from drake_ballbot.run.scenarios import load_scenario
 from drake_ballbot.scenario.names import resolve_scenario_path
 from drake_ballbot.scenario.yaml_text import parse_yaml
 

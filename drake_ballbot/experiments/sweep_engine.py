@@ -24,6 +24,7 @@ import tempfile
 import time
 import traceback
 
+from drake_ballbot.core.jit import compile_kernels
 from drake_ballbot.experiments.sweep_cases import (
     Sweep,
     SweepError,
@@ -38,9 +39,8 @@ from drake_ballbot.experiments.sweep_results import (
     write_results_csv,
     write_sweep_json,
 )
-from drake_ballbot.core.jit import compile_kernels
 from drake_ballbot.run.logs import configure_drake_logs
-from drake_ballbot.scenario.loading import load_scenario
+from drake_ballbot.run.scenarios import load_scenario
 
 CONNECT_TIMEOUT_S = 5     # an unreachable --scheduler is reported this fast
 WORKER_WAIT_S = 30        # for a first worker to join a --scheduler

@@ -19,7 +19,8 @@ import subprocess
 import sys
 
 from drake_ballbot.run.logs import add_verbose_option
-from drake_ballbot.scenario import load_scenario, resolve_scenario_path
+from drake_ballbot.run.scenarios import load_scenario
+from drake_ballbot.scenario import resolve_scenario_path
 
 DEFAULT_MAX_DEPTH = 2      # the closed loop and the controller's parts
 

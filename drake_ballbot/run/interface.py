@@ -26,8 +26,9 @@ from drake_ballbot.core.layouts import (
 from drake_ballbot.estimation.estimator import StateEstimator
 from drake_ballbot.estimation.sinkage import FootSinkage
 from drake_ballbot.estimation.truth_mixer import TruthMixer
-from drake_ballbot.world import scene as scene_module
+from drake_ballbot.world import stance
 from drake_ballbot.world.actuators import MotorModel
+from drake_ballbot.world.balls import inflated, kinds
 from drake_ballbot.world.command_delay import CommandDelay
 from drake_ballbot.world.sensors.ball_sensor import BallSensor
 from drake_ballbot.world.sensors.encoders import JointEncoders
@@ -53,7 +54,7 @@ def _guess_states(scenario):
     the ball's apex (the real offset is the estimator's to find)."""
     guess = dc.replace(scenario, initial=dc.replace(
         scenario.initial, robot_offset=[0.0, 0.0]))
-    X_WB, q_joints = scene_module.nominal_stance(guess)
+    X_WB, q_joints = stance.nominal_stance(guess)
     robot_state = np.zeros(ROBOT_STATE_SIZE)
     robot_state[X_QUATERNION] = X_WB.rotation().ToQuaternion().wxyz()
     robot_state[X_POSITION] = X_WB.translation()
@@ -63,13 +64,13 @@ def _guess_states(scenario):
         ball_state = np.zeros(13)
         ball_state[0] = 1.0
         ball_state[BALL_POSITION] = [*scenario.ball.initial_position,
-                           scene_module.loaded_radii(scenario)[0]]
+                           kinds.loaded_radii(scenario)[0]]
     return robot_state, ball_state
 
 
 def foot_sinkage(scenario):
     """The estimator's dimples (sinkage.FootSinkage) in the scenario's soft
-    ball, by the controller's loaded model (scene.loaded_radii for 1-4
+    ball, by the controller's loaded model (kinds.loaded_radii for 1-4
     stance feet); None on a rigid ball or with controller.ball_model
     rigid.  The inflated ball's lag is its foot pair's dissipation, its
     feet's contact point Drake's stiffness-weighted one and the robot
@@ -80,11 +81,11 @@ def foot_sinkage(scenario):
     if (ball is None or ball.kind == "rigid"
             or scenario.controller.ball_model != "loaded"):
         return None
-    depths = tuple(ball.radius - scene_module.loaded_radii(scenario, n)[1]
+    depths = tuple(ball.radius - kinds.loaded_radii(scenario, n)[1]
                    for n in range(1, 5))
-    if not scene_module.is_inflated(scenario):
+    if not kinds.is_inflated(scenario):
         return FootSinkage(depths=depths)
-    contact = scene_module.inflated_contact(scenario)
+    contact = inflated.contact(scenario)
     return FootSinkage(
         depths=depths, dissipation=contact.foot_dissipation,
         initial_depth=depths[3],
@@ -244,7 +245,7 @@ def connect_controller(builder, scenario, scene, controller, *, gait,
     desired = controller.GetOutputPort("desired_state")
     steps = round(scenario.actuators.latency / scenario.plant.time_step)
     if steps > 0:
-        _, q_joints = scene_module.nominal_stance(scenario)
+        _, q_joints = stance.nominal_stance(scenario)
         delays = []
         for name, port, initial in (
                 ("actuation_delay", actuation, np.zeros(12)),

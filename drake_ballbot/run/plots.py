@@ -15,7 +15,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_ballbot.control.signals import BallPath, BodyReference  # noqa
-from drake_ballbot.core.layouts import BALL_POSITION
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_POSITION_XY,
+    BALL_VELOCITY_XY,
+)
+from drake_ballbot.core.robot import LEGS
 from drake_ballbot.run.metrics import (  # noqa: E402
     TORQUE_MEAN_WINDOW,
     ball_torque,
@@ -23,7 +28,6 @@ from drake_ballbot.run.metrics import (  # noqa: E402
     trunk_kinematics,
 )
 
-LEGS = ("FR", "FL", "HR", "HL")
 FORCE_WINDOW = 2.0    # s: the close-up of the force figures (8 trot cycles)
 REF_STYLE = {"color": "tab:orange", "lw": 1.2, "label": "reference"}
 ACT_STYLE = {"color": "tab:blue", "lw": 1.0, "label": "actual"}
@@ -160,7 +164,7 @@ def plot_forces(result, out, axis=2):
 
 def plot_ball_path(result, out):
     log = result.log
-    p = log["ball_state"][:, 4:6]
+    p = log["ball_state"][:, BALL_POSITION_XY]
     trunk = trunk_kinematics(log["robot_state"])
     fig, ax = plt.subplots(figsize=(6, 6))
     if "ball_path" in log:
@@ -179,7 +183,7 @@ def plot_ball_path(result, out):
 
 def plot_ball_speed(result, out):
     log, t = result.log, result.log["time"]
-    speed = np.linalg.norm(log["ball_state"][:, 10:12], axis=1)
+    speed = np.linalg.norm(log["ball_state"][:, BALL_VELOCITY_XY], axis=1)
     fig, ax = plt.subplots(figsize=(8, 3.5))
     if "ball_path" in log:
         ax.plot(t, np.linalg.norm(log["ball_path"][:, 2:4], axis=1),

@@ -29,12 +29,6 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from drake_ballbot.core import robot
-from drake_ballbot.world import scene as scene_module
-from drake_ballbot.world.contact_forces import (
-    ContactFlags,
-    ContactForceReporter,
-)
 from drake_ballbot.control.ball_model import BallParameters
 from drake_ballbot.control.controller import (
     LOGGED_OUTPUTS,
@@ -42,15 +36,23 @@ from drake_ballbot.control.controller import (
     make_controller,
 )
 from drake_ballbot.control.feet.gait import GAIT_TABLES
+from drake_ballbot.core import robot
+from drake_ballbot.run.interface import connect_controller
+from drake_ballbot.run.monitor import FALL_REASONS, FallMonitor
+from drake_ballbot.world import scene as scene_module, stance
+from drake_ballbot.world.balls import inflated, kinds
+from drake_ballbot.world.checks import check_world
+from drake_ballbot.world.contact_forces import (
+    ContactFlags,
+    ContactForceReporter,
+)
+from drake_ballbot.world.disturbances import PushGenerator
 from drake_ballbot.world.patch_friction import (
     PatchSpinFriction,
     drake_combined_friction,
     patch_spin_torque,
     stable_slip_rate,
 )
-from drake_ballbot.world.disturbances import PushGenerator
-from drake_ballbot.run.interface import connect_controller
-from drake_ballbot.run.monitor import FALL_REASONS, FallMonitor
 
 
 @dc.dataclass
@@ -90,12 +92,12 @@ def ball_parameters(scenario):
     """The ball the controller plans with: with controller.ball_model
     loaded, the rolling radius and the feet's surface radius under the
     robot's weight on the gait's mean number of stance feet
-    (scene.loaded_radii; R and R on a rigid ball); with rigid, R and R.
+    (kinds.loaded_radii; R and R on a rigid ball); with rigid, R and R.
     Footholds land on R and the stance height is measured from R either
     way (BallParameters); on the loaded inflated ball the support's centre
     is held at r_g and the footholds are pulled toward the ball's axis.
     The deformable ball uses the same loaded model with Hertz's sags
-    (scene.fem_sags) and the FEM's own inertia (0.915 of 2/5 m R^2 at 129
+    (deformable.fem_sags) and the FEM's own inertia (0.915 of 2/5 m R^2 at 129
     vertices)."""
     if scenario.ball is None:
         return None
@@ -103,7 +105,7 @@ def ball_parameters(scenario):
     centre_height = None
     foothold_scale = 1.0
     if scenario.controller.ball_model == "loaded":
-        radius, surface_radius = scene_module.loaded_radii(
+        radius, surface_radius = kinds.loaded_radii(
             scenario, stance_feet=sum(GAIT_TABLES[
                 scenario.controller.gait][1]))
         if scenario.ball.kind != "rigid":
@@ -112,7 +114,7 @@ def ball_parameters(scenario):
                               / (scenario.ball.radius + robot.FOOT_RADIUS))
     return BallParameters(
         radius=radius, mass=scenario.ball.mass,
-        inertia=scene_module.ball_rotational_inertia(scenario.ball),
+        inertia=kinds.ball_rotational_inertia(scenario.ball),
         surface_radius=surface_radius, unloaded_radius=scenario.ball.radius,
         centre_height=centre_height, foothold_scale=foothold_scale)
 
@@ -150,7 +152,7 @@ def _apply_forces(builder, scenario, scene):
             bodies["ball"] = scene.ball_body.index()
         sources.append(builder.AddNamedSystem("pushes", PushGenerator(
             scenario.disturbances, bodies)).get_output_port())
-    if scene_module.is_inflated(scenario) and scenario.ball.spin_friction:
+    if kinds.is_inflated(scenario) and scenario.ball.spin_friction:
         spin = builder.AddNamedSystem(
             "patch_spin_friction", _patch_spin_friction(scenario, scene))
         builder.Connect(scene.ball_state, spin.get_input_port())
@@ -174,13 +176,13 @@ def _patch_spin_friction(scenario, scene):
     ball = scenario.ball
     mu = drake_combined_friction(ball.friction, scenario.ground.friction)
     slip_rate = stable_slip_rate(
-        patch_spin_torque(scene_module.ball_load(scenario), ball.pressure,
+        patch_spin_torque(inflated.ball_load(scenario), ball.pressure,
                           mu),
-        scene.plant.time_step(), scene_module.ball_rotational_inertia(ball))
+        scene.plant.time_step(), kinds.ball_rotational_inertia(ball))
     return PatchSpinFriction(
         ball_body_index=scene.ball_body.index(), radius=ball.radius,
         pressure=ball.pressure,
-        ground_stiffness=scene_module.inflated_contact(
+        ground_stiffness=inflated.contact(
             scenario).ground_stiffness,
         friction=mu, slip_rate=slip_rate)
 
@@ -189,7 +191,10 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
     """Builds the closed-loop Diagram of `scenario`.
 
     `replace` ({part name: LeafSystem}) swaps parts of the controller, see
-    control.controller.make_controller."""
+    control.controller.make_controller.  A scenario the world cannot be
+    built for is refused first (world/checks.py; run.scenarios loads with
+    the same checks)."""
+    check_world(scenario, scenario.name or "<scenario>")
     builder = DiagramBuilder()
     kp, kd = joint_pd_gains(scenario.controller)
     # With the torque-speed limit the joint PD runs in the motor model
@@ -201,7 +206,7 @@ def build_simulation(scenario, *, meshcat=None, replace=None):
         before_finalize=(lambda plant, robot: _set_joint_pd(
             plant, robot, kp, kd)) if plant_pd else None)
     plant = scene.plant
-    _, q_nominal = scene_module.nominal_stance(scenario)
+    _, q_nominal = stance.nominal_stance(scenario)
     ball = ball_parameters(scenario)
     parts = make_controller(scenario, nominal_joints=q_nominal, ball=ball,
                             replace=replace)
@@ -334,7 +339,7 @@ def simulate(scenario, *, duration=None, meshcat=None, live=False,
     simulator = Simulator(sim.diagram)
     context = simulator.get_mutable_context()
     plant_context = sim.scene.plant.GetMyMutableContextFromRoot(context)
-    scene_module.set_initial_state(sim.scene, plant_context)
+    stance.set_initial_state(sim.scene, plant_context)
     if meshcat is not None:
         draw_reference(meshcat, scenario, duration)
         sim.visualizer.StartRecording(set_transforms_while_recording=live)

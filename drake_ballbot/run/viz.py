@@ -8,7 +8,7 @@ can still orbit and zoom around the robot.  On the FEM ball a second
 script moves the ball's surface mesh to its recorded node positions
 (record_fem_ball), so the replay shows the dimples and the sag.  The ball
 path is a flat ribbon on the ground (WebGL draws lines one pixel wide
-whatever width they ask for), and the ball's stripes (scene.py), or the
+whatever width they ask for), and the ball's stripes (balls/rigid.py), or the
 FEM ball's checkerboard, show it turning.
 """
 
@@ -103,13 +103,13 @@ def surface_colours(reference, faces):
     (orange and the rigid ball's stripe blue) by the sign of each face's
     reference centroid's coordinates about the ball's centre, so that the
     replay shows the ball turning."""
-    from drake_ballbot.world import scene
+    from drake_ballbot.world.colors import BALL_COLOR, BALL_STRIPE_COLOR
     reference = np.asarray(reference, dtype=float)
     centre = reference[np.unique(faces)].mean(axis=0)
     signs = np.sign(reference[faces].mean(axis=1) - centre).prod(axis=1)
     return np.where(signs[:, None] > 0,
-                    srgb_to_linear(scene.BALL_COLOR[:3]),
-                    srgb_to_linear(scene.BALL_STRIPE_COLOR[:3]))
+                    srgb_to_linear(BALL_COLOR[:3]),
+                    srgb_to_linear(BALL_STRIPE_COLOR[:3]))
 
 
 def srgb_to_linear(rgb):
@@ -196,7 +196,7 @@ def record_fem_ball(meshcat, recording, fem_ball, times, node_positions):
 def camera_pose(scenario):
     """(camera position, target) in the world frame framing the robot and
     the ball at the start."""
-    from drake_ballbot.world.scene import nominal_stance
+    from drake_ballbot.world.stance import nominal_stance
     X_WB, _ = nominal_stance(scenario)
     trunk = X_WB.translation()
     if scenario.ball is None:

@@ -23,8 +23,8 @@ from drake_ballbot.scenario.schema import (
 )
 
 # ball.kind: what every ball reads, then each kind's own keys
-# (scene.py: _ball_properties, add_fem_ball, inflated_contact;
-# simulation.py: the inflated ball's spin friction).
+# (world/balls/: rigid._ball_properties, deformable.add_fem_ball,
+# inflated.contact; run/simulation.py: the inflated ball's spin friction).
 BALL_COMMON_KEYS = ("kind", "radius", "mass", "friction", "shell",
                     "initial_position")
 BALL_KIND_KEYS = {

@@ -197,7 +197,6 @@ def validate(s, origin="<scenario>"):
     _positive(s.output.log_period, origin, "output.log_period")
     _positive(s.output.replay_fps, origin, "output.replay_fps")
     _validate_robustness(s, origin)
-    _validate_initial_stance(s, origin)
 
 
 def _validate_robustness(s, origin):
@@ -259,8 +258,9 @@ def _validate_robustness(s, origin):
 
 
 def _validate_inflated(s, origin):
-    """The inflated ball: a pressure, a thin wall, point-contact feet, and
-    a contact that geometry properties can give (scene.inflated_contact)."""
+    """The inflated ball: a pressure, a thin wall and point-contact feet
+    (that geometry properties give its contact at that pressure is the
+    world's check, world/checks.py)."""
     b = s.ball
     _positive(b.pressure, origin, "ball.pressure")
     _non_negative(b.damping_ratio, origin, "ball.damping_ratio")
@@ -269,20 +269,12 @@ def _validate_inflated(s, origin):
     _require(s.plant.feet_contact == "point", origin, "plant.feet_contact",
              s.plant.feet_contact, "the inflated ball is point contact: "
              "allowed: point")
-    from drake_ballbot.world.scene import inflated_contact
-    try:
-        inflated_contact(s)
-    except ValueError as e:
-        raise ScenarioError(f"{origin}: ball.pressure = {b.pressure!r}: "
-                            f"{e}") from None
 
 
 def _validate_deformable(s, origin):
     """The FEM ball: a solid, a modulus (or a pressure to take it from), a
     mesh that runs, a plant SAP serves, point-contact feet, no pushes on
-    it (deformable_ball.py's guards name the keys)."""
-    from drake_ballbot.world.balls import deformable as deformable_ball
-    from drake_ballbot.world.scene import fem_resolution_hint
+    it (the mesh and the plant are the world's checks, world/checks.py)."""
     b = s.ball
     _require(not b.shell, origin, "ball.shell", b.shell,
              "a deformable ball is a solid FEM sphere: must be false")
@@ -292,10 +284,6 @@ def _validate_deformable(s, origin):
     _require(b.youngs_modulus > 0 or b.pressure > 0, origin, "ball.pressure",
              b.pressure, "must be > 0 when ball.youngs_modulus is 0 (the "
              "modulus is the one that sags as the inflated ball at it)")
-    deformable_ball.check_resolution(b.radius, fem_resolution_hint(b),
-                                     origin)
-    deformable_ball.check_contact_approximation(
-        s.plant.discrete_contact_approximation, s.plant.time_step, origin)
     # Drake's deformable contact ignores the feet's hydroelastic
     # properties: the mode would change nothing on the FEM ball.
     _require(s.plant.feet_contact == "point", origin, "plant.feet_contact",
@@ -306,18 +294,6 @@ def _validate_deformable(s, origin):
         _require(push.body != "ball", origin, f"disturbances[{i}].body",
                  push.body, "pushes on a deformable ball are not "
                  "supported: allowed: trunk")
-
-
-def _validate_initial_stance(s, origin):
-    """The starting stance must exist: feet on the ball, legs in reach."""
-    from drake_ballbot.world.scene import nominal_stance
-    try:
-        nominal_stance(s)
-    except ValueError as e:
-        raise ScenarioError(
-            f"{origin}: initial.robot_offset = {s.initial.robot_offset} "
-            f"(initial.stance_height {s.initial.stance_height}): no starting "
-            f"stance: {e}") from None
 
 
 def _validate_controller(c, origin):

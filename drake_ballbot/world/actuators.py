@@ -35,11 +35,10 @@ from drake_ballbot.core.layouts import (
     X_JOINTS,
     X_JOINT_RATES,
 )
+from drake_ballbot.core.robot import EFFORT_LIMITS, GEAR_RATIOS
 
-GEAR_RATIOS = np.tile([6.0, 6.0, 9.33], 4)
 TORQUE_CONSTANT = 0.05      # K_T, N m / A (MIT: flux linkage x pole pairs)
 WINDING_RESISTANCE = 0.173  # ohm
-EFFORT_LIMITS = np.tile([17.0, 17.0, 26.0], 4)
 
 
 def torque_limits(v_joints, battery_voltage=24.0):

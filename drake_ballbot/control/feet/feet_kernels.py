@@ -18,6 +18,7 @@ import numpy as np
 
 from drake_ballbot.core import jit, robot
 from drake_ballbot.core.layouts import (
+    NV,
     Q_JOINTS,
     Q_POSITION,
     Q_QUATERNION,
@@ -27,7 +28,6 @@ from drake_ballbot.core.layouts import (
     X_V,
 )
 
-NQ, NV = 19, 18
 P_BA = np.ascontiguousarray(robot.p_BA, dtype=float)  # ab/ad pivots in B
 SIDE_SIGN = np.ascontiguousarray(robot.SIDE_SIGN, dtype=float)
 L1 = robot.ABAD_LINK_LENGTH

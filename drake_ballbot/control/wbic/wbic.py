@@ -73,10 +73,10 @@ from drake_ballbot.core.layouts import (
     ROBOT_STATE_SIZE,
     X_JOINTS,
 )
+from drake_ballbot.core.robot import EFFORT_LIMITS
 from drake_ballbot.core.ticks import counted
 
 PINV_RCOND = wbic_priority_kernels.PINV_RCOND
-EFFORT_LIMITS = np.tile([17.0, 17.0, 26.0], 4)
 # WbicDiagnostics' fields by index: the namedview's attribute access costs
 # more than the rest of a tick's bookkeeping.
 _TICK_MS, _QP_ACTIVE, _TICKS, _FAILURES = (

@@ -62,16 +62,18 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.fem import DeformableBodyConfig, MaterialModel
 from pydrake.multibody.plant import CoulombFriction
 
+from drake_ballbot.core import robot
 from drake_ballbot.core.errors import ScenarioError
+from drake_ballbot.core.physics import GRAVITY
+from drake_ballbot.world.balls import inflated
+from drake_ballbot.world.colors import BALL_COLOR, GROUND_COLOR
+from drake_ballbot.world.ground import GROUND_SIZE
 
 MAX_VERTICES = 400   # L <= 2 (129 vertices); L = 3 has 833, runs 0.007 x
 MIN_VERTICES = 25    # L >= 1; L = 0 is an octahedron (7 vertices), no ball
 SAP_APPROXIMATIONS = ("sap", "lagged", "similar")
 DEFAULT_HINT_FRACTION = 0.5   # of R: L = 2, 129 vertices
-GROUND_SIZE = 60.0            # m, edge of the box ground (as scene's visual)
 GROUND_THICKNESS = 1.0        # m
-GROUND_COLOR = np.array([0.55, 0.6, 0.55, 1.0])
-BALL_COLOR = np.array([0.95, 0.55, 0.15, 1.0])
 
 
 @dc.dataclass(frozen=True)
@@ -498,3 +500,50 @@ def sphere_on_surface(vertices, facets, xy, sphere_radius, clearance=0.0):
     enter the others."""
     z, n = surface_under(vertices, facets, xy)
     return z + sphere_radius / n[2] + clearance
+
+
+# --------------------------------------------------------------------------
+# The scenario's FEM ball.
+
+
+def fem_resolution_hint(ball):
+    """The FEM mesh's hint: ball.resolution_hint, 0 meaning 0.5 R."""
+    return (ball.resolution_hint
+            or default_resolution_hint(ball.radius))
+
+
+def fem_youngs_modulus(scenario):
+    """E (Pa): ball.youngs_modulus, or (0) the E whose Hertz sag under W
+    equals the inflated ball's ground sag W / (2 pi R p) at ball.pressure
+    (modulus_for_sag, inflated.ground_stiffness)."""
+    ball = scenario.ball
+    if ball.youngs_modulus > 0.0:
+        return ball.youngs_modulus
+    load = inflated.ball_load(scenario)
+    sag = load / inflated.ground_stiffness(ball.radius, ball.pressure)
+    return modulus_for_sag(load, ball.radius, sag, ball.poissons_ratio)
+
+
+def fem_sags(scenario, stance_feet=inflated.STANDING_FEET):
+    """(ground sag, foot sag) (m) of the FEM ball by Hertz: the centre's
+    drop under W on the ground, and a rigid foot sphere's (radius r_f,
+    effective radius R r_f / (R + r_f)) under the robot's weight shared
+    by `stance_feet` feet."""
+    ball = scenario.ball
+    E, nu, R, r = (fem_youngs_modulus(scenario), ball.poissons_ratio,
+                   ball.radius, robot.FOOT_RADIUS)
+    ground = hertz_sag(inflated.ball_load(scenario), R, E, nu)
+    foot = hertz_sag(
+        robot.TOTAL_MASS * GRAVITY / stance_feet, R * r / (R + r),
+        E, nu)
+    return ground, foot
+
+
+def add_fem_ball(plant, scenario):
+    """The FEM ball of `scenario` (add_deformable_ball),
+    resting undeformed on the ground: centre at z = R."""
+    ball = scenario.ball
+    return add_deformable_ball(
+        plant, ball.radius, ball.mass, fem_youngs_modulus(scenario),
+        ball.poissons_ratio, fem_resolution_hint(ball), ball.friction,
+        [*ball.initial_position, ball.radius])

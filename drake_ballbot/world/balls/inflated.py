@@ -26,7 +26,12 @@ their pair with the ball's.
 import dataclasses as dc
 import math
 
+from drake_ballbot.core import robot
 from drake_ballbot.core.physics import GRAVITY
+from drake_ballbot.world.ground import (
+    GROUND_DISSIPATION,
+    GROUND_STIFFNESS,
+)
 
 # The pairs are damped for the robot standing: its weight on four feet.
 STANDING_FEET = 4
@@ -146,3 +151,19 @@ def inflated_contact(ball, *, robot_mass, stance_feet, foot_radius,
         ground_dissipation=d_g, foot_dissipation=d_f, ball_stiffness=k_ball,
         ball_dissipation=d_ball, feet_stiffness=k_feet,
         feet_dissipation=d_feet)
+
+
+def ball_load(scenario):
+    """W = (robot + ball) g (N): what the ball's ground contact carries."""
+    return (robot.TOTAL_MASS + scenario.ball.mass) * GRAVITY
+
+
+def contact(scenario, stance_feet=STANDING_FEET):
+    """The InflatedContact of the scenario's inflated ball under the
+    Mini Cheetah, its feet's sag on `stance_feet` feet, on the ground's
+    point contact (ground.py)."""
+    return inflated_contact(
+        scenario.ball, robot_mass=robot.TOTAL_MASS, stance_feet=stance_feet,
+        foot_radius=robot.FOOT_RADIUS,
+        ground_stiffness_own=GROUND_STIFFNESS,
+        ground_dissipation_own=GROUND_DISSIPATION)

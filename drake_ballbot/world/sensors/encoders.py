@@ -15,9 +15,8 @@ from drake_ballbot.core.layouts import (
     X_JOINTS,
     X_JOINT_RATES,
 )
+from drake_ballbot.core.robot import GEAR_RATIOS
 from drake_ballbot.world.sensors.noise import IndexedNoise, sample_index
-
-GEAR_RATIOS = np.tile([6.0, 6.0, 9.33], 4)
 
 
 def joint_resolution(encoder_bits):
