@@ -160,7 +160,7 @@ def test_reference_tick_is_the_formulas(model, ablate, lean, ki):
         # An integral within its bound, or (ki 4) beyond it.
         integral = rng.normal(scale=0.05, size=2)
         got = kernels.reference_tick(t, step, xy, integral, x, ball,
-                                     *system.path.arrays(), system._settings)
+                                     system.path.arrays(), system._settings)
         np.testing.assert_allclose(
             got, _expected(system, model, t, step, xy, x, ball, integral),
             rtol=1e-10, atol=1e-10)
@@ -191,12 +191,12 @@ def test_a_ball_that_gives_holds_the_support_at_its_rest_height():
         t = float(rng.uniform(0.0, 12.0))
         xy = x[4:6]
         got = kernels.reference_tick(t, 0.002, xy, np.zeros(2), x, ball,
-                                     *system.path.arrays(), system._settings)
+                                     system.path.arrays(), system._settings)
         at_rest = ball.copy()
         at_rest[6] = 0.77
         expected = kernels.reference_tick(t, 0.002, xy, np.zeros(2), x,
                                           at_rest,
-                                          *plain.path.arrays(),
+                                          plain.path.arrays(),
                                           plain._settings)
         assert ball[6] != 0.77
         np.testing.assert_array_equal(got, expected)

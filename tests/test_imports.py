@@ -213,12 +213,15 @@ def _vector_name(node):
 
 
 def _numeric_parts(index):
-    """The int literals an index is made of: the bounds of a slice, the
-    terms of `4 + i`, the last element of a tuple (log[:, 4:7]); none for
-    an offset from a named part (BALL_POSITION.start + i)."""
+    """The int literals an index is made of: an index itself (ball[4]),
+    the bounds of a slice, the terms of `4 + i`, the last element of a
+    tuple (log[:, 4:7]); none for an offset from a named part
+    (BALL_POSITION.start + i)."""
     if isinstance(index, ast.Tuple):
         index = index.elts[-1]
-    if isinstance(index, ast.Slice):
+    if isinstance(index, ast.Constant):
+        parts = [index]
+    elif isinstance(index, ast.Slice):
         parts = [index.lower, index.upper]
     elif isinstance(index, ast.BinOp):
         parts = [index]
@@ -305,9 +308,9 @@ def test_the_checks_see_what_they_refuse(tmp_path):
         "    a = x_robot[4:7]\n    b = x_robot[NQ + 3:NQ + 6]\n"
         "    c = log['ball_state'][:, 10:13]\n    d = ball[4 + i]\n"
         "    e = x_robot[X_POSITION]\n    g = other[4:7]\n"
-        "    h = ball[BALL_POSITION.start + i]\n")
+        "    h = ball[BALL_POSITION.start + i]\n    k = x_ball[10]\n")
     modules = {"m": tmp_path / "m.py"}
     assert [line for _, line, _ in numeric_state_indices(modules)] == [
-        4, 5, 6, 7]
+        4, 5, 6, 7, 11]
     assert shared_fact_definitions(modules) == {"NV": ["m"],
                                                 "GRAVITY": ["m"]}

@@ -164,20 +164,21 @@ def test_qp_cost_is_the_sum_of_squares_along_the_rollout():
             q["torque_weight"] = 0.0
         index = _stance_index(q["contact"])
         r_b = q["p_WF"] - q["p_WG"][:, None]
+        settings = kernels.make_settings(
+            dt=q["dt"], mass=q["mass"], inertia=q["inertia"],
+            force_weight=q["force_weight"], mu=0.6)
+        force_reference = (q["total"], q["force_reference_weight"])
+        ball_torque = (r_b, q["tau_ref"], q["torque_weight"])
         H, g = kernels.qp_cost(
             q["x0"], q["x_ref"], q["lever_arms"], q["contact"], index,
-            q["weights"], q["dt"], q["mass"], q["inertia"],
-            q["force_weight"], q["force_reference_weight"], q["total"], r_b,
-            q["tau_ref"], q["torque_weight"])
+            q["weights"], settings, force_reference, ball_torque)
         n = index.size
         np.testing.assert_array_equal(H, H.T)
         # qp_data is the same cost with the pyramids of these normals.
         normals = rng.normal(size=q["lever_arms"].shape)
         fused = kernels.qp_data(
             q["x0"], q["x_ref"], q["lever_arms"], normals, q["contact"],
-            index, q["weights"], q["dt"], q["mass"], q["inertia"],
-            q["force_weight"], q["force_reference_weight"], q["total"], r_b,
-            q["tau_ref"], q["torque_weight"], 0.6)
+            index, q["weights"], settings, force_reference, ball_torque)
         for got, expected in zip(fused, (H, g) + kernels.pyramid_columns(
                 normals, index, 0.6)):
             np.testing.assert_array_equal(got, expected)

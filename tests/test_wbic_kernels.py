@@ -335,10 +335,13 @@ def test_tick_tasks_match_the_written_out_stack(model, contact, with_ball,
         x, reference, swing, contact)
     (J, b, levels, J_c, a_c, P, K, with_mass, with_split, f_mpc,
      normals) = wt.tick_tasks(
-        x, contact, forces, reference, swing,
-        np.zeros(13) if ball is None else ball, gains, params,
-        ball is not None, np.array(parts), p_WF, v_WF, J_feet, Jdv_feet,
-        e_R)
+        x, (contact, forces, reference, swing,
+            np.zeros(13) if ball is None else ball), gains,
+        wt.make_settings(on_ball=ball is not None, ball_radius=params[0],
+                         ball_mass=params[1], ball_inertia=params[2], mu=0.0,
+                         f_max=0.0, floating_base_weight=0.0,
+                         reaction_force_weight=0.0),
+        np.array(parts), (p_WF, v_WF, J_feet, Jdv_feet, e_R))
     expected, J_c_ref, a_c_ref, coupling, p_WF = _tasks_written_out(
         model, x, contact, forces, reference, swing, ball, gains, params,
         parts)

@@ -17,6 +17,7 @@ from drake_ballbot.control.wbic import (
     wbic_qp_kernels as wq,
 )
 from drake_ballbot.control.wbic.wbic import Wbic
+from drake_ballbot.control.wbic import wbic_task_kernels
 from drake_ballbot.control.wbic.wbic_task_kernels import BALL_PARTS
 from drake_ballbot.scenario import WbicConfig, scenario_from_data
 from drake_ballbot.world import stance
@@ -26,6 +27,13 @@ ALL_WBIC_PARTS = dict.fromkeys(BALL_PARTS, True)
 
 NV = 18
 
+
+
+def _settings(mu, f_max, w_fb, w_rf):
+    """The relaxation's numbers as the kernels take them."""
+    return wbic_task_kernels.make_settings(on_ball=False, mu=mu, f_max=f_max,
+                                           floating_base_weight=w_fb,
+                                           reaction_force_weight=w_rf)
 
 def _spd(rng, n):
     X = rng.normal(size=(n, n))
@@ -171,9 +179,9 @@ def test_force_qp_is_the_relaxation_it_describes(n, coupled, projected):
     A, nle, qdd, J_c, a_c, P, K, f_mpc, normals = _qp_inputs(
         rng, n, coupled, projected)
     mu, f_max, w_fb, w_rf = 0.5, 200.0, 1.5, 0.7
-    H, g, E, e, C, c, f0, F = wq.force_qp(A, nle, qdd, J_c, a_c, P, K,
-                                          coupled, f_mpc, normals, mu,
-                                          f_max, w_fb, w_rf)
+    H, g, E, e, C, c, f0, F = wq.force_qp(
+        A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals,
+        _settings(mu, f_max, w_fb, w_rf))
     # The forces as a function of z: P (f_mpc + d_f), and with the split
     # less K a_F(qdd + [d_fb; 0]).
     def forces(z):
@@ -216,9 +224,9 @@ def test_force_qp_is_the_relaxation_it_describes(n, coupled, projected):
 def test_equality_optimum_meets_the_kkt_conditions():
     rng = np.random.default_rng(34)
     A, nle, qdd, J_c, a_c, P, K, f_mpc, normals = _qp_inputs(rng, 2, False)
-    H, g, E, e, C, c, f0, F = wq.force_qp(A, nle, qdd, J_c, a_c, P, K,
-                                          False, f_mpc, normals, 0.5, 200.0,
-                                          1.0, 1.0)
+    H, g, E, e, C, c, f0, F = wq.force_qp(
+        A, nle, qdd, J_c, a_c, P, K, False, f_mpc, normals,
+        _settings(0.5, 200.0, 1.0, 1.0))
     z, regular = wq.equality_optimum(H, g, E, e)
     assert regular
     np.testing.assert_allclose(E @ z, e, atol=1e-9)
@@ -248,8 +256,8 @@ def test_relaxed_command_and_flight():
     none = np.zeros((0, NV))
     tau, forces, violated, z = wq.relaxation(
         A, nle, np.zeros(4), qdd, none, np.zeros(0), np.zeros((0, 0)),
-        np.zeros((0, 0)), False, np.zeros(0), np.zeros((0, 3)), 0.5, 200.0,
-        1.0, 1.0, np.full(12, 1e3))
+        np.zeros((0, 0)), False, np.zeros(0), np.zeros((0, 3)),
+        _settings(0.5, 200.0, 1.0, 1.0), np.full(12, 1e3))
     assert not violated and not forces.any()
     qdd_cmd = qdd + np.concatenate([z, np.zeros(12)])
     np.testing.assert_allclose(A[:6] @ qdd_cmd + nle[:6], 0.0, atol=1e-9)

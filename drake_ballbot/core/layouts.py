@@ -58,6 +58,17 @@ BALL_RATES = slice(7, 13)    # [w_WC, v_WC]
 BALL_POSITION_XY = slice(4, 6)
 BALL_VELOCITY_XY = slice(10, 12)
 
+# Single entries: the trunk's and the ball's horizontal position and
+# velocity, in x and in the ball state.
+TRUNK_X = X_POSITION.start
+TRUNK_Y = TRUNK_X + 1
+TRUNK_VX = X_LINEAR.start
+TRUNK_VY = TRUNK_VX + 1
+BALL_X = BALL_POSITION.start
+BALL_Y = BALL_X + 1
+BALL_VX = BALL_VELOCITY.start
+BALL_VY = BALL_VX + 1
+
 # The IMU's sample.
 IMU_SIZE = 6
 IMU_GYRO = slice(0, 3)

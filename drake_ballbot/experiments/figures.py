@@ -17,7 +17,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_ballbot.control.signals import BallPath, BodyReference  # noqa
-from drake_ballbot.core.layouts import X_QUATERNION
+from drake_ballbot.core.layouts import (
+    BALL_VX,
+    BALL_VY,
+    X_QUATERNION,
+)
 from drake_ballbot.core.robot import LEGS
 from drake_ballbot.core.rotations import quaternion_to_rotation
 from drake_ballbot.run.metrics import ball_torque, trunk_kinematics  # noqa
@@ -91,8 +95,8 @@ def speed_ramp(runs, path):
         fields = list(BallPath._fields)
         command = np.hypot(path_ref[:, fields.index("vx")],
                            path_ref[:, fields.index("vy")])
-        speed = np.hypot(run.log["ball_state"][:, 10],
-                         run.log["ball_state"][:, 11])
+        speed = np.hypot(run.log["ball_state"][:, BALL_VX],
+                         run.log["ball_state"][:, BALL_VY])
         ax.plot(run.t, command, **REF)
         ax.plot(run.t, speed, **{**ACT, "label": "ball speed"})
         _mark_fall(ax, run)

@@ -21,6 +21,8 @@ from drake_ballbot.core.layouts import (
     BALL_POSITION,
     BALL_SPIN,
     BALL_VELOCITY,
+    TRUNK_VX,
+    TRUNK_VY,
     X_POSITION,
 )
 from drake_ballbot.core.physics import GRAVITY
@@ -116,7 +118,7 @@ def heuristic_footholds(x_robot, reference, x_ball, contact, phase,
     R_WB = trunk_rotation(x_robot)
     yaw = math.atan2(R_WB[1, 0], R_WB[0, 0])
     p_WB = x_robot[X_POSITION]
-    vx, vy = x_robot[22], x_robot[23]          # v_WB (xy)
+    vx, vy = x_robot[TRUNK_VX], x_robot[TRUNK_VY]  # v_WB (xy)
     vx_ref, vy_ref, wz_ref = reference[6], reference[7], reference[11]
     support = _FOOT_RADIUS
     if on_ball:

@@ -11,6 +11,7 @@ u(N-1)] (12 N) and its prediction X = [x(1); ...; x(N)] (12 N).
 import math
 
 import numpy as np
+from numba import types
 
 from drake_ballbot.core import jit
 from drake_ballbot.core.physics import GRAVITY
@@ -18,6 +19,27 @@ from drake_ballbot.core.physics import GRAVITY
 NX = 12
 NU = 12
 ROWS_PER_FOOT = 5
+
+# The QP's fixed numbers (MpcProblem builds them once), by name: the step,
+# the single rigid body's mass and diagonal inertia (body frame), the force
+# weight alpha and the friction coefficient.
+SETTINGS = ("dt", "mass", "inertia_x", "inertia_y", "inertia_z",
+            "force_weight", "mu")
+(DT, MASS, INERTIA_X, INERTIA_Y, INERTIA_Z, FORCE_WEIGHT,
+ MU) = range(len(SETTINGS))
+INERTIA = slice(INERTIA_X, INERTIA_Z + 1)
+# A tick's force reference: (the total force shared among the stance feet
+# (3), the extra weight on its horizontal part); and the ball-torque term:
+# (r_b (N, 4, 3) the loaded feet about the ball's ground point, tau_ref
+# (3), its weight w_tau).
+FORCE_REFERENCE = types.Tuple((jit.F8_1D, jit.F8))
+BALL_TORQUE = types.Tuple((jit.F8_3D, jit.F8_1D, jit.F8))
+
+
+def make_settings(*, dt, mass, inertia, force_weight, mu):
+    """The SETTINGS vector."""
+    return np.array([dt, mass, *np.asarray(inertia, float), force_weight,
+                     mu], dtype=float)
 
 
 @jit.kernel(jit.F8)
@@ -192,11 +214,9 @@ def pyramid_columns(normals, index, mu):
 
 
 @jit.kernel(jit.F8_1D, jit.F8_2D, jit.F8_3D, jit.F8_2D, jit.I8_1D,
-            jit.F8_1D, jit.F8, jit.F8, jit.F8_1D, jit.F8, jit.F8, jit.F8_1D,
-            jit.F8_3D, jit.F8_1D, jit.F8)
-def qp_cost(x0, x_ref, lever_arms, contact, index, state_weights, dt, mass,
-            inertia, force_weight, force_reference_weight, total_force, r_b,
-            tau_ref, torque_weight):
+            jit.F8_1D, jit.F8_1D, FORCE_REFERENCE, BALL_TORQUE)
+def qp_cost(x0, x_ref, lever_arms, contact, index, state_weights, settings,
+            force_reference, ball_torque):
     """The condensed QP's cost 1/2 U_a^T H U_a + g^T U_a over the plan
     entries `index` (n, those of the stance feet, foot by foot: 12 k + 3 i
     + j): up to a constant and one positive scale,
@@ -204,10 +224,12 @@ def qp_cost(x0, x_ref, lever_arms, contact, index, state_weights, dt, mass,
         sum_k |x(k+1) - x_ref(k+1)|_S^2 + sum_c R_c (U_c - u_ref,c)^2
           + w_tau sum_k |tau_b,xy(k) - tau_ref,xy|^2,
 
-    S = diag(state_weights) at every step, R_c = force_weight (+
-    force_reference_weight on x, y), u_ref the total force shared among the
-    stance feet, tau_b(k) = sum_i r_b,i(k) x (-u_i(k)) the torque on the
-    ball about its ground point.  H and g are scaled so that H's mean
+    S = diag(state_weights) at every step, R_c = force_weight (settings,
+    SETTINGS) (+ force_reference_weight on x, y), u_ref the total force
+    shared among the stance feet (force_reference = (total_force,
+    force_reference_weight)); with ball_torque = (r_b, tau_ref, w_tau),
+    tau_b(k) = sum_i r_b,i(k) x (-u_i(k)) the torque on the ball about its
+    ground point.  H and g are scaled so that H's mean
     diagonal is 1 (OSQP's absolute tolerances then mean the same at any
     weight).
 
@@ -221,6 +243,10 @@ def qp_cost(x0, x_ref, lever_arms, contact, index, state_weights, dt, mass,
     the steps of products of these 3-vectors, never the 12N x 12N Bqp.
 
     Returns (H (n, n), g (n))."""
+    dt, mass = settings[DT], settings[MASS]
+    inertia, force_weight = settings[INERTIA], settings[FORCE_WEIGHT]
+    total_force, force_reference_weight = force_reference
+    r_b, tau_ref, torque_weight = ball_torque
     N = lever_arms.shape[0]
     n = index.shape[0]
     Rz = yaw_rotation(x0[2])
@@ -348,15 +374,12 @@ def qp_cost(x0, x_ref, lever_arms, contact, index, state_weights, dt, mass,
 
 
 @jit.kernel(jit.F8_1D, jit.F8_2D, jit.F8_3D, jit.F8_3D, jit.F8_2D,
-            jit.I8_1D, jit.F8_1D, jit.F8, jit.F8, jit.F8_1D, jit.F8, jit.F8,
-            jit.F8_1D, jit.F8_3D, jit.F8_1D, jit.F8, jit.F8)
+            jit.I8_1D, jit.F8_1D, jit.F8_1D, FORCE_REFERENCE, BALL_TORQUE)
 def qp_data(x0, x_ref, lever_arms, normals, contact, index, state_weights,
-            dt, mass, inertia, force_weight, force_reference_weight,
-            total_force, r_b, tau_ref, torque_weight, mu):
-    """qp_cost and pyramid_columns in one call: (H, g, the pyramids' data,
-    row indices, column starts)."""
-    H, g = qp_cost(x0, x_ref, lever_arms, contact, index, state_weights, dt,
-                   mass, inertia, force_weight, force_reference_weight,
-                   total_force, r_b, tau_ref, torque_weight)
-    data, rows, starts = pyramid_columns(normals, index, mu)
+            settings, force_reference, ball_torque):
+    """qp_cost and pyramid_columns (settings' mu) in one call: (H, g, the
+    pyramids' data, row indices, column starts)."""
+    H, g = qp_cost(x0, x_ref, lever_arms, contact, index, state_weights,
+                   settings, force_reference, ball_torque)
+    data, rows, starts = pyramid_columns(normals, index, settings[MU])
     return H, g, data, rows, starts

@@ -214,6 +214,10 @@ class MpcProblem:
                             ("adaptive_rho_interval", 25)):
             self.options.SetOption(OsqpSolver.id(), name, value)
         self.timing = SolveTiming()
+        self._settings = kernels.make_settings(
+            dt=self.model.dt, mass=self.model.mass,
+            inertia=self.model.inertia, force_weight=config.force_weight,
+            mu=float(config.mu))
         self._no_torque = (np.zeros((self.N, 4, 3)), np.zeros(3), 0.0)
         self._last_solution = None
 
@@ -270,10 +274,9 @@ class MpcProblem:
         r_b, tau_ref, w_tau = ball_torque
         H, g, *pyramids = kernels.qp_data(
             x0, floats(x_ref), lever_arms, floats(normals), contact, idx,
-            self._state_weights, self.model.dt, self.model.mass,
-            self.model.inertia, cfg.force_weight,
-            float(force_reference_weight), total, floats(r_b),
-            floats(tau_ref), float(w_tau), qp.mu)
+            self._state_weights, self._settings,
+            (total, float(force_reference_weight)),
+            (floats(r_b), floats(tau_ref), float(w_tau)))
         # H is symmetric: its transpose is the column-major matrix the
         # binding takes without a copy.
         qp.cost.evaluator().UpdateCoefficients(H.T, g, 0.0, True)

@@ -279,6 +279,6 @@ class BallReference(LeafSystem):
         out = kernels.reference_tick(
             t, step, np.array(xy, dtype=float),
             np.array(integral, dtype=float), self._robot.Eval(context),
-            self._ball.Eval(context), *self.path.arrays(), self._settings)
+            self._ball.Eval(context), self.path.arrays(), self._settings)
         for index, (start, end) in self._outputs:
             discrete_state.set_value(index, out[start:end])

@@ -11,9 +11,19 @@ import math
 import numpy as np
 
 from drake_ballbot.control.feet.feet_kernels import trunk_rotation
-from drake_ballbot.control.reference.paths_kernels import path_point
+from drake_ballbot.control.reference.paths_kernels import PATH, path_point
 from drake_ballbot.core import jit, robot
-from drake_ballbot.core.layouts import BALL_POSITION
+from drake_ballbot.core.layouts import (
+    BALL_POSITION,
+    BALL_VX,
+    BALL_VY,
+    BALL_X,
+    BALL_Y,
+    TRUNK_VX,
+    TRUNK_VY,
+    TRUNK_X,
+    TRUNK_Y,
+)
 
 POSITION_LEASH = 0.1  # m
 MAX_CORRECTION = 0.3  # m/s, bound on the path feedback velocity
@@ -104,25 +114,21 @@ def path_integral(integral, dt, e_x, e_y, c, s, ki):
 
 
 @jit.kernel(jit.F8, jit.F8, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
-            jit.I8, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_3D,
-            jit.F8_1D)
-def reference_tick(t, step, xy, integral, x_robot, x_ball, kind,
-                   path_parameters, table_s, table_a, knot_times, knots,
-                   settings):
+            PATH, jit.F8_1D)
+def reference_tick(t, step, xy, integral, x_robot, x_ball, path, settings):
     """The reference at the tick t (OUTPUTS), the desired trunk xy moved
     `step` seconds along the commanded velocity from `xy`, and the path
     error's integral (along and across the path's heading, m s) carried
     `step` seconds on from `integral`.
 
-    x_robot (37), x_ball (13): the plant states; the path: its kind and
-    arrays (paths.Path.arrays); settings: SETTINGS."""
+    x_robot (37), x_ball (13): the plant states; path: paths_kernels.PATH
+    (paths.Path.arrays); settings: SETTINGS."""
     S = settings
     out = np.zeros(OUTPUT_SIZE)
     # The ball: centre p_WC, its velocity (xy).
-    px_b, py_b = x_ball[4], x_ball[5]
-    vx_b, vy_b = x_ball[10], x_ball[11]
-    point = path_point(kind, path_parameters, table_s, table_a, knot_times,
-                       knots, t)
+    px_b, py_b = x_ball[BALL_X], x_ball[BALL_Y]
+    vx_b, vy_b = x_ball[BALL_VX], x_ball[BALL_VY]
+    point = path_point(path, t)
     e_px, e_py = point[0] - px_b, point[1] - py_b
     e_vx, e_vy = point[2] - vx_b, point[3] - vy_b
     # The feedback fades in from start_time over ramp_time.
@@ -134,20 +140,20 @@ def reference_tick(t, step, xy, integral, x_robot, x_ball, kind,
     # (one-sided at t = 0), bounded.
     h = FINITE_DIFFERENCE_STEP
     t_before = max(t - h, 0.0)
-    after = path_point(kind, path_parameters, table_s, table_a, knot_times,
-                       knots, t + h)
-    before = path_point(kind, path_parameters, table_s, table_a, knot_times,
-                        knots, t_before)
+    after = path_point(path, t + h)
+    before = path_point(path, t_before)
     ax, ay = bounded((after[2] - before[2]) / (t + h - t_before),
                      (after[3] - before[3]) / (t + h - t_before),
                      MAX_ACCELERATION)
     # d - lean: the centre of mass's offset from the ball beyond the lean
     # it needs (p_Cm = p_WB + R_WB p_BCm, xy).
     R_WB = trunk_rotation(x_robot)
-    cm_x = x_robot[4] + (R_WB[0, 0] * S[P_BCM_X] + R_WB[0, 1] * S[P_BCM_Y]
-                         + R_WB[0, 2] * S[P_BCM_Z])
-    cm_y = x_robot[5] + (R_WB[1, 0] * S[P_BCM_X] + R_WB[1, 1] * S[P_BCM_Y]
-                         + R_WB[1, 2] * S[P_BCM_Z])
+    cm_x = x_robot[TRUNK_X] + (R_WB[0, 0] * S[P_BCM_X]
+                               + R_WB[0, 1] * S[P_BCM_Y]
+                               + R_WB[0, 2] * S[P_BCM_Z])
+    cm_y = x_robot[TRUNK_Y] + (R_WB[1, 0] * S[P_BCM_X]
+                               + R_WB[1, 1] * S[P_BCM_Y]
+                               + R_WB[1, 2] * S[P_BCM_Z])
     # The lean for the path's acceleration, for the velocity command and
     # (with the acceleration feed-forward) for the torque.
     lean_x = S[LEAN_PER_ACCELERATION] * ax
@@ -167,7 +173,7 @@ def reference_tick(t, step, xy, integral, x_robot, x_ball, kind,
         ease * (S[KP_PATH] * e_py + S[KD_PATH] * e_vy)
         + S[KI_PATH] * (s * ix + c * iy),
         MAX_CORRECTION)
-    damped_x, damped_y = x_robot[22], x_robot[23]     # v_WB (xy)
+    damped_x, damped_y = x_robot[TRUNK_VX], x_robot[TRUNK_VY]     # v_WB (xy)
     if S[RELATIVE_DAMPING] > 0:
         damped_x, damped_y = damped_x - vx_b, damped_y - vy_b
     vx = (point[2] + cx) - S[KP_VELOCITY] * lean_error_x - S[
@@ -193,10 +199,10 @@ def reference_tick(t, step, xy, integral, x_robot, x_ball, kind,
     out[16] = S[ROBOT_MASS] * a_ff_x - S[RHO] / S[COM_HEIGHT] * a_pd_x
     out[17] = S[ROBOT_MASS] * a_ff_y - S[RHO] / S[COM_HEIGHT] * a_pd_y
     # The desired trunk xy, on its leash.
-    x = min(max(xy[0] + step * vx, x_robot[4] - POSITION_LEASH),
-            x_robot[4] + POSITION_LEASH)
-    y = min(max(xy[1] + step * vy, x_robot[5] - POSITION_LEASH),
-            x_robot[5] + POSITION_LEASH)
+    x = min(max(xy[0] + step * vx, x_robot[TRUNK_X] - POSITION_LEASH),
+            x_robot[TRUNK_X] + POSITION_LEASH)
+    y = min(max(xy[1] + step * vy, x_robot[TRUNK_Y] - POSITION_LEASH),
+            x_robot[TRUNK_Y] + POSITION_LEASH)
     out[22], out[23] = x, y
     # reference.lean trunk: the trunk's z axis along (lean, h), from the
     # feet to the centre of mass; the feet under the hips along it,

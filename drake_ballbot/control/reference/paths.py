@@ -94,15 +94,15 @@ class Path:
                 self.table_s, self.table_a = table
 
     def arrays(self):
-        """The kernel's arguments after the time: (kind, parameters,
-        table_s, table_a, knot_times, knots)."""
+        """The path as the kernels take it (paths_kernels.PATH): (kind,
+        parameters, table_s, table_a, knot_times, knots)."""
         return (self.code, self.parameters, self.table_s, self.table_a,
                 self.knot_times, self.knots)
 
     def __call__(self, t):
         t = float(t)
         self.cover(t)
-        point = paths_kernels.path_point(*self.arrays(), t)
+        point = paths_kernels.path_point(self.arrays(), t)
         return PathPoint(point[0:2].copy(), point[2:4].copy(),
                          float(point[4]), float(point[5]))
 

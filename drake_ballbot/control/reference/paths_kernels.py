@@ -12,6 +12,7 @@ segment i).  Kinds without a table get one-element dummies.
 import math
 
 import numpy as np
+from numba import types
 
 from drake_ballbot.core import jit
 
@@ -68,11 +69,17 @@ def spline_point(t, knot_times, knots):
     return x, y, vx, vy
 
 
-@jit.kernel(jit.I8, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_3D,
-            jit.F8)
-def path_point(kind, parameters, table_s, table_a, knot_times, knots, t):
+# A path as the kernels take it (paths.Path.arrays): its kind, parameters,
+# arc-length tables and waypoint knots.
+PATH = types.Tuple((jit.I8, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
+                    jit.F8_3D))
+
+
+@jit.kernel(PATH, jit.F8)
+def path_point(path, t):
     """The path's point at t (POINT_SIZE): ball centre xy, its velocity,
     the robot's yaw and yaw rate."""
+    kind, parameters, table_s, table_a, knot_times, knots = path
     P = parameters
     x0, y0, yaw0 = P[X0], P[Y0], P[YAW0]
     ux, uy, nx, ny = P[UX], P[UY], P[NX], P[NY]

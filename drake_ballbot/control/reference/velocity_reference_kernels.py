@@ -8,8 +8,9 @@ import math
 
 import numpy as np
 
-from drake_ballbot.core import jit
 from drake_ballbot.control.feet.feet_kernels import trunk_rotation
+from drake_ballbot.core import jit
+from drake_ballbot.core.layouts import TRUNK_X, TRUNK_Y
 
 POSITION_LEASH = 0.1  # m, as MIT's ConvexMPCLocomotion
 
@@ -52,11 +53,11 @@ def velocity_reference_tick(t, step, pose, from_state, x_robot, command,
     vx_W, vy_W = c * vx - s * vy, s * vx + c * vy
     x, y, yaw = pose[0], pose[1], pose[2]
     if from_state:
-        x, y, yaw = x_robot[4], x_robot[5], yaw_measured
-    x = min(max(x + step * vx_W, x_robot[4] - POSITION_LEASH),
-            x_robot[4] + POSITION_LEASH)
-    y = min(max(y + step * vy_W, x_robot[5] - POSITION_LEASH),
-            x_robot[5] + POSITION_LEASH)
+        x, y, yaw = x_robot[TRUNK_X], x_robot[TRUNK_Y], yaw_measured
+    x = min(max(x + step * vx_W, x_robot[TRUNK_X] - POSITION_LEASH),
+            x_robot[TRUNK_X] + POSITION_LEASH)
+    y = min(max(y + step * vy_W, x_robot[TRUNK_Y] - POSITION_LEASH),
+            x_robot[TRUNK_Y] + POSITION_LEASH)
     yaw = yaw + step * yaw_rate
     out[0], out[1], out[2] = x, y, yaw
     out[_X], out[_Y], out[_Z], out[_YAW] = x, y, height, yaw

@@ -197,9 +197,18 @@ class Wbic(LeafSystem):
             for gain in (config.kp_orientation, config.kd_orientation,
                          config.kp_position, config.kd_position,
                          config.kp_foot, config.kd_foot)])
-        self._ball_parameters = (
-            np.array([ball.radius, ball.mass, ball.inertia], float)
-            if ball is not None else np.zeros(3))
+        # ... and its numbers (wbic_task_kernels.SETTINGS): the ball's
+        # radius, mass and inertia, the relaxation's friction, bound and
+        # weights, the stance damping.
+        self._settings = wbic_task_kernels.make_settings(
+            on_ball=ball is not None,
+            **({} if ball is None else dict(
+                ball_radius=ball.radius, ball_mass=ball.mass,
+                ball_inertia=ball.inertia)),
+            mu=mu, f_max=config.f_max,
+            floating_base_weight=config.floating_base_weight,
+            reaction_force_weight=config.reaction_force_weight,
+            stance_kd=self._stance_kd)
         self._no_ball = np.zeros(BALL_STATE_SIZE)
 
     @counted
@@ -236,24 +245,21 @@ class Wbic(LeafSystem):
         the QP had an active bound) of one tick: one kernel call, and the
         rare cases stage by stage."""
         A, nle = self.model.dynamics(x)
-        cfg = self.config
-        relaxation = (self.mu, cfg.f_max, cfg.floating_base_weight,
-                      cfg.reaction_force_weight)
+        settings = self._settings
+        inputs = (contact, forces, reference, swing, ball)
         command, wbic_forces, status, qdd = wbic_kernels.wbic_tick(
-            x, A, nle, contact, forces, reference, swing, ball, self._gains,
-            self._ball_parameters, self.ball is not None, self._ball_parts,
-            *relaxation, EFFORT_LIMITS, self._stance_kd)
+            x, A, nle, inputs, self._gains, settings, self._ball_parts,
+            EFFORT_LIMITS)
         if status == wbic_kernels.SOLVED:
             return command, wbic_forces, False
         # The tick's task stack again, for the rare cases.
-        p_WF, v_WF, J_feet, Jdv_feet, e_R, _ = (
-            wbic_kinematics_kernels.tick_kinematics(x, reference, swing,
-                                                    contact))
+        *feet, _ = wbic_kinematics_kernels.tick_kinematics(
+            x, reference, swing, contact)
+        J_feet = feet[2]
         (J, b, levels, J_c, a_c, P, K, with_mass, with_split, f_mpc,
          normals) = wbic_task_kernels.tick_tasks(
-            x, contact, forces, reference, swing, ball, self._gains,
-            self._ball_parameters, self.ball is not None, self._ball_parts,
-            p_WF, v_WF, J_feet, Jdv_feet, e_R)
+            x, inputs, self._gains, settings, self._ball_parts,
+            tuple(feet))
         A_task = wbic_priority_kernels.task_mass(A, J_c, K, with_mass)
         nle = wbic_kernels.dynamics_bias(nle, J_c, K, a_c, with_mass,
                                          with_split)
@@ -266,7 +272,7 @@ class Wbic(LeafSystem):
             command[:12], wbic_forces, bound_violated, _ = (
                 wbic_qp_kernels.relaxation(
                     A, nle, contact, qdd, J_c, a_c, P, K, with_split, f_mpc,
-                    normals, *relaxation, EFFORT_LIMITS))
+                    normals, settings, EFFORT_LIMITS))
             if not bound_violated:
                 command[:12] = wbic_kernels.add_stance_damping(
                     x, contact, J_feet, self._stance_kd, command[:12],
@@ -276,7 +282,7 @@ class Wbic(LeafSystem):
         # singular): the full QP.
         H, g, E, e, C, c, f0, F = wbic_qp_kernels.force_qp(
             A, nle, qdd, J_c, a_c, P, K, with_split, f_mpc, normals,
-            *relaxation)
+            settings)
         try:
             z = solve_force_qp(H, g, E, e, C, c)
         except ValueError:

@@ -96,16 +96,13 @@ def add_stance_damping(x, contact, J_feet, kd, tau, limits):
     return out
 
 
-@jit.kernel(jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
-            jit.F8_1D, jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.B1, jit.B1_1D,
-            jit.F8, jit.F8, jit.F8, jit.F8, jit.F8_1D, jit.F8)
-def wbic_tick(x, A, nle, contact, forces, reference, swing, ball, gains,
-              ball_parameters, on_ball, ball_parts, mu, f_max, w_fb, w_rf,
-              limits, stance_kd):
-    """One WBIC tick: x ... ball_parts as tick_tasks takes
-    them, A and nle from the controller's plant, mu ... limits as
-    relaxation takes them, stance_kd MIT's stance-leg Cartesian damping
-    (add_stance_damping; 0: none).
+@jit.kernel(jit.F8_1D, jit.F8_2D, jit.F8_1D, wbic_task_kernels.INPUTS,
+            jit.F8_2D, jit.F8_1D, jit.B1_1D, jit.F8_1D)
+def wbic_tick(x, A, nle, inputs, gains, settings, ball_parts, limits):
+    """One WBIC tick: x, inputs, gains, settings and ball_parts as
+    tick_tasks takes them, A and nle from the controller's plant, settings
+    and limits as relaxation takes them; settings' stance_kd is MIT's
+    stance-leg Cartesian damping (add_stance_damping; 0: none).
 
     Returns the command (36: torques, joint position and velocity
     targets), the forces (12), the status and qdd.  SOLVED: that is
@@ -114,14 +111,14 @@ def wbic_tick(x, A, nle, contact, forces, reference, swing, ball, gains,
     the caller solves the QP in full.  DEGENERATE: a level of the task
     stack is degenerate; only the targets are set, the caller takes
     the level-by-level pass and the rest."""
+    contact, _, reference, swing, _ = inputs
     p_WF, v_WF, J_feet, Jdv_feet, e_R, targets = (
         wbic_kinematics_kernels.tick_kinematics(x, reference, swing,
                                                 contact))
     (J, b, levels, J_c, a_c, P, K, with_mass, with_split, f_mpc,
      normals) = wbic_task_kernels.tick_tasks(
-        x, contact, forces, reference, swing, ball, gains,
-        ball_parameters, on_ball, ball_parts, p_WF, v_WF, J_feet, Jdv_feet,
-        e_R)
+        x, inputs, gains, settings, ball_parts,
+        (p_WF, v_WF, J_feet, Jdv_feet, e_R))
     command = np.zeros(36)
     for i in range(24):
         command[12 + i] = targets[i]
@@ -133,9 +130,10 @@ def wbic_tick(x, A, nle, contact, forces, reference, swing, ball, gains,
     tau, wbic_forces, violated, _ = wbic_qp_kernels.relaxation(
         dynamics_mass(A, A_task, with_mass, with_split),
         dynamics_bias(nle, J_c, K, a_c, with_mass, with_split), contact,
-        qdd, J_c, a_c, P, K, with_split, f_mpc, normals, mu, f_max, w_fb,
-        w_rf, limits)
-    tau = add_stance_damping(x, contact, J_feet, stance_kd, tau, limits)
+        qdd, J_c, a_c, P, K, with_split, f_mpc, normals, settings, limits)
+    tau = add_stance_damping(x, contact, J_feet,
+                             settings[wbic_task_kernels.STANCE_KD], tau,
+                             limits)
     for i in range(12):
         command[i] = tau[i]
     return (command, wbic_forces, BOUND_VIOLATED if violated else SOLVED,

@@ -15,7 +15,14 @@ import math
 
 import numpy as np
 
-from drake_ballbot.control.wbic.wbic_task_kernels import matmul, matvec
+from drake_ballbot.control.wbic.wbic_task_kernels import (
+    F_MAX,
+    MU,
+    W_FB,
+    W_RF,
+    matmul,
+    matvec,
+)
 from drake_ballbot.core import jit
 from drake_ballbot.core.layouts import NV, V_FLOATING
 
@@ -105,10 +112,9 @@ def friction_rows(normals, mu):
 
 
 @jit.kernel(jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.F8_2D, jit.F8_1D,
-            jit.F8_2D, jit.F8_2D, jit.B1, jit.F8_1D, jit.F8_2D, jit.F8,
-            jit.F8, jit.F8, jit.F8)
-def force_qp(A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals, mu,
-             f_max, w_fb, w_rf):
+            jit.F8_2D, jit.F8_2D, jit.B1, jit.F8_1D, jit.F8_2D, jit.F8_1D)
+def force_qp(A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals,
+             settings):
     """The relaxation QP  min 1/2 z'Hz + g'z  s.t.  E z = e,  C z >= c,
     with the stance forces f(z) = f0 + F z (n_c >= 1 stance feet):
 
@@ -121,9 +127,12 @@ def force_qp(A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals, mu,
         the identity;
         E z = e:   A_fb (qdd + [d_fb; 0]) + nle_fb = J_fb^T f(z);
         cost:      w_fb |d_fb|^2 + w_rf |f(z) - f_mpc|^2 (+ 1e-9 |z|^2);
-        C z >= c:  friction_rows of each foot on f(z).
+        C z >= c:  friction_rows of each foot on f(z);
+        mu, f_max, w_fb, w_rf from settings (wbic_task_kernels.SETTINGS).
 
     Returns H, g, E, e, C, c, f0, F."""
+    mu, f_max = settings[MU], settings[F_MAX]
+    w_fb, w_rf = settings[W_FB], settings[W_RF]
     n3 = J_c.shape[0]
     nz = 6 + n3
     J_fb = J_c[:, :6]
@@ -223,9 +232,9 @@ def relaxed_command(A, nle, contact, qdd, J_c, f0, F, z, limits):
 
 @jit.kernel(jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_2D,
             jit.F8_1D, jit.F8_2D, jit.F8_2D, jit.B1, jit.F8_1D, jit.F8_2D,
-            jit.F8, jit.F8, jit.F8, jit.F8, jit.F8_1D)
+            jit.F8_1D, jit.F8_1D)
 def relaxation(A, nle, contact, qdd, J_c, a_c, P, K, coupled, f_mpc,
-               normals, mu, f_max, w_fb, w_rf, limits):
+               normals, settings, limits):
     """The relaxation QP (force_qp) at its equality-only optimum, and the
     torques and forces that optimum gives (relaxed_command).
 
@@ -242,8 +251,7 @@ def relaxation(A, nle, contact, qdd, J_c, a_c, P, K, coupled, f_mpc,
                                       limits)
         return tau, forces, False, z
     H, g, E, e, C, c, f0, F = force_qp(A, nle, qdd, J_c, a_c, P, K,
-                                       coupled, f_mpc, normals, mu, f_max,
-                                       w_fb, w_rf)
+                                       coupled, f_mpc, normals, settings)
     z, regular = equality_optimum(H, g, E, e)
     violated = not regular  # singular: the full QP decides
     slack = matvec(C, z)

@@ -11,6 +11,7 @@ module's own since numba's cache cannot follow calls into other files.
 import math
 
 import numpy as np
+from numba import types
 
 from drake_ballbot.core import jit
 from drake_ballbot.core.layouts import (
@@ -227,25 +228,52 @@ BALL_PARTS = ("equivalent_mass", "rolling_contact", "force_split",
 (EQUIVALENT_MASS, ROLLING_CONTACT, FORCE_SPLIT, BALL_TASK,
  ZERO_TORQUE_PROJECTION, BALL_BIAS) = range(len(BALL_PARTS))
 
+# The WBIC's numbers (Wbic builds them once), by name: whether the contact
+# normals point away from the ball's centre (1.0) or along world z (0.0),
+# the ball's radius, mass and inertia (unused without a ball), the
+# relaxation QP's friction coefficient, force bound and weights
+# (wbic_qp_kernels.force_qp) and MIT's stance-leg damping
+# (wbic_kernels.add_stance_damping; 0: none).
+SETTINGS = ("on_ball", "ball_radius", "ball_mass", "ball_inertia", "mu",
+            "f_max", "floating_base_weight", "reaction_force_weight",
+            "stance_kd")
+(ON_BALL, BALL_RADIUS, BALL_MASS, BALL_INERTIA, MU, F_MAX, W_FB, W_RF,
+ STANCE_KD) = range(len(SETTINGS))
+# The tick's inputs (the Wbic's input ports, in this order): contact (4),
+# forces (12), body_reference (12), swing_reference (36), ball_state (13).
+INPUTS = types.UniTuple(jit.F8_1D, 5)
+# The feet and the orientation error (tick_kinematics): p_WF, v_WF (4 x 3),
+# J_feet (4 x 3 x 18), Jdv_feet (4 x 3), e_R (3).
+FEET = types.Tuple((jit.F8_2D, jit.F8_2D, jit.F8_3D, jit.F8_2D, jit.F8_1D))
 
-@jit.kernel(jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8_1D,
-            jit.F8_1D, jit.F8_2D, jit.F8_1D, jit.B1, jit.B1_1D,
-            jit.F8_2D, jit.F8_2D, jit.F8_3D, jit.F8_2D, jit.F8_1D)
-def tick_tasks(x, contact, forces, reference, swing, ball, gains,
-               ball_parameters, on_ball, ball_parts, p_WF, v_WF, J_feet,
-               Jdv_feet, e_R):
+
+def make_settings(*, on_ball, ball_radius=0.0, ball_mass=0.0, ball_inertia=0.0,
+             mu, f_max, floating_base_weight, reaction_force_weight,
+             stance_kd=0.0):
+    """The SETTINGS vector."""
+    values = dict(on_ball=float(bool(on_ball)), ball_radius=ball_radius,
+                  ball_mass=ball_mass, ball_inertia=ball_inertia, mu=mu,
+                  f_max=f_max, floating_base_weight=floating_base_weight,
+                  reaction_force_weight=reaction_force_weight,
+                  stance_kd=stance_kd)
+    return np.array([float(values[name]) for name in SETTINGS])
+
+
+@jit.kernel(jit.F8_1D, INPUTS, jit.F8_2D, jit.F8_1D, jit.B1_1D, FEET)
+def tick_tasks(x, inputs, gains, settings, ball_parts, feet):
     """Everything of a WBIC tick that the solve needs.
 
     Args:
-        x: robot plant state (37).  contact (4): stance where > 0.5.
-        forces (12): MPC forces on the robot at each foot.
-        reference (12): BodyReference.  swing (36): swing-foot positions,
-            velocities, accelerations (W).
-        ball (13): the ball's plant state (any values without a ball).
+        x: robot plant state (37).
+        inputs (INPUTS): contact (4): stance where > 0.5; forces (12): MPC
+            forces on the robot at each foot; reference (12):
+            BodyReference; swing (36): swing-foot positions, velocities,
+            accelerations (W); ball (13): the ball's plant state (any
+            values without a ball).
         gains (6x3): kp, kd of orientation, position, swing foot.
-        ball_parameters: radius, mass, inertia (unused without a ball).
-        on_ball: the contact normals point away from the ball's centre
-            (world z otherwise).
+        settings (SETTINGS): on_ball (the contact normals point away from
+            the ball's centre, world z otherwise) and the ball's radius,
+            mass and inertia are read here.
         ball_parts (BALL_PARTS): the ball variant's mechanisms, each on
             its own: A~ in place of A (equivalent_mass), the contact task
             of the rolling ball (rolling_contact), the ball's reaction
@@ -254,7 +282,7 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
             forces projected onto zero torque about the ball's ground point
             (zero_torque_projection) and the velocity-product term of the
             ball's reaction (ball_bias).
-        p_WF ... e_R: the feet and the orientation error (tick_kinematics).
+        feet (FEET): the feet and the orientation error (tick_kinematics).
     Returns:
         J (m x 18), b (m), levels (sizes, highest priority first): the
             stacked tasks, J qdd = b at each level (wbic.py's docstring):
@@ -268,6 +296,9 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
         with_mass, with_split: A~ and the force split are used.
         f_mpc (3n): the stance feet's MPC forces; normals (n x 3).
     """
+    contact, forces, reference, swing, ball = inputs
+    p_WF, v_WF, J_feet, Jdv_feet, e_R = feet
+    on_ball = settings[ON_BALL] > 0.5
     n = 0
     for leg in range(4):
         n += contact[leg] > 0.5
@@ -319,8 +350,8 @@ def tick_tasks(x, contact, forces, reference, swing, ball, gains,
             or with_projection):
         J_b, J_b_pinv, N, P_ball, K, bias, A_b = ball_coupling(
             p_c, v_c, ball[BALL_POSITION], ball[BALL_VELOCITY],
-            ball[BALL_SPIN], ball_parameters[0], ball_parameters[1],
-            ball_parameters[2])
+            ball[BALL_SPIN], settings[BALL_RADIUS], settings[BALL_MASS],
+            settings[BALL_INERTIA])
         if with_projection:
             P = P_ball
         # The feet's accelerations relative to the turning ball (the pinned
