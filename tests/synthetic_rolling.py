@@ -12,6 +12,8 @@ from drake_ballbot.control.feet.gait import Gait
 from drake_ballbot.core import robot
 from drake_ballbot.core.rotations import skew
 
+from oracles.robot import leg_jacobian
+
 RADIUS = 1.0
 SPEED = 0.3          # ball centre, along world x (m/s)
 STANCE_HEIGHT = 0.28
@@ -79,7 +81,7 @@ class RollingTrot:
         v_WB = v_WC
         q_leg = robot.leg_inverse_kinematics(p_WF - self.p_WB(t)
                                              - robot.p_BA[i], i)
-        M = _shank_map(q_leg) @ np.linalg.inv(robot.leg_jacobian(q_leg, i))
+        M = _shank_map(q_leg) @ np.linalg.inv(leg_jacobian(q_leg, i))
         rn = robot.FOOT_RADIUS * n
         # v = v_C + w_b x (R n) - w_b x rn + (M (v - v_B)) x rn
         rhs = (v_WC + np.cross(self.w_WC, self.radius * n)
@@ -138,7 +140,7 @@ class RollingTrot:
         v_WB = np.array([self.speed, 0.0, 0.0])
         q_joints = robot.stance_joint_angles(p_WF - p_WB)
         v_joints = np.concatenate([
-            np.linalg.solve(robot.leg_jacobian(q_joints[3 * i:3 * i + 3], i),
+            np.linalg.solve(leg_jacobian(q_joints[3 * i:3 * i + 3], i),
                             v_WF[i] - v_WB) for i in range(4)])
         x = np.zeros(37)
         x[0] = 1.0

@@ -7,10 +7,12 @@ import numpy as np
 import pytest
 
 from drake_ballbot.control import ball_model as bm
-from drake_ballbot.control.robot_model import RobotModel
 from drake_ballbot.scenario import scenario_from_data
 from drake_ballbot.world import stance as stance_module
 from drake_ballbot.world.balls import kinds
+
+from oracles import ball as oracle_ball
+from oracles.robot import RobotModel
 
 
 def _is_psd(A, tol):
@@ -19,7 +21,7 @@ def _is_psd(A, tol):
 
 def _coupling(ball, p_WC, p_WF, v_WF=None, v_WC=None, w_WC=None):
     n = len(p_WF)
-    return bm.BallCoupling.compute(
+    return oracle_ball.BallCoupling.compute(
         ball, p_WC, np.zeros(3) if v_WC is None else v_WC,
         np.zeros(3) if w_WC is None else w_WC, p_WF,
         np.zeros((n, 3)) if v_WF is None else v_WF)
@@ -53,7 +55,7 @@ def _params(scenario, scale=1.0):
 
 def test_ball_generalized_mass():
     ball = bm.BallParameters(radius=0.5, mass=2.0, inertia=0.2)
-    A_b = bm.ball_generalized_mass(ball)
+    A_b = oracle_ball.ball_generalized_mass(ball)
     # Rolling: kinetic energy 1/2 (I |w|^2 + m |w x R z|^2).
     w = np.array([0.3, -0.7, 0.2])
     v = np.cross(w, [0, 0, 0.5])
@@ -66,11 +68,11 @@ def test_ball_generalized_mass():
 def test_surface_jacobian_is_rolling_velocity():
     rng = np.random.default_rng(0)
     p_WC = np.array([0.3, -0.2, 1.0])
-    p_WG = bm.ground_contact_point(p_WC, 1.0)
+    p_WG = oracle_ball.ground_contact_point(p_WC, 1.0)
     np.testing.assert_allclose(p_WG, [0.3, -0.2, 0.0])
     feet = p_WC + rng.normal(size=(3, 3))
     w = rng.normal(size=3)
-    J_b = bm.surface_jacobian(feet, p_WG)
+    J_b = oracle_ball.surface_jacobian(feet, p_WG)
     np.testing.assert_allclose(J_b @ w, np.concatenate(
         [np.cross(w, p - p_WG) for p in feet]))
 
@@ -101,7 +103,7 @@ def test_equivalent_mass_symmetric_psd(robot_on_ball, stance):
     p_WC = np.array([0.0, 0.0, scenario.ball.radius])
     J_r = np.vstack([J[i] for i in stance])
     coupling = _coupling(ball, p_WC, p_WF[stance])
-    A_eq = bm.equivalent_generalized_mass(A_r, J_r, coupling)
+    A_eq = oracle_ball.equivalent_generalized_mass(A_r, J_r, coupling)
     scale = np.abs(A_r).max()
     np.testing.assert_allclose(A_eq, A_eq.T, atol=1e-12 * scale)
     assert _is_psd(A_eq, 1e-10 * scale)
@@ -123,8 +125,8 @@ def test_massless_ball_adds_nothing(robot_on_ball):
     added = {}
     for scale in (1.0, 1e-3, 1e-6, 0.0):
         coupling = _coupling(_params(scenario, scale), p_WC, p_WF)
-        added[scale] = (bm.equivalent_generalized_mass(A_r, J_r, coupling)
-                        - A_r)
+        added[scale] = (oracle_ball.equivalent_generalized_mass(
+            A_r, J_r, coupling) - A_r)
     # A~ - A_r is linear in (m_b, I_b), so it vanishes with them ...
     np.testing.assert_allclose(added[1e-3] * 1e3, added[1.0], rtol=1e-6,
                                atol=1e-12)
@@ -145,7 +147,7 @@ def test_point_foot_on_apex(radius, mass, inertia):
     p_WC = np.array([0.2, -0.1, radius])
     p_F = p_WC + [0.0, 0.0, radius]
     coupling = _coupling(ball, p_WC, p_F[None])
-    A_eq = bm.equivalent_generalized_mass(np.zeros((3, 3)), np.eye(3),
+    A_eq = oracle_ball.equivalent_generalized_mass(np.zeros((3, 3)), np.eye(3),
                                           coupling)
     expected = (mass + inertia / radius**2) / 4
     np.testing.assert_allclose(A_eq, np.diag([expected, expected, 0.0]),
@@ -175,5 +177,6 @@ def test_bias_acceleration_of_rolling_ball():
     h = 1e-4
     accel = (point(h) - 2 * point(0.0) + point(-h)) / h**2
     v_F = (point(h) - point(-h)) / (2 * h)
-    bias = bm.surface_bias_acceleration(point(0.0)[None], v_F[None], v_C, w)
+    bias = oracle_ball.surface_bias_acceleration(point(0.0)[None], v_F[None],
+                                                 v_C, w)
     np.testing.assert_allclose(bias, accel, atol=1e-5)

@@ -28,11 +28,15 @@ from drake_ballbot.control.reference.ball_reference import (
     support_height,
 )
 from drake_ballbot.control.reference.paths import make_path
-from drake_ballbot.control.robot_model import RobotModel, com_offset_in_trunk
+from drake_ballbot.control.robot_model import com_offset_in_trunk
 from drake_ballbot.control.signals import BallPath, BodyReference
 from drake_ballbot.core import robot
-from drake_ballbot.core.rotations import rotation_z, rpy_to_rotation
+from drake_ballbot.core.rotations import rotation_z
 from drake_ballbot.scenario import BallPdGains, ReferenceConfig
+
+from oracles.reference import path_acceleration
+from oracles.robot import RobotModel, rpy_to_rotation
+
 
 RADIUS, BALL_MASS = 1.0, 2.0
 BALL = BallParameters(radius=RADIUS, mass=BALL_MASS,
@@ -186,7 +190,7 @@ def test_feedforward_acceleration_is_bounded(model):
     x, ball = _states(model, point.p, com_offset=lean, v_robot=point.v,
                       v_ball=point.v)
     context = _context(system, x, ball, t)
-    np.testing.assert_allclose(system.path_acceleration(t), [5.0, 0.0],
+    np.testing.assert_allclose(path_acceleration(system, t), [5.0, 0.0],
                                atol=1e-9)
     np.testing.assert_allclose(
         _eval(system, context, "ball_torque_reference"),
@@ -328,7 +332,7 @@ def test_no_lean_at_constant_path_speed(model):
     config = _config("line", heading=HEADING)
     system = _system(config)
     for t in (2.5, 4.0):
-        np.testing.assert_allclose(system.path_acceleration(t), 0.0,
+        np.testing.assert_allclose(path_acceleration(system, t), 0.0,
                                    atol=1e-12)
         (x, ball), point = _on_the_path(model, config, t)
         np.testing.assert_allclose(point.v, 0.3 * U, atol=1e-12)
@@ -427,7 +431,7 @@ def test_lean_during_the_ease_in(model):
     system = _system(config)
     a = 0.3 / 1.0 * U                              # speed / ramp_time
     for t in (1.3, 1.6):
-        np.testing.assert_allclose(system.path_acceleration(t), a,
+        np.testing.assert_allclose(path_acceleration(system, t), a,
                                    atol=1e-9)
         (x, ball), point = _on_the_path(model, config, t)
         context = _context(system, x, ball, t)
@@ -489,7 +493,7 @@ def test_trunk_lean_tilts_the_trunk_by_the_lean(model, heading):
     for lean in ("com", "trunk"):
         config = _config("line", heading=heading, lean=lean)
         system = _system(config)
-        np.testing.assert_allclose(system.path_acceleration(t), a,
+        np.testing.assert_allclose(path_acceleration(system, t), a,
                                    atol=1e-9)
         point = make_path(config, START_XY, 0.0)(t)
         x, ball = _states(model, point.p,
@@ -558,7 +562,7 @@ def test_torque_and_force_references_agree_part_by_part(model, off):
     system = _system(config, ablate=off)
     t = 1.6
     point = make_path(config, START_XY, 0.0)(t)
-    a = system.path_acceleration(t)
+    a = path_acceleration(system, t)
     assert np.linalg.norm(a) > 0.1
     # A robot 3 cm off its lean, the ball 4 cm behind its reference.
     e_p = np.array([0.04, -0.01])

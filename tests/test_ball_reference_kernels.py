@@ -18,10 +18,10 @@ from pydrake.math import RotationMatrix
 from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
 from drake_ballbot.control.reference import ball_reference_kernels as kernels
 from drake_ballbot.control.reference.ball_reference import BallReference
-from drake_ballbot.control.robot_model import RobotModel
 from drake_ballbot.core import robot
-from drake_ballbot.core.rotations import rpy_to_rotation
 from drake_ballbot.scenario import ReferenceConfig
+
+from oracles.robot import RobotModel, rpy_to_rotation
 
 BALL = BallParameters(radius=0.8, mass=1.5, inertia=0.4 * 1.5 * 0.8**2)
 BODY_HEIGHT = 0.28

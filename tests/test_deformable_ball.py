@@ -34,6 +34,8 @@ from drake_ballbot.world.balls.deformable_state import (
     best_fit_rotation,
 )
 
+from oracles.ball import rotational_inertia
+
 R = 0.325        # the 65 cm ball of issue 20
 MASS = 1.0
 E = 1e5          # Pa
@@ -96,7 +98,7 @@ def test_mass_and_volume(hint, vertices, volume_fraction):
     # tetrahedra's centroids) is diagonal, the same about x and y, a little
     # less about z, and 0.915 (129 vertices) or 0.713 (25) of a solid
     # sphere's 2/5 m R^2: the mesh holds less mass near the surface.
-    inertia = ball.rotational_inertia()
+    inertia = rotational_inertia(ball)
     diagonal = np.diag(inertia) / (0.4 * MASS * R**2)
     assert np.allclose(inertia, np.diag(np.diag(inertia)), atol=1e-15)
     assert diagonal[0] == pytest.approx(diagonal[1], rel=1e-12)
@@ -256,7 +258,7 @@ def test_rotational_inertia_is_drakes():
     v = m @ centroid_velocities / MASS
     momentum = np.sum(m[:, None] * np.cross(centroids - c,
                                             centroid_velocities - v), axis=0)
-    expected = np.linalg.solve(ball.rotational_inertia(), momentum)
+    expected = np.linalg.solve(rotational_inertia(ball), momentum)
     effective = model.GetBody(ball.body_id).CalcEffectiveAngularVelocity(
         plant_context)
     assert np.allclose(effective, expected, rtol=1e-9, atol=1e-12)

@@ -18,6 +18,8 @@ from drake_ballbot.world.balls import deformable as deformable_ball, inflated
 from drake_ballbot.world.sensors.marker_sensor import MarkerBallSensor
 
 from conftest import DIAGRAMS
+from oracles.run import decode_surface
+
 
 FEM_FILE = DIAGRAMS / "yoga_ball_deformable.yaml"
 INFLATED_FILE = DIAGRAMS / "yoga_ball_hold.yaml"
@@ -183,7 +185,7 @@ def test_replay_records_the_surface_nodes_at_every_frame():
     assert meshcat.HasPath(viz.FEM_SURFACE_PATH)
     assert surface["frames"] == 33 and surface["fps"] == 32.0
     assert len(surface["corners"]) == 3 * 128
-    positions = viz.decode_surface(surface)
+    positions = decode_surface(surface)
     assert positions.shape == (33, 66, 3)
     on_surface = deformable_ball.surface_vertices(tets)
     for frame in (0, 10, 32):

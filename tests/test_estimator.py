@@ -29,7 +29,6 @@ from drake_ballbot.core.rotations import (
     exp_so3,
     log_so3,
     quaternion_to_rotation,
-    rpy_to_rotation,
     skew,
 )
 from drake_ballbot.estimation.estimator import StateEstimator, feet_relative
@@ -56,6 +55,8 @@ from drake_ballbot.estimation.trunk_filter import (
     trunk_step,
 )
 from drake_ballbot.scenario import EstimationConfig
+
+from oracles.robot import rpy_to_rotation
 
 DURATION = 1.6
 SETTLED = 0.5   # s: the estimate starts at rest while the robot moves

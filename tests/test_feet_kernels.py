@@ -15,7 +15,8 @@ from drake_ballbot.control.feet.feet_kernels import (
     feet_in_world,
     trunk_rotation,
 )
-from drake_ballbot.control.robot_model import RobotModel
+
+from oracles.robot import RobotModel
 
 
 @pytest.fixture(scope="module")

@@ -18,9 +18,9 @@ from pydrake.math import RotationMatrix
 
 from drake_ballbot.control.feet import footstep_kernels as kernels
 from drake_ballbot.control.feet.gait import Gait
-from drake_ballbot.control.robot_model import RobotModel
 from drake_ballbot.core import robot
-from drake_ballbot.core.rotations import rpy_to_rotation
+
+from oracles.robot import RobotModel, rpy_to_rotation
 
 RADIUS = 0.9
 # The feet's surface radius and the landing radius, apart from the rolling

@@ -24,6 +24,8 @@ from drake_ballbot.scenario import ScenarioError
 from drake_ballbot.world import ground, scene, stance
 from drake_ballbot.world.balls import inflated, kinds, rigid as rigid_ball
 
+from oracles import ball as oracle_ball
+
 G = inflated.GRAVITY
 R, P = 0.325, 1600.0      # the yoga ball: 65 cm at 1600 Pa gauge
 LOAD = (robot.TOTAL_MASS + 1.0) * G
@@ -42,7 +44,7 @@ def test_ground_stiffness_is_the_patch_the_pressure_carries():
     for load in (10.0, LOAD, 300.0):
         a = inflated.patch_radius(load, P)
         assert P * math.pi * a**2 == pytest.approx(load)
-        assert inflated.cap_height(a, R) == pytest.approx(load / k_g)
+        assert oracle_ball.cap_height(a, R) == pytest.approx(load / k_g)
 
 
 def test_wall_tension_is_laplace_for_a_sphere():
@@ -77,9 +79,9 @@ def test_dissipation_gives_the_damping_ratio_at_the_sag():
 def test_partners_give_the_pair_under_drakes_series_rule():
     k_other, d_other = 1e6, 5.0
     k = inflated.partner_stiffness(3000.0, k_other)
-    assert inflated.series_stiffness(k, k_other) == pytest.approx(3000.0)
+    assert oracle_ball.series_stiffness(k, k_other) == pytest.approx(3000.0)
     d = inflated.partner_dissipation(0.7, k, k_other, d_other)
-    assert inflated.series_dissipation(k, d, k_other, d_other) == (
+    assert oracle_ball.series_dissipation(k, d, k_other, d_other) == (
         pytest.approx(0.7))
     with pytest.raises(ValueError):
         inflated.partner_stiffness(2e6, k_other)
@@ -95,14 +97,14 @@ def test_the_yoga_ball_pairs_and_sag():
     k_g = inflated.ground_stiffness(R, P)
     k_f = inflated.foot_stiffness(R, P, robot.FOOT_RADIUS)
     assert c.ground_stiffness == k_g and c.foot_stiffness == k_f
-    assert inflated.series_stiffness(
+    assert oracle_ball.series_stiffness(
         c.ball_stiffness, ground.GROUND_STIFFNESS) == pytest.approx(k_g)
-    assert inflated.series_stiffness(
+    assert oracle_ball.series_stiffness(
         c.feet_stiffness, c.ball_stiffness) == pytest.approx(k_f)
-    assert inflated.series_dissipation(
+    assert oracle_ball.series_dissipation(
         c.ball_stiffness, c.ball_dissipation, ground.GROUND_STIFFNESS,
         ground.GROUND_DISSIPATION) == pytest.approx(c.ground_dissipation)
-    assert inflated.series_dissipation(
+    assert oracle_ball.series_dissipation(
         c.feet_stiffness, c.feet_dissipation, c.ball_stiffness,
         c.ball_dissipation) == pytest.approx(c.foot_dissipation)
     assert c.ground_sag == pytest.approx(LOAD / k_g)

@@ -12,6 +12,8 @@ from pydrake.systems.framework import DiagramBuilder
 from drake_ballbot.core import robot
 
 from conftest import MODELS
+from oracles.robot import leg_jacobian, legs_joint_velocities
+
 
 FOOT_BODIES = [f"{leg}_foot" for leg in robot.LEGS]
 # Joint limits of the model (abad, hip, knee), slightly inside the stops.
@@ -86,7 +88,7 @@ def test_vectorized_kinematics_match_per_leg():
             np.testing.assert_allclose(
                 p[i], robot.leg_forward_kinematics(q_legs[i], i), atol=1e-12)
             np.testing.assert_allclose(
-                J[i], robot.leg_jacobian(q_legs[i], i), atol=1e-12)
+                J[i], leg_jacobian(q_legs[i], i), atol=1e-12)
 
 
 def test_leg_jacobian_matches_finite_differences():
@@ -102,7 +104,7 @@ def test_leg_jacobian_matches_finite_differences():
                 J_fd[:, j] = (robot.leg_forward_kinematics(q + dq, i)
                               - robot.leg_forward_kinematics(q - dq, i)) / (
                                   2 * h)
-            np.testing.assert_allclose(robot.leg_jacobian(q, i), J_fd,
+            np.testing.assert_allclose(leg_jacobian(q, i), J_fd,
                                        atol=1e-8)
 
 
@@ -217,12 +219,12 @@ def test_legs_joint_velocities_solve_the_leg_jacobian():
     q = rng.uniform([-0.5, -1.5, 0.3], [0.5, 1.5, 2.5], size=(4, 3))
     v_legs = rng.normal(size=(4, 3))
     _, J = robot.legs_forward_kinematics(q)
-    qd, solvable = robot.legs_joint_velocities(q, v_legs)
+    qd, solvable = legs_joint_velocities(q, v_legs)
     assert solvable.all()
     np.testing.assert_allclose(np.einsum("kij,kj->ki", J, qd), v_legs,
                                atol=1e-10)
     # A straight knee is singular: that leg gets no velocity.
     q[2, 2] = 0.0
-    qd, solvable = robot.legs_joint_velocities(q, v_legs)
+    qd, solvable = legs_joint_velocities(q, v_legs)
     assert list(solvable) == [True, True, False, True]
     np.testing.assert_array_equal(qd[2], 0.0)

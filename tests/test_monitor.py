@@ -14,17 +14,9 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import EventStatus
 
-from drake_ballbot.control.robot_model import BallState, RobotState
+from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.core import robot
-from drake_ballbot.core.rotations import rpy_to_rotation
-from drake_ballbot.run.monitor import (
-    FALL_REASONS,
-    REASON,
-    FallMonitor,
-    contact_fall_reason,
-    feet_on_ball,
-    geometric_fall_reason,
-)
+from drake_ballbot.run.monitor import FALL_REASONS, REASON, FallMonitor
 from drake_ballbot.scenario import FallConfig, scenario_from_data
 from drake_ballbot.world import scene as scene_module, stance
 from drake_ballbot.world.contact_forces import (
@@ -33,6 +25,14 @@ from drake_ballbot.world.contact_forces import (
 )
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
+
+from oracles.robot import BallState, rpy_to_rotation
+from oracles.run import (
+    contact_fall_reason,
+    feet_on_ball,
+    geometric_fall_reason,
+)
+
 
 RADIUS = 1.0
 HALF_HEIGHT = 0.5 * robot.TRUNK_COLLISION_BOX[2]

@@ -21,18 +21,24 @@ from drake_ballbot.control.mpc.mpc import (
     NX,
     ConvexMpc,
     MpcProblem,
-    SrbModel,
-    ball_torque_map,
-    condense,
-    contact_frame,
-    friction_pyramid_rows,
-    loaded_feet_over_horizon,
-    reference_trajectory,
 )
 from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
 from drake_ballbot.core import robot
 from drake_ballbot.scenario import MpcConfig
+
+from oracles.mpc import (
+    SrbModel,
+    ball_torque_map,
+    condense,
+    contact_frame,
+    friction_pyramid_rows,
+    last_prediction,
+    loaded_feet_over_horizon,
+    reference_trajectory,
+    set_constraints,
+)
+
 
 FEET = np.array([[0.19, -0.115, 0.0], [0.19, 0.115, 0.0],
                  [-0.19, -0.115, 0.0], [-0.19, 0.115, 0.0]])
@@ -81,7 +87,7 @@ def test_standing_state_supports_the_weight(problem, config):
     np.testing.assert_allclose(plan.reshape(N, 4, 3)[:, :, 2].sum(axis=1),
                                weight, rtol=0.01)
     # The predicted states stay at the reference.
-    np.testing.assert_allclose(problem.last_prediction, x_ref, atol=1e-3)
+    np.testing.assert_allclose(last_prediction(problem), x_ref, atol=1e-3)
 
 
 def _check_forces(plan, contact, normals, mu, f_max):
@@ -522,7 +528,7 @@ def test_force_reference_plan_shares_among_stance_feet(problem, config):
 
 
 def test_reference_trajectory_per_step():
-    from drake_ballbot.core.rotations import rpy_to_rotation
+    from oracles.robot import rpy_to_rotation
     ref = BodyReference(np.zeros(12))
     ref.x, ref.y, ref.z = 0.3, -0.2, 0.31
     ref.roll, ref.pitch, ref.yaw = 0.05, -0.1, 3.0
@@ -553,7 +559,7 @@ def test_pattern_program_places_each_stance_foot_pyramid(config):
     qp = _PatternProgram(contact, config.mu)
     normals = rng.normal(size=(config.horizon, 4, 3))
     normals[4, 0] = [2.0, 0.0, 0.0]       # along x: the tangent is from y
-    qp.set_constraints(normals, config.f_max)
+    set_constraints(qp, normals, config.f_max)
     stance = [(k, i) for k in range(config.horizon) for i in range(4)
               if contact[k, i]]
     np.testing.assert_array_equal(

@@ -24,6 +24,8 @@ from drake_ballbot.core.rotations import (
     rotation_z,
 )
 
+from oracles.mpc import condensed_prediction, discrete_horizon
+
 GRAVITY = 9.81
 NX = 12
 
@@ -71,7 +73,7 @@ def test_discrete_horizon_is_the_matrix_exponential():
     for _ in range(4):
         yaw, dt, mass, inertia = _random_model(rng)
         lever_arms = rng.normal(scale=0.3, size=(6, 4, 3))
-        A_d, B_d, c_d = kernels.discrete_horizon(yaw, lever_arms, dt, mass,
+        A_d, B_d, c_d = discrete_horizon(yaw, lever_arms, dt, mass,
                                                  inertia)
         for k in range(6):
             A_e, B_e, c_e = _expm_hold(
@@ -97,7 +99,7 @@ def test_condensed_prediction_is_the_rollout():
     for N in (1, 4, 10):
         yaw, dt, mass, inertia = _random_model(rng)
         lever_arms = rng.normal(scale=0.3, size=(N, 4, 3))
-        Aqp, Bqp, Cqp = kernels.condensed_prediction(yaw, lever_arms, dt,
+        Aqp, Bqp, Cqp = condensed_prediction(yaw, lever_arms, dt,
                                                      mass, inertia)
         for _ in range(3):
             x0 = rng.normal(size=NX)

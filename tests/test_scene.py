@@ -8,10 +8,9 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot.control.robot_model import BallState, RobotState
+from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.core import robot
 from drake_ballbot.run import scenarios as run_scenarios
-from drake_ballbot.run.monitor import geometric_fall_reason
 from drake_ballbot.run.simulation import build_simulation
 from drake_ballbot.scenario import (
     FallConfig,
@@ -20,6 +19,10 @@ from drake_ballbot.scenario import (
 )
 from drake_ballbot.world import scene as scene_module, stance
 from drake_ballbot.world.balls import kinds
+
+from oracles.robot import BallState
+from oracles.run import geometric_fall_reason
+
 
 CONTACT_TOLERANCE = 1e-6
 

@@ -21,7 +21,6 @@ from drake_ballbot.core.rotations import (
     log_so3,
     quaternion_to_rotation,
     rotation_to_quaternion,
-    rpy_to_rotation,
 )
 from drake_ballbot.core.ticks import SAMPLE_LEAD
 from drake_ballbot.scenario import (
@@ -35,6 +34,8 @@ from drake_ballbot.world.sensors.encoders import (
     joint_resolution,
 )
 from drake_ballbot.world.sensors.imu import ImuSensor
+
+from oracles.robot import rpy_to_rotation
 
 PERIOD = 0.002
 N = 4000

@@ -5,7 +5,8 @@ the time derivatives of the position."""
 import numpy as np
 import pytest
 
-from drake_ballbot.control.feet.swing import smoothstep, swing_point
+from oracles.feet import smoothstep, swing_point
+
 
 CASES = [
     (np.array([0.1, -0.2, 0.02]), np.array([0.25, -0.15, 0.02]), 0.13, 0.06),

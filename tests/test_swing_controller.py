@@ -10,15 +10,13 @@ import numpy as np
 import pytest
 
 from drake_ballbot.control.feet.gait import Gait
-from drake_ballbot.control.feet.swing import (
-    MAX_LIFTOFF_SPEED,
-    SwingController,
-    swing_point,
-)
+from drake_ballbot.control.feet.swing import MAX_LIFTOFF_SPEED, SwingController
 from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.core import robot
 from drake_ballbot.core.rotations import rotation_z
 from drake_ballbot.scenario import SwingConfig
+
+from oracles.feet import swing_point
 
 PERIOD = 0.002
 TROT = Gait.named("trot")

@@ -15,9 +15,9 @@ from drake_ballbot.control.feet.swing_kernels import (
     swing_curve,
     swing_tick,
 )
-from drake_ballbot.control.robot_model import RobotModel
 from drake_ballbot.core import robot
-from drake_ballbot.core.rotations import rpy_to_rotation
+
+from oracles.robot import RobotModel, rpy_to_rotation
 
 
 def _plain(knots, phi, T, h):

@@ -10,16 +10,20 @@ import numpy as np
 import pytest
 
 from drake_ballbot.control.ball_model import BallParameters
-from drake_ballbot.control.mpc.mpc import GRAVITY, contact_frame
-from drake_ballbot.control.robot_model import RobotModel, RobotState
+from drake_ballbot.control.mpc.mpc import GRAVITY
+from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import BodyReference, WbicDiagnostics
 from drake_ballbot.control.wbic.wbic import EFFORT_LIMITS, Wbic, rotation_error
 from drake_ballbot.control.wbic.wbic_task_kernels import BALL_PARTS
 from drake_ballbot.core import robot
-from drake_ballbot.core.rotations import rpy_to_rotation, skew
+from drake_ballbot.core.rotations import skew
 from drake_ballbot.scenario import WbicConfig, scenario_from_data
 from drake_ballbot.world import stance as stance_module
 from drake_ballbot.world.balls import kinds
+
+from oracles.mpc import contact_frame
+from oracles.robot import RobotModel, rpy_to_rotation
+
 
 MU = 0.4
 LIMITS = np.tile([17.0, 17.0, 26.0], 4)

@@ -13,7 +13,6 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from drake_ballbot.control import ball_model
 from drake_ballbot.control.feet import feet_kernels as fk
 from drake_ballbot.control.mpc.mpc import friction_pyramids
-from drake_ballbot.control.robot_model import RobotModel
 from drake_ballbot.control.wbic import (
     wbic_kinematics_kernels as wk,
     wbic_task_kernels as wt,
@@ -21,6 +20,10 @@ from drake_ballbot.control.wbic import (
 from drake_ballbot.control.wbic.wbic_qp_kernels import friction_rows
 from drake_ballbot.core import robot
 from drake_ballbot.core.rotations import skew
+
+from oracles import ball as oracle_ball
+from oracles.robot import RobotModel, leg_jacobian
+
 
 NV = 18
 
@@ -44,7 +47,7 @@ def _random_state(rng):
 
 
 def test_constants_match_their_sources():
-    assert wt.BALL_PINV_RCOND == ball_model.PINV_RCOND
+    assert wt.BALL_PINV_RCOND == oracle_ball.PINV_RCOND
 
 
 def test_feet_kinematics_match_drake(model):
@@ -81,12 +84,12 @@ def test_leg_kinematics_match_robot_module():
         p, J, Jdot_qd = fk.leg_kinematics(q, qd, robot.SIDE_SIGN[leg])
         np.testing.assert_allclose(p, robot.leg_forward_kinematics(q, leg),
                                    atol=1e-14)
-        np.testing.assert_allclose(J, robot.leg_jacobian(q, leg),
+        np.testing.assert_allclose(J, leg_jacobian(q, leg),
                                    atol=1e-14)
         # Jdot qd: the derivative of J qd along qd, by central differences.
         h = 1e-6
-        J_plus = robot.leg_jacobian(q + h * qd, leg)
-        J_minus = robot.leg_jacobian(q - h * qd, leg)
+        J_plus = leg_jacobian(q + h * qd, leg)
+        J_minus = leg_jacobian(q - h * qd, leg)
         np.testing.assert_allclose(Jdot_qd, (J_plus - J_minus) @ qd / (2 * h),
                                    atol=1e-7)
 
@@ -139,7 +142,7 @@ def test_leg_inverse_kinematics_round_trip():
         v = rng.normal(size=3)
         qd, solvable = wk.leg_joint_velocities(q_ik, v, robot.SIDE_SIGN[leg])
         assert solvable
-        np.testing.assert_allclose(robot.leg_jacobian(q_ik, leg) @ qd, v,
+        np.testing.assert_allclose(leg_jacobian(q_ik, leg) @ qd, v,
                                    atol=1e-9)
     _, reachable = wk.leg_inverse_kinematics(np.array([0.0, 0.0, -1.0]), 1.0)
     assert not reachable
@@ -172,7 +175,7 @@ def test_joint_targets_put_the_feet_on_their_targets():
         np.testing.assert_allclose(R_des @ p_B + reference[0:3], p_W,
                                    atol=1e-12)
         # The foot's velocity with the trunk moving as the reference.
-        v_B = robot.leg_jacobian(q_des[leg], leg) @ v_des[leg]
+        v_B = leg_jacobian(q_des[leg], leg) @ v_des[leg]
         np.testing.assert_allclose(
             reference[6:9] + np.cross(reference[9:12], r) + R_des @ v_B,
             v_W, atol=1e-9)
@@ -207,7 +210,7 @@ def test_ball_coupling_matches_the_numpy_model(n):
     p_WF = ball_model.drop_onto_sphere(
         p_WC + rng.uniform(-0.2, 0.2, size=(n, 3)), p_WC, ball.radius)
     v_WF = rng.normal(size=(n, 3))
-    expected = ball_model.BallCoupling.compute(ball, p_WC, v_WC, w_WC,
+    expected = oracle_ball.BallCoupling.compute(ball, p_WC, v_WC, w_WC,
                                                p_WF, v_WF)
     J_b, J_b_pinv, N, P, K, bias, A_b = wt.ball_coupling(
         p_WF, v_WF, p_WC, v_WC, w_WC, ball.radius, ball.mass, ball.inertia)
@@ -256,7 +259,7 @@ def _tasks_written_out(model, x, contact, forces, reference, swing, ball,
     coupling = None
     if ball is not None and any(parts) and stance.size:
         radius, mass, inertia = params
-        coupling = ball_model.BallCoupling.compute(
+        coupling = oracle_ball.BallCoupling.compute(
             ball_model.BallParameters(radius, mass, inertia), ball[4:7],
             ball[10:13], ball[7:10], p_WF[stance], v_WF[stance])
         pinned = (J_c, -a_c)

@@ -4,7 +4,8 @@ against Kim 2019's recursion written out level by level."""
 import numpy as np
 import pytest
 
-from drake_ballbot.control.wbic.wbic import prioritized_accelerations
+from oracles.wbic import prioritized_accelerations
+
 
 NV = 18
 

@@ -23,10 +23,11 @@ from drake_ballbot.scenario import WbicConfig, scenario_from_data
 from drake_ballbot.world import stance
 from drake_ballbot.world.balls import kinds
 
+from oracles import ball as oracle_ball
+
 ALL_WBIC_PARTS = dict.fromkeys(BALL_PARTS, True)
 
 NV = 18
-
 
 
 def _settings(mu, f_max, w_fb, w_rf):
@@ -34,6 +35,7 @@ def _settings(mu, f_max, w_fb, w_rf):
     return wbic_task_kernels.make_settings(on_ball=False, mu=mu, f_max=f_max,
                                            floating_base_weight=w_fb,
                                            reaction_force_weight=w_rf)
+
 
 def _spd(rng, n):
     X = rng.normal(size=(n, n))
@@ -160,7 +162,7 @@ def _qp_inputs(rng, n, coupled, projected=None):
         ball = ball_model.BallParameters(radius=0.3, mass=2.0, inertia=0.1)
         p_WF = ball_model.drop_onto_sphere(
             rng.uniform(-0.2, 0.2, size=(n, 3)), np.zeros(3), ball.radius)
-        coupling = ball_model.BallCoupling.compute(
+        coupling = oracle_ball.BallCoupling.compute(
             ball, np.zeros(3), np.zeros(3), np.zeros(3), p_WF,
             np.zeros((n, 3)))
         P = coupling.P if projected else P
@@ -267,11 +269,11 @@ def test_relaxed_command_and_flight():
 def test_the_task_mass_is_the_equivalent_generalized_mass():
     rng = np.random.default_rng(36)
     A, _, _, J_c, _, P, K, _, _ = _qp_inputs(rng, 3, True)
-    coupling = ball_model.BallCoupling(J_b=None, J_b_pinv=None, P=P, N=None,
+    coupling = oracle_ball.BallCoupling(J_b=None, J_b_pinv=None, P=P, N=None,
                                        K=K, bias=None, A_b=None)
     np.testing.assert_allclose(
         wp.task_mass(A, J_c, K, True),
-        ball_model.equivalent_generalized_mass(A, J_c, coupling), atol=1e-12)
+        oracle_ball.equivalent_generalized_mass(A, J_c, coupling), atol=1e-12)
     np.testing.assert_array_equal(wp.task_mass(A, J_c, K, False), A)
 
 

@@ -7,18 +7,13 @@ controller in this package works with those coordinates directly, so no
 body-frame conversion happens anywhere.
 """
 
-import dataclasses as dc
 import functools
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_ballbot.core import robot
 from drake_ballbot.core.layouts import (
-    BALL_POSITION,
-    BALL_SPIN,
-    BALL_VELOCITY,
     NQ,
     NV,
     Q_JOINTS,
@@ -92,21 +87,6 @@ class RobotState:
         return self._feet[1]
 
 
-@dc.dataclass
-class BallState:
-    """The ball's centre position and velocity and its angular velocity."""
-    p_WC: np.ndarray   # centre
-    v_WC: np.ndarray
-    w_WC: np.ndarray
-
-    @classmethod
-    def from_vector(cls, x):
-        x = np.asarray(x)
-        return cls(p_WC=x[BALL_POSITION].copy(),
-                   v_WC=x[BALL_VELOCITY].copy(),
-                   w_WC=x[BALL_SPIN].copy())
-
-
 class RobotModel:
     """A robot-only continuous MultibodyPlant with its own context.
 
@@ -146,25 +126,6 @@ class RobotModel:
         """C(q, v) v - tau_g(q): with it, M vdot + nle = B u + J^T f."""
         return (self.plant.CalcBiasTerm(self.context)
                 - self.plant.CalcGravityGeneralizedForces(self.context))
-
-    def foot_positions(self):
-        """p_WF of the four foot points (4x3)."""
-        return np.array([
-            self.plant.CalcPointsPositions(self.context, frame, self._zero,
-                                           self.world)[:, 0]
-            for frame in self.foot_frames])
-
-    def foot_jacobian(self, leg):
-        """J_v of foot point `leg` (3 x 18), velocity in W."""
-        return self.plant.CalcJacobianTranslationalVelocity(
-            self.context, JacobianWrtVariable.kV, self.foot_frames[leg],
-            self._zero, self.world, self.world)
-
-    def foot_bias_acceleration(self, leg):
-        """Jdot v of foot point `leg` (3,), in W."""
-        return self.plant.CalcBiasTranslationalAcceleration(
-            self.context, JacobianWrtVariable.kV, self.foot_frames[leg],
-            self._zero, self.world, self.world).ravel()
 
 
 def com_offset_in_trunk(q_joints=None):

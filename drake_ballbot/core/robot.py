@@ -69,13 +69,6 @@ def leg_forward_kinematics(q_leg, leg):
     return p[0]
 
 
-def leg_jacobian(q_leg, leg):
-    """d(foot point in leg frame)/d(q_leg), 3x3."""
-    _, J = _leg_kinematics(np.asarray(q_leg, float).reshape(1, 3),
-                           SIDE_SIGN[leg:leg + 1])
-    return J[0]
-
-
 def legs_forward_kinematics(q_joints):
     """Foot points in their leg frames (4x3) and the leg Jacobians (4x3x3)
     of all four legs at once."""
@@ -116,38 +109,6 @@ def _leg_kinematics(q, side):
     return p, J
 
 
-def legs_joint_velocities(q, v_legs):
-    """Joint velocities (4 x 3) moving each foot at v_legs (4 x 3, leg
-    frames) at joint angles q (4 x 3), and where that is solvable (the leg
-    Jacobian's determinant, reach * l2 l3 sin q3 in size, above 1e-6).
-
-    The Jacobian's structure solves it in closed form: turned back by the
-    abad angle, the foot's yz velocity is [q1' reach, q1' d - reach'], and
-    hip and knee make p_x' and reach' through a 2x2 block of determinant
-    -l2 l3 sin q3.  Unsolvable rows are zero.
-    """
-    q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
-    l2, l3 = HIP_LINK_LENGTH, KNEE_LINK_LENGTH
-    d = (ABAD_LINK_LENGTH + KNEE_LINK_Y_OFFSET) * SIDE_SIGN
-    s1, c1, s2, c2 = np.sin(q1), np.cos(q1), np.sin(q2), np.cos(q2)
-    s23, c23 = np.sin(q2 + q3), np.cos(q2 + q3)
-    reach = l2 * c2 + l3 * c23
-    block_det = -l2 * l3 * np.sin(q3)
-    solvable = np.abs(reach * block_det) > 1e-6
-    reach = np.where(solvable, reach, 1.0)
-    block_det = np.where(solvable, block_det, 1.0)
-    vx, vy, vz = v_legs[:, 0], v_legs[:, 1], v_legs[:, 2]
-    # R_x(q1)^T [vy, vz].
-    w0, w1 = c1 * vy + s1 * vz, -s1 * vy + c1 * vz
-    qd1 = w0 / reach
-    reach_rate = qd1 * d - w1
-    qd2 = (-l3 * s23 * vx - l3 * c23 * reach_rate) / block_det
-    qd3 = ((l2 * s2 + l3 * s23) * vx + reach * reach_rate) / block_det
-    qd = np.column_stack([qd1, qd2, qd3])
-    qd[~solvable] = 0.0
-    return qd, solvable
-
-
 def leg_inverse_kinematics(p_leg, leg):
     """Joint angles (abad, hip, knee >= 0) putting the foot at `p_leg`.
 
@@ -158,13 +119,6 @@ def leg_inverse_kinematics(p_leg, leg):
     if not reachable[0]:
         raise ValueError(f"{LEGS[leg]} foot target {p_leg} is out of reach")
     return q[0]
-
-
-def legs_inverse_kinematics(p_legs):
-    """Joint angles (4 x 3) putting each foot at p_legs (4 x 3, leg
-    frames), and which targets are in reach (rows of unreachable targets
-    are NaN)."""
-    return _inverse_kinematics(np.asarray(p_legs, float), SIDE_SIGN)
 
 
 def _inverse_kinematics(p, side):

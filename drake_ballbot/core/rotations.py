@@ -28,18 +28,6 @@ def rotation_to_rpy(R):
     return np.array([roll, pitch, yaw])
 
 
-def rpy_to_rotation(rpy):
-    """R_WB = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p),
-                              math.sin(p), math.cos(y), math.sin(y))
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
-
-
 def rotation_z(yaw):
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -65,18 +53,6 @@ def skew(v):
     """[v]x such that skew(v) @ u = v x u."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]],
                      [-v[1], v[0], 0.0]])
-
-
-def skews(v):
-    """[v]x of each 3-vector in v (..., 3), shape (..., 3, 3), in one
-    product with the basis [e_c]x (each entry is +-1 times one component, so
-    it equals skew's exactly)."""
-    v = np.asarray(v, float)
-    return (v @ _SKEW_BASIS).reshape(v.shape + (3,))
-
-
-# [e_c]x for c = x, y, z, as rows of 9: v @ _SKEW_BASIS = [v]x, flattened.
-_SKEW_BASIS = np.array([skew(e) for e in np.eye(3)]).reshape(3, 9)
 
 
 def exp_so3(phi):

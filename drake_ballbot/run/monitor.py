@@ -34,30 +34,6 @@ _FOOT_BALL = [ContactFlags._fields.index(f"foot_ball_{leg}")
               for leg in LEG_NAMES]
 
 
-def geometric_fall_reason(state, p_WC, ball_radius, config):
-    """Index into FALL_REASONS of the first condition read from the state
-    (a RobotState) alone (trunk clearance, tilt), 0 if none.  p_WC: ball
-    centre or None."""
-    on_ball = p_WC is not None
-    return kernels.geometric_reason(
-        np.concatenate([state.q, state.v]),
-        np.array(p_WC if on_ball else np.zeros(3), dtype=float), on_ball,
-        float(ball_radius) if on_ball else 0.0,
-        float(config.trunk_clearance), float(config.max_tilt))
-
-
-def contact_fall_reason(flags, on_ball_scene):
-    """Index into FALL_REASONS of the first fall read from the contact
-    flags (ContactFlags), 0 if none."""
-    return kernels.contact_reason(np.array(flags, dtype=float),
-                                  bool(on_ball_scene))
-
-
-def feet_on_ball(flags):
-    """Which feet (4 bools) touch the ball in the contact flags."""
-    return np.asarray(flags)[_FOOT_BALL] > 0.5
-
-
 class FallMonitor(LeafSystem):
     """Watches the robot (and ball) and stops the run on a fall.
 

@@ -147,17 +147,6 @@ def encode_surface(positions):
             "scale": scale}
 
 
-def decode_surface(data):
-    """The inverse of encode_surface, (K, S, 3), as the page computes it
-    (for tests)."""
-    import base64
-    centres = np.frombuffer(base64.b64decode(data["centres"]), "<f4")
-    steps = np.frombuffer(base64.b64decode(data["offsets"]), "<i2")
-    frames = data["frames"]
-    return (centres.reshape(frames, 1, 3).astype(float)
-            + data["scale"] * steps.reshape(frames, -1, 3))
-
-
 def record_fem_ball(meshcat, recording, fem_ball, times, node_positions):
     """Puts the FEM ball's deforming surface into the replay; returns the
     surface's animation (a dict, `fem_surface_script`'s data).

@@ -52,12 +52,8 @@ from drake_ballbot.control.mpc.mpc_program import (  # noqa: F401 (the API)
     MpcProblem,
     SolveTiming,
     SrbModel,
-    ball_torque_map,
-    condense,
-    contact_frame,
     contact_frames,
     floats,
-    friction_pyramid_rows,
     friction_pyramids,
 )
 from drake_ballbot.control.robot_model import com_offset_in_trunk
@@ -70,27 +66,6 @@ from drake_ballbot.core.ticks import counted
 _SOLVE_MS, _ITERATIONS, _FAILURES, _SOLVES, _SUCCESS = (
     MpcDiagnostics.get_fields().index(name) for name in (
         "solve_ms", "iterations", "failures", "solves", "success"))
-
-
-def reference_trajectory(reference, x0, horizon, dt, p_BCm=np.zeros(3)):
-    """x_ref(1..N) (N, 12) extrapolated from the body reference at time t
-    (a reference for the trunk origin, turned into one for the centre of
-    mass at p_BCm; mpc_horizon_kernels.reference_states)."""
-    return horizon_kernels.reference_states(floats(reference), float(x0[2]),
-                                    int(horizon), float(dt), floats(p_BCm))
-
-
-def loaded_feet_over_horizon(p_WF, footholds, contact, dt=0.0,
-                             ball_centre=None, ball_spin=None,
-                             ball_radius=0.0):
-    """Where each foot bears load at each step, shape (N, 4, 3)
-    (mpc_horizon_kernels.loaded_feet): on a rolling ball (its centre, angular
-    velocity and radius given) the loaded feet are carried along."""
-    if ball_centre is None:
-        ball_centre, ball_spin, ball_radius = np.zeros(3), np.zeros(3), 0.0
-    return horizon_kernels.loaded_feet(floats(p_WF), floats(footholds),
-                               floats(contact), float(dt), floats(ball_centre),
-                               floats(ball_spin), float(ball_radius))
 
 
 class ConvexMpc(LeafSystem):

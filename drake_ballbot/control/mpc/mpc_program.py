@@ -1,5 +1,5 @@
 """The convex MPC's quadratic program (control/mpc/mpc.py has the model's
-equations): the single rigid body's discrete model, one MathematicalProgram
+equations): the single rigid body's numbers, one MathematicalProgram
 per contact pattern (built once, its numbers updated through its bindings at
 every solve), and MpcProblem, which fills it from the compiled kernels
 (mpc_kernels.py) and solves it with OsqpSolver.
@@ -24,10 +24,8 @@ from drake_ballbot.control.mpc import mpc_kernels as kernels
 from drake_ballbot.control.mpc.mpc_kernels import (
     GRAVITY,
     NU,
-    NX,
     ROWS_PER_FOOT,
 )
-from drake_ballbot.core.rotations import rotation_z, skews
 
 
 def floats(a):
@@ -39,97 +37,30 @@ def floats(a):
     return np.array(a, dtype=float)
 
 
-def contact_frame(normal):
-    """Tangents t1, t2 and normal n (rows of a 3x3) of a contact normal."""
-    return contact_frames(np.reshape(normal, (1, 3)))[0]
-
-
 def contact_frames(normals):
-    """contact_frame of each of n normals, (n, 3, 3): t1 is world x (world
-    y where the normal is along x) made tangent, t2 = n x t1."""
+    """Tangents t1, t2 and normal n (rows of a 3x3) of each of n contact
+    normals, (n, 3, 3): t1 is world x (world y where the normal is along
+    x) made tangent, t2 = n x t1."""
     return kernels.contact_frames(np.array(normals, dtype=float))
 
 
-def friction_pyramid_rows(normal, mu):
-    """5x3 rows W with W f >= 0 for the pyramid (|f.t| <= mu f.n) and f.n."""
-    return friction_pyramids(np.reshape(normal, (1, 3)), mu)[0]
-
-
 def friction_pyramids(normals, mu):
-    """friction_pyramid_rows of each of n normals, (n, 5, 3)."""
+    """5x3 rows W with W f >= 0 for the pyramid (|f.t| <= mu f.n) and f.n,
+    of each of n normals, (n, 5, 3)."""
     return kernels.friction_pyramids(np.array(normals, dtype=float),
                                      float(mu))
 
 
 class SrbModel:
-    """The single-rigid-body model's matrices (discrete ones from
-    mpc_kernels)."""
+    """The single rigid body's numbers: mass, diagonal inertia, step (its
+    discrete model is the kernels', mpc_kernels.qp_cost; the matrices in
+    numpy are the tests', tests/oracles/mpc.py)."""
 
     def __init__(self, mass, inertia_diag, dt):
         self.mass = float(mass)
         self.inertia = np.array(inertia_diag, dtype=float)
         self.I_B = np.diag(self.inertia)
         self.dt = float(dt)
-
-    def continuous(self, yaw, r):
-        """A_c (12x12) and B_c (12x12) for lever arms r (4x3)."""
-        Rz = rotation_z(yaw)
-        A = np.zeros((NX, NX))
-        A[0:3, 6:9] = Rz.T
-        A[3:6, 9:12] = np.eye(3)
-        I_W_inv = Rz @ np.diag(1.0 / self.inertia) @ Rz.T
-        B = np.zeros((NX, 4, 3))
-        B[6:9] = (I_W_inv @ skews(r)).transpose(1, 0, 2)
-        B[9:12] = (np.eye(3) / self.mass)[:, None]
-        return A, B.reshape(NX, NU)
-
-    def discrete(self, yaw, r):
-        """A_d, B_d, c_d for lever arms r (4x3)."""
-        A_d, B_d, c_d = self.discrete_horizon(yaw, np.reshape(r, (1, 4, 3)))
-        return A_d, B_d[0], c_d
-
-    def discrete_horizon(self, yaw, lever_arms):
-        """A_d, B_d(k) stacked (N, 12, 12), c_d for lever arms (N, 4, 3),
-        yaw frozen (mpc_kernels.discrete_horizon)."""
-        return kernels.discrete_horizon(float(yaw), floats(lever_arms),
-                                        self.dt, self.mass, self.inertia)
-
-    def prediction(self, yaw, lever_arms):
-        """Aqp, Bqp, Cqp of the stacked prediction X = Aqp x0 + Bqp U + Cqp
-        (mpc_kernels.condensed_prediction)."""
-        return kernels.condensed_prediction(float(yaw), floats(lever_arms),
-                                            self.dt, self.mass, self.inertia)
-
-
-def condense(A_d, B_d, c_d):
-    """Stacked prediction X = Aqp x0 + Bqp U + Cqp for X = [x(1); ...; x(N)],
-    B_d the B_d(k) (N, 12, 12), by its definition: block (k, j) of Bqp is
-    A_d^(k-j) B_d(j), Cqp's block k the sum of A_d^m c_d over m <= k."""
-    N = len(B_d)
-    powers = [np.eye(NX)]
-    for _ in range(N):
-        powers.append(A_d @ powers[-1])
-    Aqp = np.vstack(powers[1:])
-    Bqp = np.zeros((NX * N, NU * N))
-    for k in range(N):
-        for j in range(k + 1):
-            Bqp[NX * k:NX * (k + 1), NU * j:NU * (j + 1)] = (
-                powers[k - j] @ B_d[j])
-    Cqp = np.cumsum([p @ c_d for p in powers[:N]], axis=0).ravel()
-    return Aqp, Bqp, Cqp
-
-
-def ball_torque_map(r_b):
-    """T (2N x 12N) with T U = the xy torque sum_i r_b,i(k) x (-u_i(k)) on
-    the ball at each step, r_b (N, 4, 3) the feet relative to the ball's
-    ground point: block (k, foot i) is -[r_b,i(k)]x's first two rows."""
-    N = r_b.shape[0]
-    T = np.zeros((2 * N, NU * N))
-    for k in range(N):
-        for i in range(4):
-            T[2 * k:2 * k + 2, NU * k + 3 * i:NU * k + 3 * i + 3] = -skews(
-                r_b[k, i])[:2]
-    return T
 
 
 class _PatternProgram:
@@ -163,12 +94,6 @@ class _PatternProgram:
     def A(self):
         """The pyramids' rows, dense (rows, n)."""
         return self._A.toarray()
-
-    def set_constraints(self, normals, f_max):
-        """Friction pyramid about each stance foot's normal (normals (N, 4,
-        3)), 0 <= f.n <= f_max."""
-        self.set_pyramids(
-            *kernels.pyramid_columns(normals, self.index, self.mu), f_max)
 
     def set_pyramids(self, data, rows, starts, f_max):
         """The pyramids' rows from mpc_kernels.pyramid_columns (compressed
@@ -226,15 +151,6 @@ class MpcProblem:
         if key not in self._programs:
             self._programs[key] = _PatternProgram(contact, self.config.mu)
         return self._programs[key]
-
-    @property
-    def last_prediction(self):
-        """The states x(1..N) (N, 12) the last successful plan predicts."""
-        if self._last_solution is None:
-            return None
-        x0, lever_arms, u = self._last_solution
-        Aqp, Bqp, Cqp = self.model.prediction(x0[2], lever_arms)
-        return (Aqp @ x0 + Bqp @ u + Cqp).reshape(self.N, NX)
 
     def solve(self, x0, x_ref, lever_arms, contact, normals,
               force_reference=None, force_reference_weight=0.0,

@@ -252,14 +252,6 @@ class BallReference(LeafSystem):
         return np.array([settings[name] for name in kernels.SETTINGS],
                         dtype=float)
 
-    def path_acceleration(self, t):
-        """The path's acceleration at t, a central difference of its
-        velocity (one-sided at t = 0)."""
-        h = FINITE_DIFFERENCE_STEP
-        t_before = max(t - h, 0.0)
-        return (self.path(t + h).v - self.path(t_before).v) / (
-            t + h - t_before)
-
     def _initialize(self, context, discrete_state):
         state = RobotState.from_vector(self._robot.Eval(context))
         self._compute(context, discrete_state, state.p_WB[:2], np.zeros(2),

@@ -18,7 +18,7 @@ POSITION_LEASH = 0.1  # m, as MIT's ConvexMPCLocomotion
 # BodyReference (12).
 OUTPUTS = (("pose", 0, 3), ("body_reference", 3, 15))
 OUTPUT_SIZE = 15
-# planar_body_reference's fields (signals.BodyReference), after the pose.
+# BodyReference's fields (signals.py) a level trunk fills, after the pose.
 _X, _Y, _Z, _YAW, _VX, _VY, _WZ = 3, 4, 5, 8, 9, 10, 14
 
 

@@ -113,8 +113,10 @@ def leg_inverse_kinematics(p, side):
 @jit.kernel(jit.F8_1D, jit.F8_1D, jit.F8)
 def leg_joint_velocities(q, v_leg, side):
     """Joint rates moving the foot at v_leg (leg frame) at angles q, and
-    whether that is solvable (robot.legs_joint_velocities: zero rates when
-    |reach * l2 l3 sin q3| <= 1e-6)."""
+    whether that is solvable (zero rates when |reach * l2 l3 sin q3| <=
+    1e-6).  Turned back by the abad angle, the foot's yz velocity is
+    [q1' reach, q1' d - reach'], and hip and knee make p_x' and reach'
+    through a 2x2 block of determinant -l2 l3 sin q3."""
     d = (L1 + L4) * side
     s1, c1 = math.sin(q[0]), math.cos(q[0])
     s2, c2 = math.sin(q[1]), math.cos(q[1])

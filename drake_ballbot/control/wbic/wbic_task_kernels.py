@@ -26,9 +26,8 @@ from drake_ballbot.core.layouts import (
     X_V,
 )
 
-# ball_model.PINV_RCOND: singular values of J_b below this (relative) are
-# zero (one foot cannot turn the ball about the line through itself and
-# the ground point).
+# Singular values of J_b below this (relative) are zero (one foot cannot
+# turn the ball about the line through itself and the ground point).
 BALL_PINV_RCOND = 1e-6
 # One-sided Jacobi: columns count as orthogonal at this relative product.
 JACOBI_TOLERANCE = 1e-15
@@ -177,7 +176,8 @@ def complement_basis(U, rank):
 @jit.kernel(jit.F8_2D, jit.F8_2D, jit.F8_1D, jit.F8_1D, jit.F8_1D, jit.F8,
             jit.F8, jit.F8)
 def ball_coupling(p_WF, v_WF, p_WC, v_WC, w_WC, radius, mass, inertia):
-    """ball_model.BallCoupling.compute for stance feet at p_WF, v_WF
+    """The rolling ball's coupling (control/ball_model.py) to stance feet
+    at p_WF, v_WF
     (n x 3, n >= 1): J_b (3n x 3, stacked -[p_F - p_G]x), J_b^+ (3 x 3n),
     N (3n x (3n - rank), orthonormal basis of null(J_b^T)), P = N N^T,
     K = (J_b^T)^+ A_b J_b^+, the bias Jdot_b w_b = w_b x (v_F - v_C) (3n)

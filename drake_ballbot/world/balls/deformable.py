@@ -108,19 +108,6 @@ class DeformableBall:
     def num_vertices(self):
         return len(self.vertex_masses)
 
-    def rotational_inertia(self):
-        """I about the centre of mass (3x3, kg m^2) as Drake's FEM dynamics
-        see a rigid rotation of the ball, for the rigid-ball consumers (the
-        controller's I_b): Drake's one-point quadrature puts each element's
-        mass at its centroid (its mass matrix, VolumetricElement::
-        PrecomputeMassMatrix, and its CalcEffectiveAngularVelocity), so I
-        is that of point masses rho V_e at the tetrahedra's centroids:
-        0.915 (129 vertices) or 0.713 (25) times a solid sphere's
-        2/5 m R^2 about x and y, 0.914 or 0.708 about z (Drake's refinement
-        is not symmetric in z); 0.978 at 833."""
-        return element_inertia(self.reference_positions, self.tetrahedra,
-                               self.element_masses)
-
 
 def element_inertia(vertices, tetrahedra, element_masses):
     """I about the centre of mass (3x3) of point masses at the tetrahedra's

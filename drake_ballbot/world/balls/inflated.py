@@ -47,11 +47,6 @@ def patch_radius(load, pressure):
     return math.sqrt(load / (math.pi * pressure))
 
 
-def cap_height(patch, radius):
-    """delta = a^2 / (2 R) (m): how far the centre drops for the patch a."""
-    return patch * patch / (2.0 * radius)
-
-
 def wall_tension(radius, pressure):
     """T = p R / 2 (N/m), the membrane tension of a pressurized sphere."""
     return 0.5 * pressure * radius
@@ -70,19 +65,9 @@ def hunt_crossley_dissipation(damping_ratio, sag):
     return 2.0 * damping_ratio / math.sqrt(GRAVITY * sag)
 
 
-def series_stiffness(k1, k2):
-    """Drake's combined point-contact stiffness of two geometries."""
-    return k1 * k2 / (k1 + k2)
-
-
-def series_dissipation(k1, d1, k2, d2):
-    """Drake's combined Hunt-Crossley dissipation of two geometries."""
-    return (k2 * d1 + k1 * d2) / (k1 + k2)
-
-
 def partner_stiffness(k_pair, k_other):
-    """k with series_stiffness(k, k_other) = k_pair (needs k_pair <
-    k_other)."""
+    """k with k k_other / (k + k_other) = k_pair, Drake's series
+    combination (needs k_pair < k_other)."""
     if not 0 < k_pair < k_other:
         raise ValueError(f"a pair stiffness of {k_pair:.4g} N/m needs a "
                          f"partner softer than {k_other:.4g} N/m")
@@ -90,7 +75,8 @@ def partner_stiffness(k_pair, k_other):
 
 
 def partner_dissipation(d_pair, k, k_other, d_other):
-    """d with series_dissipation(k, d, k_other, d_other) = d_pair."""
+    """d with (k_other d + k d_other) / (k + k_other) = d_pair, Drake's
+    series combination."""
     d = (d_pair * (k + k_other) - k * d_other) / k_other
     if d < 0:
         raise ValueError(f"a pair dissipation of {d_pair:.4g} s/m is below "

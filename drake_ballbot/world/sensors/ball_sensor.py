@@ -37,7 +37,6 @@ from drake_ballbot.core.ticks import SAMPLE_LEAD
 from drake_ballbot.world.sensors.noise import IndexedNoise
 
 
-
 class BallSensor(LeafSystem):
     """Noisy, late, sometimes missing frames of the ball's pose.
 
