@@ -15,6 +15,7 @@ import shutil
 import subprocess
 import sys
 import sysconfig
+import tomllib
 import venv
 
 import pytest
@@ -28,6 +29,17 @@ from conftest import ROOT
 SOURCES = ("pyproject.toml", "README.md", "drake_ballbot", "models",
            "diagrams")
 
+
+def test_the_wheel_lists_every_package_folder():
+    """pyproject.toml's packages: every folder of drake_ballbot/ with an
+    __init__.py (a subpackage left out would be missing from the wheel)
+    and the two data packages."""
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    listed = set(config["tool"]["setuptools"]["packages"])
+    folders = {".".join(path.parent.relative_to(ROOT).parts)
+               for path in (ROOT / "drake_ballbot").rglob("__init__.py")}
+    assert listed == folders | {"drake_ballbot.models",
+                                "drake_ballbot.diagrams"}
 
 def _run(args, cwd, timeout=600):
     result = subprocess.run([str(a) for a in args], cwd=cwd,
