@@ -15,7 +15,7 @@
 #                    builds the closed loop (installs Debian's graphviz when
 #                    missing, for its `dot`)
 #   make mutation    mutation testing (mutmut 3, pyproject [tool.mutmut]):
-#                    metrics.py, experiments/paired.py and report_tables.py
+#                    run/metrics.py, experiments/paired.py and report_tables.py
 #                    mutated one change at a time against their fast tests
 #                    (test_metrics, test_paired, test_report_tables), in
 #                    runs/mutants; then the survivors (mutmut results;

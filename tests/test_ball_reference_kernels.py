@@ -1,12 +1,12 @@
-"""The ball reference's tick kernel (control/ball_reference_kernels.py)
-against the formulas of ball_reference.py's docstring evaluated here with
-numpy, on random robot and ball states, desired positions and times along
-a circle (its closed form): the path's acceleration by central
-differences, the lean, tau_b_ref, f_ref, the commanded robot velocity, the
-leash, and the height from the hips dropped onto the sphere; the robot's
-centre of mass from Drake's plant.  With and without the ablations, and
-with reference.lean trunk: the trunk's z axis along (lean, h), h the
-centre of mass's height above the feet, and the height from the hips
+"""The ball reference's tick kernel
+(control/reference/ball_reference_kernels.py) against the formulas of
+ball_reference.py's docstring evaluated here with numpy, on random robot and
+ball states, desired positions and times along a circle (its closed form): the
+path's acceleration by central differences, the lean, tau_b_ref, f_ref, the
+commanded robot velocity, the leash, and the height from the hips dropped onto
+the sphere; the robot's centre of mass from Drake's plant.  With and without
+the ablations, and with reference.lean trunk: the trunk's z axis along (lean,
+h), h the centre of mass's height above the feet, and the height from the hips
 body_height lean / h behind the trunk."""
 
 import dataclasses as dc
@@ -15,12 +15,13 @@ import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
 
-from drake_ballbot import robot
-from drake_ballbot.control import ball_reference_kernels as kernels
 from drake_ballbot.control.ball_model import BallParameters, drop_onto_sphere
-from drake_ballbot.control.ball_reference import BallReference
-from drake_ballbot.control.robot_model import RobotModel, rpy_to_rotation
+from drake_ballbot.control.reference import ball_reference_kernels as kernels
+from drake_ballbot.control.reference.ball_reference import BallReference
+from drake_ballbot.core import robot
 from drake_ballbot.scenario import ReferenceConfig
+
+from oracles.robot import RobotModel, rpy_to_rotation
 
 BALL = BallParameters(radius=0.8, mass=1.5, inertia=0.4 * 1.5 * 0.8**2)
 BODY_HEIGHT = 0.28
@@ -159,7 +160,7 @@ def test_reference_tick_is_the_formulas(model, ablate, lean, ki):
         # An integral within its bound, or (ki 4) beyond it.
         integral = rng.normal(scale=0.05, size=2)
         got = kernels.reference_tick(t, step, xy, integral, x, ball,
-                                     *system.path.arrays(), system._settings)
+                                     system.path.arrays(), system._settings)
         np.testing.assert_allclose(
             got, _expected(system, model, t, step, xy, x, ball, integral),
             rtol=1e-10, atol=1e-10)
@@ -190,12 +191,12 @@ def test_a_ball_that_gives_holds_the_support_at_its_rest_height():
         t = float(rng.uniform(0.0, 12.0))
         xy = x[4:6]
         got = kernels.reference_tick(t, 0.002, xy, np.zeros(2), x, ball,
-                                     *system.path.arrays(), system._settings)
+                                     system.path.arrays(), system._settings)
         at_rest = ball.copy()
         at_rest[6] = 0.77
         expected = kernels.reference_tick(t, 0.002, xy, np.zeros(2), x,
                                           at_rest,
-                                          *plain.path.arrays(),
+                                          plain.path.arrays(),
                                           plain._settings)
         assert ball[6] != 0.77
         np.testing.assert_array_equal(got, expected)

@@ -1,4 +1,4 @@
-"""The deformable (FEM) ball (drake_ballbot/deformable_ball.py and
+"""The deformable (FEM) ball (drake_ballbot/world/balls/deformable.py and
 deformable_ball_state.py): the vertex count the guard predicts is Drake's;
 the ball holds the stated mass on its mesh, whose volume is the stated
 fraction of the sphere's; the guards refuse a mesh too fine or too coarse
@@ -22,14 +22,19 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_ballbot import deformable_ball as db
-from drake_ballbot.control.robot_model import quaternion_to_rotation
-from drake_ballbot.deformable_ball_state import (
+from drake_ballbot.core.rotations import (
+    exp_so3,
+    log_so3,
+    quaternion_to_rotation,
+)
+from drake_ballbot.scenario import ScenarioError
+from drake_ballbot.world.balls import deformable as db
+from drake_ballbot.world.balls.deformable_state import (
     DeformableBallState,
     best_fit_rotation,
 )
-from drake_ballbot.estimation.rotations import exp_so3, log_so3
-from drake_ballbot.scenario import ScenarioError
+
+from oracles.ball import rotational_inertia
 
 R = 0.325        # the 65 cm ball of issue 20
 MASS = 1.0
@@ -93,7 +98,7 @@ def test_mass_and_volume(hint, vertices, volume_fraction):
     # tetrahedra's centroids) is diagonal, the same about x and y, a little
     # less about z, and 0.915 (129 vertices) or 0.713 (25) of a solid
     # sphere's 2/5 m R^2: the mesh holds less mass near the surface.
-    inertia = ball.rotational_inertia()
+    inertia = rotational_inertia(ball)
     diagonal = np.diag(inertia) / (0.4 * MASS * R**2)
     assert np.allclose(inertia, np.diag(np.diag(inertia)), atol=1e-15)
     assert diagonal[0] == pytest.approx(diagonal[1], rel=1e-12)
@@ -253,7 +258,7 @@ def test_rotational_inertia_is_drakes():
     v = m @ centroid_velocities / MASS
     momentum = np.sum(m[:, None] * np.cross(centroids - c,
                                             centroid_velocities - v), axis=0)
-    expected = np.linalg.solve(ball.rotational_inertia(), momentum)
+    expected = np.linalg.solve(rotational_inertia(ball), momentum)
     effective = model.GetBody(ball.body_id).CalcEffectiveAngularVelocity(
         plant_context)
     assert np.allclose(effective, expected, rtol=1e-9, atol=1e-12)

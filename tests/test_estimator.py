@@ -24,10 +24,11 @@ import numpy as np
 import pytest
 from synthetic_rolling import RollingTrot, run_estimator
 
-from drake_ballbot import robot
-from drake_ballbot.control.robot_model import (
+from drake_ballbot.core import robot
+from drake_ballbot.core.rotations import (
+    exp_so3,
+    log_so3,
     quaternion_to_rotation,
-    rpy_to_rotation,
     skew,
 )
 from drake_ballbot.estimation.estimator import StateEstimator, feet_relative
@@ -36,7 +37,6 @@ from drake_ballbot.estimation.orientation_filter import (
     orientation_step,
     tilt_from_accelerometer,
 )
-from drake_ballbot.estimation.rotations import exp_so3, log_so3
 from drake_ballbot.estimation.sinkage import FootSinkage, sinkage_step
 from drake_ballbot.estimation.trunk_filter import (
     CREEP,
@@ -55,6 +55,8 @@ from drake_ballbot.estimation.trunk_filter import (
     trunk_step,
 )
 from drake_ballbot.scenario import EstimationConfig
+
+from oracles.robot import rpy_to_rotation
 
 DURATION = 1.6
 SETTLED = 0.5   # s: the estimate starts at rest while the robot moves
@@ -267,7 +269,7 @@ def test_estimator_config_fixed_feet_changes_only_the_support():
 
 
 # The 65 cm yoga ball at 1600 Pa under the standing robot: its centre 3 cm
-# low, each foot 3.7 cm deep (scene.loaded_radii).
+# low, each foot 3.7 cm deep (kinds.loaded_radii).
 YOGA_R, YOGA_CENTRE, YOGA_DEPTH = 0.325, 0.295, 0.037
 
 

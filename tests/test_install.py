@@ -15,11 +15,12 @@ import shutil
 import subprocess
 import sys
 import sysconfig
+import tomllib
 import venv
 
 import pytest
 
-from drake_ballbot import jit
+from drake_ballbot.core import jit
 
 from conftest import ROOT
 
@@ -28,6 +29,17 @@ from conftest import ROOT
 SOURCES = ("pyproject.toml", "README.md", "drake_ballbot", "models",
            "diagrams")
 
+
+def test_the_wheel_lists_every_package_folder():
+    """pyproject.toml's packages: every folder of drake_ballbot/ with an
+    __init__.py (a subpackage left out would be missing from the wheel)
+    and the two data packages."""
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    listed = set(config["tool"]["setuptools"]["packages"])
+    folders = {".".join(path.parent.relative_to(ROOT).parts)
+               for path in (ROOT / "drake_ballbot").rglob("__init__.py")}
+    assert listed == folders | {"drake_ballbot.models",
+                                "drake_ballbot.diagrams"}
 
 def _run(args, cwd, timeout=600):
     result = subprocess.run([str(a) for a in args], cwd=cwd,
@@ -72,8 +84,9 @@ def installed(tmp_path_factory):
 
 def test_the_installed_package_is_the_wheel_not_the_checkout(installed):
     bin_dir, empty, purelib = installed
-    script = ("import drake_ballbot.resources as r, drake_ballbot.scene\n"
-              "from drake_ballbot import robot\n"
+    script = ("import drake_ballbot.core.resources as r\n"
+              "import drake_ballbot.world.scene\n"
+              "from drake_ballbot.core import robot\n"
               "print(r.__file__, r.diagrams_dir(), robot.URDF_PATH)\n")
     out = _run([bin_dir / "python", "-c", script], cwd=empty).stdout.split()
     for path in out:

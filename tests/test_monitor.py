@@ -14,25 +14,25 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import EventStatus
 
-from drake_ballbot import robot
-from drake_ballbot import scene as scene_module
-from drake_ballbot.control.robot_model import (
-    BallState,
-    RobotState,
-    rpy_to_rotation,
+from drake_ballbot.control.robot_model import RobotState
+from drake_ballbot.core import robot
+from drake_ballbot.run.monitor import FALL_REASONS, REASON, FallMonitor
+from drake_ballbot.scenario import FallConfig, scenario_from_data
+from drake_ballbot.world import scene as scene_module, stance
+from drake_ballbot.world.contact_forces import (
+    ContactFlags,
+    ContactForceReporter,
 )
-from drake_ballbot.contact_forces import ContactFlags, ContactForceReporter
-from drake_ballbot.monitor import (
-    FALL_REASONS,
-    REASON,
-    FallMonitor,
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from oracles.robot import BallState, rpy_to_rotation
+from oracles.run import (
     contact_fall_reason,
     feet_on_ball,
     geometric_fall_reason,
 )
-from drake_ballbot.scenario import FallConfig, scenario_from_data
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
+
 
 RADIUS = 1.0
 HALF_HEIGHT = 0.5 * robot.TRUNK_COLLISION_BOX[2]
@@ -67,7 +67,7 @@ def _ball(centre):
 
 def _on_the_ball():
     """The scene's starting stance: feet on the default ball, trunk level."""
-    X_WB, q_joints = scene_module.nominal_stance(scenario_from_data(
+    X_WB, q_joints = stance.nominal_stance(scenario_from_data(
         {"ball": {}}))
     return _robot(X_WB.translation(), q_joints=q_joints), _ball(
         [0.0, 0.0, RADIUS])

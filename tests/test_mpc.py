@@ -1,7 +1,7 @@
-"""Convex MPC (control/mpc.py): weight support at a standing state, friction
-pyramids and swing feet, the condensed prediction against a step-by-step
-rollout, the discretization against integration of the continuous model,
-the ball-torque map against the cross products, and the ConvexMpc
+"""Convex MPC (control/mpc/mpc.py): weight support at a standing state,
+friction pyramids and swing feet, the condensed prediction against a
+step-by-step rollout, the discretization against integration of the continuous
+model, the ball-torque map against the cross products, and the ConvexMpc
 LeafSystem driven through its input ports: on flat ground and on the ball,
 and the R-MPC in a two-foot stance on a sphere, where a requested change of
 tau_b_ref moves the planned ball torque by at least half of that change
@@ -15,24 +15,30 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
-from drake_ballbot.control.mpc import (
+from drake_ballbot.control.mpc.mpc import (
     GRAVITY,
     NU,
     NX,
     ConvexMpc,
     MpcProblem,
+)
+from drake_ballbot.control.robot_model import RobotState
+from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
+from drake_ballbot.core import robot
+from drake_ballbot.scenario import MpcConfig
+
+from oracles.mpc import (
     SrbModel,
     ball_torque_map,
     condense,
     contact_frame,
     friction_pyramid_rows,
+    last_prediction,
     loaded_feet_over_horizon,
     reference_trajectory,
+    set_constraints,
 )
-from drake_ballbot.control.robot_model import RobotState
-from drake_ballbot.control.signals import BodyReference, MpcDiagnostics
-from drake_ballbot.scenario import MpcConfig
+
 
 FEET = np.array([[0.19, -0.115, 0.0], [0.19, 0.115, 0.0],
                  [-0.19, -0.115, 0.0], [-0.19, 0.115, 0.0]])
@@ -81,7 +87,7 @@ def test_standing_state_supports_the_weight(problem, config):
     np.testing.assert_allclose(plan.reshape(N, 4, 3)[:, :, 2].sum(axis=1),
                                weight, rtol=0.01)
     # The predicted states stay at the reference.
-    np.testing.assert_allclose(problem.last_prediction, x_ref, atol=1e-3)
+    np.testing.assert_allclose(last_prediction(problem), x_ref, atol=1e-3)
 
 
 def _check_forces(plan, contact, normals, mu, f_max):
@@ -522,7 +528,7 @@ def test_force_reference_plan_shares_among_stance_feet(problem, config):
 
 
 def test_reference_trajectory_per_step():
-    from drake_ballbot.control.robot_model import rpy_to_rotation
+    from oracles.robot import rpy_to_rotation
     ref = BodyReference(np.zeros(12))
     ref.x, ref.y, ref.z = 0.3, -0.2, 0.31
     ref.roll, ref.pitch, ref.yaw = 0.05, -0.1, 3.0
@@ -546,14 +552,14 @@ def test_reference_trajectory_per_step():
 
 
 def test_pattern_program_places_each_stance_foot_pyramid(config):
-    from drake_ballbot.control.mpc_program import _PatternProgram
+    from drake_ballbot.control.mpc.mpc_program import _PatternProgram
     rng = np.random.default_rng(14)
     contact = TROT.copy()
     contact[2] = [1.0, 1.0, 0.0, 1.0]
     qp = _PatternProgram(contact, config.mu)
     normals = rng.normal(size=(config.horizon, 4, 3))
     normals[4, 0] = [2.0, 0.0, 0.0]       # along x: the tangent is from y
-    qp.set_constraints(normals, config.f_max)
+    set_constraints(qp, normals, config.f_max)
     stance = [(k, i) for k in range(config.horizon) for i in range(4)
               if contact[k, i]]
     np.testing.assert_array_equal(
@@ -568,7 +574,7 @@ def test_pattern_program_places_each_stance_foot_pyramid(config):
 
 
 def test_contact_frames_of_mixed_normals_are_each_normals_frame():
-    from drake_ballbot.control.mpc import contact_frames
+    from drake_ballbot.control.mpc.mpc import contact_frames
     normals = np.array([[0.0, 0.0, 1.0], [3.0, 0.0, 0.0], [0.2, -0.1, 1.0],
                         [-1.0, 1e-9, 0.0], [0.0, 0.5, 0.5]])
     frames = contact_frames(normals)

@@ -1,4 +1,4 @@
-"""The MPC's kernels (control/mpc_kernels.py, mpc_horizon_kernels.py)
+"""The MPC's kernels (control/mpc/mpc_kernels.py, mpc_horizon_kernels.py)
 against independent computations on random inputs: the zero-order hold
 against
 scipy.linalg.expm of the continuous model written foot by foot, the
@@ -13,13 +13,18 @@ import pytest
 import scipy.linalg
 import scipy.sparse
 
-from drake_ballbot.control import mpc_horizon_kernels, mpc_kernels as kernels
-from drake_ballbot.control.robot_model import (
-    RobotState,
+from drake_ballbot.control.mpc import (
+    mpc_horizon_kernels,
+    mpc_kernels as kernels,
+)
+from drake_ballbot.control.robot_model import RobotState
+from drake_ballbot.core.rotations import (
     quaternion_to_rotation,
     rotation_to_rpy,
     rotation_z,
 )
+
+from oracles.mpc import condensed_prediction, discrete_horizon
 
 GRAVITY = 9.81
 NX = 12
@@ -68,7 +73,7 @@ def test_discrete_horizon_is_the_matrix_exponential():
     for _ in range(4):
         yaw, dt, mass, inertia = _random_model(rng)
         lever_arms = rng.normal(scale=0.3, size=(6, 4, 3))
-        A_d, B_d, c_d = kernels.discrete_horizon(yaw, lever_arms, dt, mass,
+        A_d, B_d, c_d = discrete_horizon(yaw, lever_arms, dt, mass,
                                                  inertia)
         for k in range(6):
             A_e, B_e, c_e = _expm_hold(
@@ -94,7 +99,7 @@ def test_condensed_prediction_is_the_rollout():
     for N in (1, 4, 10):
         yaw, dt, mass, inertia = _random_model(rng)
         lever_arms = rng.normal(scale=0.3, size=(N, 4, 3))
-        Aqp, Bqp, Cqp = kernels.condensed_prediction(yaw, lever_arms, dt,
+        Aqp, Bqp, Cqp = condensed_prediction(yaw, lever_arms, dt,
                                                      mass, inertia)
         for _ in range(3):
             x0 = rng.normal(size=NX)
@@ -161,20 +166,21 @@ def test_qp_cost_is_the_sum_of_squares_along_the_rollout():
             q["torque_weight"] = 0.0
         index = _stance_index(q["contact"])
         r_b = q["p_WF"] - q["p_WG"][:, None]
+        settings = kernels.make_settings(
+            dt=q["dt"], mass=q["mass"], inertia=q["inertia"],
+            force_weight=q["force_weight"], mu=0.6)
+        force_reference = (q["total"], q["force_reference_weight"])
+        ball_torque = (r_b, q["tau_ref"], q["torque_weight"])
         H, g = kernels.qp_cost(
             q["x0"], q["x_ref"], q["lever_arms"], q["contact"], index,
-            q["weights"], q["dt"], q["mass"], q["inertia"],
-            q["force_weight"], q["force_reference_weight"], q["total"], r_b,
-            q["tau_ref"], q["torque_weight"])
+            q["weights"], settings, force_reference, ball_torque)
         n = index.size
         np.testing.assert_array_equal(H, H.T)
         # qp_data is the same cost with the pyramids of these normals.
         normals = rng.normal(size=q["lever_arms"].shape)
         fused = kernels.qp_data(
             q["x0"], q["x_ref"], q["lever_arms"], normals, q["contact"],
-            index, q["weights"], q["dt"], q["mass"], q["inertia"],
-            q["force_weight"], q["force_reference_weight"], q["total"], r_b,
-            q["tau_ref"], q["torque_weight"], 0.6)
+            index, q["weights"], settings, force_reference, ball_torque)
         for got, expected in zip(fused, (H, g) + kernels.pyramid_columns(
                 normals, index, 0.6)):
             np.testing.assert_array_equal(got, expected)

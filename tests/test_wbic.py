@@ -1,4 +1,4 @@
-"""Whole-body impulse control (control/wbic.py), driven through its input
+"""Whole-body impulse control (control/wbic/wbic.py), driven through its input
 ports: the torques it outputs, applied with the contact forces it commands,
 give (through the robot's full dynamics M qdd + nle = B tau + J^T f) the
 task accelerations: stance feet still, floating base as commanded up to the
@@ -9,20 +9,21 @@ rolling-ball model of control/ball_model.py."""
 import numpy as np
 import pytest
 
-from drake_ballbot import robot
-from drake_ballbot import scene as scene_module
 from drake_ballbot.control.ball_model import BallParameters
-from drake_ballbot.control.mpc import GRAVITY, contact_frame
-from drake_ballbot.control.robot_model import (
-    RobotModel,
-    RobotState,
-    rpy_to_rotation,
-    skew,
-)
+from drake_ballbot.control.mpc.mpc import GRAVITY
+from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import BodyReference, WbicDiagnostics
-from drake_ballbot.control.wbic import EFFORT_LIMITS, Wbic, rotation_error
-from drake_ballbot.control.wbic_task_kernels import BALL_PARTS
+from drake_ballbot.control.wbic.wbic import EFFORT_LIMITS, Wbic, rotation_error
+from drake_ballbot.control.wbic.wbic_task_kernels import BALL_PARTS
+from drake_ballbot.core import robot
+from drake_ballbot.core.rotations import skew
 from drake_ballbot.scenario import WbicConfig, scenario_from_data
+from drake_ballbot.world import stance as stance_module
+from drake_ballbot.world.balls import kinds
+
+from oracles.mpc import contact_frame
+from oracles.robot import RobotModel, rpy_to_rotation
+
 
 MU = 0.4
 LIMITS = np.tile([17.0, 17.0, 26.0], 4)
@@ -47,7 +48,7 @@ def _ball_state(rng, v_scale=0.05):
     """The robot in the scene's nominal stance on the default ball, with
     small velocities; the ball rolling slowly."""
     scenario = scenario_from_data({"ball": {}})
-    X_WB, q_joints = scene_module.nominal_stance(scenario)
+    X_WB, q_joints = stance_module.nominal_stance(scenario)
     q = np.zeros(19)
     q[0] = 1.0
     q[4:7] = X_WB.translation()
@@ -338,7 +339,7 @@ def test_ball_variant_consistent_with_rolling_ball(model, contact):
         radius = scenario.ball.radius
         params = BallParameters(
             radius=radius, mass=scenario.ball.mass,
-            inertia=scene_module.ball_rotational_inertia(scenario.ball))
+            inertia=kinds.ball_rotational_inertia(scenario.ball))
         system = Wbic(config, mu=MU, ball=params,
                       parts=dict.fromkeys(BALL_PARTS, True))
         state = RobotState(x)

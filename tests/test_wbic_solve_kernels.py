@@ -1,26 +1,40 @@
-"""The WBIC's compiled solve (control/wbic_priority_kernels.py,
-control/wbic_qp_kernels.py) and the fused tick (control/wbic_kernels.py)
-against independent computations: numpy's factorizations, Kim 2019's
-recursion written out level by level, the relaxation QP's definition
-evaluated at random points; and the WBIC system's rare paths and NaN
-guard."""
+"""The WBIC's compiled solve (control/wbic/wbic_priority_kernels.py,
+control/wbic/wbic_qp_kernels.py) and the fused tick
+(control/wbic/wbic_kernels.py) against independent computations: numpy's
+factorizations, Kim 2019's recursion written out level by level, the relaxation
+QP's definition evaluated at random points; and the WBIC system's rare paths
+and NaN guard."""
 
 import numpy as np
 import pytest
 
-from drake_ballbot.control import ball_model, wbic_kernels
-from drake_ballbot.control import wbic_priority_kernels as wp
-from drake_ballbot.control import wbic_qp_kernels as wq
-from drake_ballbot.control.wbic import Wbic
-from drake_ballbot.control.wbic_task_kernels import BALL_PARTS
-from drake_ballbot import scene as scene_module
+from drake_ballbot.control import ball_model
 from drake_ballbot.control.robot_model import RobotState
 from drake_ballbot.control.signals import WbicDiagnostics
+from drake_ballbot.control.wbic import (
+    wbic_kernels,
+    wbic_priority_kernels as wp,
+    wbic_qp_kernels as wq,
+)
+from drake_ballbot.control.wbic.wbic import Wbic
+from drake_ballbot.control.wbic import wbic_task_kernels
+from drake_ballbot.control.wbic.wbic_task_kernels import BALL_PARTS
 from drake_ballbot.scenario import WbicConfig, scenario_from_data
+from drake_ballbot.world import stance
+from drake_ballbot.world.balls import kinds
+
+from oracles import ball as oracle_ball
 
 ALL_WBIC_PARTS = dict.fromkeys(BALL_PARTS, True)
 
 NV = 18
+
+
+def _settings(mu, f_max, w_fb, w_rf):
+    """The relaxation's numbers as the kernels take them."""
+    return wbic_task_kernels.make_settings(on_ball=False, mu=mu, f_max=f_max,
+                                           floating_base_weight=w_fb,
+                                           reaction_force_weight=w_rf)
 
 
 def _spd(rng, n):
@@ -148,7 +162,7 @@ def _qp_inputs(rng, n, coupled, projected=None):
         ball = ball_model.BallParameters(radius=0.3, mass=2.0, inertia=0.1)
         p_WF = ball_model.drop_onto_sphere(
             rng.uniform(-0.2, 0.2, size=(n, 3)), np.zeros(3), ball.radius)
-        coupling = ball_model.BallCoupling.compute(
+        coupling = oracle_ball.BallCoupling.compute(
             ball, np.zeros(3), np.zeros(3), np.zeros(3), p_WF,
             np.zeros((n, 3)))
         P = coupling.P if projected else P
@@ -167,9 +181,9 @@ def test_force_qp_is_the_relaxation_it_describes(n, coupled, projected):
     A, nle, qdd, J_c, a_c, P, K, f_mpc, normals = _qp_inputs(
         rng, n, coupled, projected)
     mu, f_max, w_fb, w_rf = 0.5, 200.0, 1.5, 0.7
-    H, g, E, e, C, c, f0, F = wq.force_qp(A, nle, qdd, J_c, a_c, P, K,
-                                          coupled, f_mpc, normals, mu,
-                                          f_max, w_fb, w_rf)
+    H, g, E, e, C, c, f0, F = wq.force_qp(
+        A, nle, qdd, J_c, a_c, P, K, coupled, f_mpc, normals,
+        _settings(mu, f_max, w_fb, w_rf))
     # The forces as a function of z: P (f_mpc + d_f), and with the split
     # less K a_F(qdd + [d_fb; 0]).
     def forces(z):
@@ -212,9 +226,9 @@ def test_force_qp_is_the_relaxation_it_describes(n, coupled, projected):
 def test_equality_optimum_meets_the_kkt_conditions():
     rng = np.random.default_rng(34)
     A, nle, qdd, J_c, a_c, P, K, f_mpc, normals = _qp_inputs(rng, 2, False)
-    H, g, E, e, C, c, f0, F = wq.force_qp(A, nle, qdd, J_c, a_c, P, K,
-                                          False, f_mpc, normals, 0.5, 200.0,
-                                          1.0, 1.0)
+    H, g, E, e, C, c, f0, F = wq.force_qp(
+        A, nle, qdd, J_c, a_c, P, K, False, f_mpc, normals,
+        _settings(0.5, 200.0, 1.0, 1.0))
     z, regular = wq.equality_optimum(H, g, E, e)
     assert regular
     np.testing.assert_allclose(E @ z, e, atol=1e-9)
@@ -244,8 +258,8 @@ def test_relaxed_command_and_flight():
     none = np.zeros((0, NV))
     tau, forces, violated, z = wq.relaxation(
         A, nle, np.zeros(4), qdd, none, np.zeros(0), np.zeros((0, 0)),
-        np.zeros((0, 0)), False, np.zeros(0), np.zeros((0, 3)), 0.5, 200.0,
-        1.0, 1.0, np.full(12, 1e3))
+        np.zeros((0, 0)), False, np.zeros(0), np.zeros((0, 3)),
+        _settings(0.5, 200.0, 1.0, 1.0), np.full(12, 1e3))
     assert not violated and not forces.any()
     qdd_cmd = qdd + np.concatenate([z, np.zeros(12)])
     np.testing.assert_allclose(A[:6] @ qdd_cmd + nle[:6], 0.0, atol=1e-9)
@@ -255,11 +269,11 @@ def test_relaxed_command_and_flight():
 def test_the_task_mass_is_the_equivalent_generalized_mass():
     rng = np.random.default_rng(36)
     A, _, _, J_c, _, P, K, _, _ = _qp_inputs(rng, 3, True)
-    coupling = ball_model.BallCoupling(J_b=None, J_b_pinv=None, P=P, N=None,
+    coupling = oracle_ball.BallCoupling(J_b=None, J_b_pinv=None, P=P, N=None,
                                        K=K, bias=None, A_b=None)
     np.testing.assert_allclose(
         wp.task_mass(A, J_c, K, True),
-        ball_model.equivalent_generalized_mass(A, J_c, coupling), atol=1e-12)
+        oracle_ball.equivalent_generalized_mass(A, J_c, coupling), atol=1e-12)
     np.testing.assert_array_equal(wp.task_mass(A, J_c, K, False), A)
 
 
@@ -277,7 +291,7 @@ def _ball_inputs(rng):
     """A trot on the ball: FR and HL in stance on the default ball, the
     trunk above it, forces along the normals carrying the weight."""
     scenario = scenario_from_data({"ball": {}})
-    X_WB, q_joints = scene_module.nominal_stance(scenario)
+    X_WB, q_joints = stance.nominal_stance(scenario)
     x = np.zeros(37)
     x[0] = 1.0
     x[4:7] = X_WB.translation()
@@ -289,7 +303,7 @@ def _ball_inputs(rng):
     ball[7:10] = [0.05, -0.1, 0.0]
     params = ball_model.BallParameters(
         radius=scenario.ball.radius, mass=scenario.ball.mass,
-        inertia=scene_module.ball_rotational_inertia(scenario.ball))
+        inertia=kinds.ball_rotational_inertia(scenario.ball))
     p_WF = RobotState(x).p_WF
     normals = (p_WF - ball[4:7]) / np.linalg.norm(p_WF - ball[4:7], axis=1,
                                                    keepdims=True)

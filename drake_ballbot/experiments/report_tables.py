@@ -11,7 +11,7 @@ from drake_ballbot.experiments.report_set import (
     PAPER,
 )
 from drake_ballbot.experiments.sweep_results import succeeded as stayed_up
-from drake_ballbot.scenario.loading import load_scenario
+from drake_ballbot.run.scenarios import load_scenario
 
 
 class Runs:
