@@ -355,20 +355,23 @@ def test_contact_force_mse_is_the_mean_over_its_window():
 def test_estimation_figures():
     """The estimate's error against the plant, RMS over the run, its
     not-yet-estimated (NaN) samples left out: trunk position (0.03, 0.04,
-    0) off for samples 10..199 and 0.12 m up from 200 on, velocity 0.2 m/s
-    off; ball centre 2 cm off.  The other columns (joints, angular and
-    ball velocities) are off by much more and must not count."""
+    0) off for samples 10..199 and 0.12 m up from 200 on, velocity (0.12,
+    0.16, 0) m/s off (0.2); ball centre (1.2, 1.6, 0) cm off (2 cm).  The
+    other columns (orientations, joints, angular and ball velocities) are
+    off by much more and must not count."""
     scenario = scenario_from_data({"ball": {"radius": 0.8}}, name="ball")
     log = _ball_log(scenario)
     est = log["robot_state"].copy()
     est[:200, 4:7] += [0.03, 0.04, 0.0]
     est[200:, 4:7] += [0.0, 0.0, 0.12]
-    est[:, 22:25] += [0.0, 0.2, 0.0]
+    est[:, 22:25] += [0.12, 0.16, 0.0]
+    est[:, :4] += 0.5             # the orientation
     est[:, 7:22] += 9.0           # joints, angular velocity
     est[:, 25:] += 9.0            # joint velocities
     est[:10] = np.nan
     ball = log["ball_state"].copy()
-    ball[:, 4:7] += [0.0, 0.02, 0.0]
+    ball[:, 4:7] += [0.012, 0.016, 0.0]
+    ball[:, :4] += 0.5
     ball[:, 7:10] += 3.0
     ball[:, 10:13] += 5.0
     ball[:5] = np.nan
@@ -445,6 +448,11 @@ def test_sustained_max_holds_for_exactly_the_window():
 def test_sustained_max_needs_a_log_as_long_as_the_window():
     x = plateaus((0, 9, 0.3), background=0.6)
     assert sustained_max(EIGHTHS[:9], x[:9], 1.0) == 0.3
+    # A log that starts later: its span, not its end time, counts.
+    assert sustained_max(EIGHTHS[:9] + 10.0, x[:9], 1.0) == 0.3
+    assert sustained_max(EIGHTHS[:8] + 0.5, x[:8], 1.0) is None
+    # Held for no time at all: the maximum.
+    assert sustained_max(EIGHTHS, plateaus((7, 1, 3.0)), 0.0) == 3.0
     assert sustained_max(EIGHTHS[:8], x[:8], 1.0) is None
     assert sustained_max(EIGHTHS[:0], x[:0], 1.0) is None
 
@@ -480,6 +488,13 @@ def test_helpers_at_their_edges():
     fields = ["solves", "value"]
     assert unique_events(np.zeros((0, 2)), "solves", "value",
                          fields).shape == (0,)
+    # No event at all: no percentile.
+    from drake_ballbot.metrics import _timing_figures
+    none = np.zeros((5, 3))
+    assert _timing_figures(none, ["solves", "value", "failures"], "solves",
+                           "value", "mpc_solve_ms") == {
+        "mpc_solve_ms_p50": None, "mpc_solve_ms_p95": None,
+        "mpc_failures": 0}
     one = np.array([[1.0, 4.5]])
     np.testing.assert_array_equal(unique_events(one, "solves", "value",
                                                 fields), [4.5])
@@ -497,12 +512,14 @@ def test_times_rounded_and_a_zero_wall_time():
     millisecond; no real-time factor for a zero wall time."""
     scenario = scenario_from_data({"ball": {}}, name="ball")
     result = _result(scenario, _ball_log(scenario), fell=True,
-                     fall_time=2.30000004, wall_time=1.23456)
-    result.sim_time = 4.00000004
+                     fall_time=2.3000004, wall_time=1.23456)
+    result.sim_time = 4.0000004
     s = compute_summary(result)
     assert (s["sim_time_s"], s["fall_time_s"], s["wall_time_s"]) == (
         4.0, 2.3, 1.235)
-    assert s["real_time_factor"] == pytest.approx(4.00000004 / 1.23456)
+    assert all(type(s[k]) is float
+               for k in ("sim_time_s", "fall_time_s", "wall_time_s"))
+    assert s["real_time_factor"] == pytest.approx(4.0000004 / 1.23456)
     assert compute_summary(_result(scenario, _ball_log(scenario),
                                    wall_time=0.5))["real_time_factor"] == (
         pytest.approx(8.0))
@@ -533,6 +550,17 @@ def test_ball_figures_of_a_run_shorter_than_its_settling_time():
         name="ball")
     log = _ball_log(scenario)
     log["contact"] = np.zeros((N, 4))
+    s = compute_summary(_result(scenario, log))
+    assert s["contact_force_mse_n2"] is None
+    # A log without the contact schedule, or without the plan's forces:
+    # no force or torque figure.
+    for key, figures in (("contact", ("contact_force_mse_n2",
+                                      "contact_force_component_mse_n2")),
+                         ("mpc_forces", ("ball_torque_rmse_nm",
+                                         "ball_torque_tracking_rmse_nm"))):
+        less = {k: v for k, v in log.items() if k != key}
+        s = compute_summary(_result(scenario, less))
+        assert [s[f] for f in figures] == [None, None], key
     log["foot_placement_diagnostics"][:, list(
         FootPlacementDiagnostics._fields).index("solves")] = 0.0
     s = compute_summary(_result(scenario, log))
