@@ -11,6 +11,7 @@ the lightest, draws paired by their order instead of their values) fails;
 and the page holds every table as the tables give it, in the page's
 order."""
 
+import dataclasses as dc
 import html
 import math
 from fractions import Fraction
@@ -41,7 +42,7 @@ from paired_reference import (
     two_sided_binomial_p,
     z_of,
 )
-from synthetic_report import synthetic_runs, table_cells
+from synthetic_report import known_experiments, synthetic_runs, table_cells
 
 # The force logs: a sample every 0.25 s, FR and HL in stance, the WBIC
 # commanding (0, 0, 40) N at every foot; the simulated stance forces are
@@ -65,14 +66,16 @@ def force_log(errors, samples=49):
 # Proposed: squared error 16 N^2 for t < 5 s (k < 20), 36 N^2 after.  Over
 # its first 10 s (41 samples) the MSE is (20 * 16 + 21 * 36) / 41 = 1076 /
 # 41 = 26.24 N^2; over the 7.25 s the baseline lasted (30 samples) 680 / 30
-# = 22.67 N^2.  Ratios: 22.67 / 64 = 0.354 (baseline), 26.24 / 49 = 0.536
+# = 22.67 N^2.  Ratios: 22.67 / 64 = 0.354 (baseline), 26.24 / 50.74 =
+# 0.517 (baseline + moving support, 7.1234^2 = 50.743 N^2: five digits,
+# of which the cell shows four).
 # (baseline + moving support).
 PROPOSED_MSE_10 = 1076 / 41
 PROPOSED_LOG = force_log(lambda k: [0.0, 4.0 if k < 20 else 6.0, 0.0])
 # Baseline: 64 N^2 throughout, falls at 7.25 s (its log ends there);
-# baseline + moving support: 49 N^2, stays up.
+# baseline + moving support: 50.74 N^2, stays up.
 BASELINE_LOG = force_log(lambda k: [0.0, 8.0, 0.0], samples=30)
-MOVING_SUPPORT_LOG = force_log(lambda k: [0.0, 0.0, 7.0])
+MOVING_SUPPORT_LOG = force_log(lambda k: [0.0, 0.0, 7.1234])
 
 UP = {"on_ball": True, "fell": False}
 ERROR = {"status": "error"}
@@ -237,9 +240,12 @@ MC_ROWS = {
 # the wrong key shows.
 ROWS = {
     "ramp": [
-        proposed(**UP, ball_speed_max_mps=0.712, ball_speed_rmse_mps=0.0812,
-                 ball_position_rmse_m=0.333, pitch_mean_rad=0.171,
-                 contact_force_mse_n2=41.5, real_time_factor=0.87),
+        # More digits than the cells show, so that a cell with more
+        # shows.
+        proposed(**UP, ball_speed_max_mps=0.71234,
+                 ball_speed_rmse_mps=0.0812, ball_position_rmse_m=0.33349,
+                 pitch_mean_rad=0.171, contact_force_mse_n2=41.537,
+                 real_time_factor=0.87),
         {"controller.kind": "baseline", **fell(12.5),
          "ball_speed_max_mps": 0.31, "ball_speed_rmse_mps": 0.146,
          "ball_position_rmse_m": 0.444, "contact_force_mse_n2": 52.25,
@@ -250,7 +256,7 @@ ROWS = {
     "circle": [
         {"controller.kind": "proposed", **UP,
          "contact_force_mse_n2": PROPOSED_MSE_10,
-         "contact_force_component_mse_n2": 7.125,
+         "contact_force_component_mse_n2": 7.12345,
          "ball_position_rmse_m": 0.0912, "pitch_mean_rad": 0.2134,
          "roll_mean_rad": -0.0163,
          "ball_torque_tracking_rmse_nm": 0.377, "ball_speed_max_mps": 0.29,
@@ -277,7 +283,7 @@ ROWS = {
     "sinusoid": [proposed(**UP, ball_position_rmse_m=0.27,
                           pitch_mean_rad=0.05),
                  paper(**UP, ball_position_rmse_m=0.34)],
-    "turn": [proposed(**UP, robot_yaw_rmse_rad=0.047,
+    "turn": [proposed(**UP, robot_yaw_rmse_rad=0.0473,
                       ball_position_rmse_m=0.5, pitch_mean_rad=0.08),
              paper(**UP, robot_yaw_rmse_rad=0.18, ball_position_rmse_m=0.7)],
     "bound": [proposed(**UP), paper(**fell(1.75))],
@@ -316,9 +322,17 @@ PAGE_ORDER = ["paper", "force_mse", "map", "monte_carlo", "ladder", "runs"]
 # load) anew for each test: mutation testing (make mutation) runs against
 # a mutant only the tests that called the mutated function, and a
 # module-scoped fixture's calls count for the first test alone.
+# The ablation row that ran only its first four draws (the report's
+# --ablation-draws): its experiment says so.
+FEWER_DRAWS = {"mc_proposed_minus_relative_damping": dc.replace(
+    known_experiments()["mc_proposed_minus_relative_damping"],
+    sample_count=4)}
+
+
 @pytest.fixture(scope="module")
 def module_runs(tmp_path_factory):
-    return synthetic_runs(tmp_path_factory.mktemp("report"), ROWS)
+    return synthetic_runs(tmp_path_factory.mktemp("report"), ROWS,
+                          definitions=FEWER_DRAWS)
 
 
 @pytest.fixture
@@ -458,7 +472,7 @@ def test_force_table_compares_over_the_shared_window(tables):
     assert list(cells) == ["proposed", "baseline", "the paper's method",
                            "baseline + moving support"]
     assert list(cells["proposed"].values())[1:] == [
-        "26.24 N²", "7.125 N²", "0–10.00 s", "26.24 N² (0–10.00 s)", "—",
+        "26.24 N²", "7.123 N²", "0–10.00 s", "26.24 N² (0–10.00 s)", "—",
         CIRCLE["proposed"]]
     assert list(cells["baseline"].values())[1:] == [
         "64 N²", "19.5 N²", "0–7.25 s", "64 N² against the proposed "
@@ -467,8 +481,8 @@ def test_force_table_compares_over_the_shared_window(tables):
     assert list(cells["the paper's method"].values())[1:] == [
         "no run", "—", "—", "—", "—", CIRCLE["paper"]]
     assert list(cells["baseline + moving support"].values())[1:] == [
-        "49 N²", "—", "0–10.00 s", "49 N² against the proposed 26.24 N² "
-        "(0–10.00 s)", "0.536",
+        "49 N²", "—", "0–10.00 s", "50.74 N² against the proposed 26.24 N² "
+        "(0–10.00 s)", "0.517",
         f"{RUN} ball_circle --duration 40 --set controller.kind=baseline "
         "--set controller.moving_support=true"]
 
@@ -712,12 +726,12 @@ SAMPLES = ("--sample ball.mass=1:4 --sample ball.radius=0.7:1.2 "
            "-0.05:0.05 --sample initial.robot_offset.1=-0.05:0.05")
 
 
-def mc_command(*sets):
+def mc_command(*sets, draws=20):
     # A list value quoted for the shell.
     sets = "".join(f" --set '{s}'" if "[" in s else f" --set {s}"
                    for s in sets)
-    return (f"ballbot sweep ball_circle{sets} {SAMPLES} --runs 20 --seed 1 "
-            f"--duration 20; ballbot sweep ball_hold{sets} --grid "
+    return (f"ballbot sweep ball_circle{sets} {SAMPLES} --runs {draws} "
+            f"--seed 1 --duration 20; ballbot sweep ball_hold{sets} --grid "
             "ball.mass=0.3,0.5 --grid ball.radius=0.5 --duration 15")
 
 
@@ -730,7 +744,8 @@ MC_COMMANDS = {
     "proposed - force_split": mc_command(
         "controller.kind=proposed", "controller.ablate=[force_split]"),
     "proposed - relative_damping": mc_command(
-        "controller.kind=proposed", "controller.ablate=[relative_damping]"),
+        "controller.kind=proposed", "controller.ablate=[relative_damping]",
+        draws=4),
     "paper + rolling_contact": mc_command(
         "controller.kind=paper", "controller.add=[rolling_contact]"),
     "paper + ball_task": mc_command(
@@ -877,7 +892,7 @@ def test_runs_table(tables):
     assert by_folder["runs/circle/cases/000-synthetic/"][5] == "0.29"
     assert by_folder["runs/ramp/cases/001-synthetic/"][5] == "—"
     assert by_folder["runs/ramp/cases/000-synthetic/"] == [
-        "ramp", "controller.kind=proposed", "on the ball", "0.333", "41.5",
+        "ramp", "controller.kind=proposed", "on the ball", "0.333", "41.54",
         "0.712", "0.87", "runs/ramp/cases/000-synthetic/"]
     assert by_folder["runs/map/cases/005-synthetic/"] == [
         "map", "controller.kind=proposed, ball.mass=0.3, ball.radius=0.6",
@@ -1032,6 +1047,10 @@ def test_reading_takes_each_threshold_and_the_adjusted_p():
     assert _reading(bigger, 0.001, worse, 0.04) == (
         "holds more draws; tracks worse")
     assert _reading(held, 0.001, worse, 0.06) == "no difference shown"
+    # Exactly MIN_PAIRS pairs: read as any other.
+    five = HeldDifference(-0.2, -0.6, 0.3, 0.5, HeldCounts(3, 1, 0, 1))
+    assert _reading(five, 0.5, worse._replace(n=5), 0.5) == (
+        "no difference shown")
     few = HeldCounts(1, 3, 0, 0)
     assert _reading(HeldDifference(-0.75, -1, 0.1, 0.0001, few), 0.0001,
                     worse._replace(n=4), 0.0001) == (
@@ -1085,3 +1104,142 @@ def test_yoga_map_table(tmp_path):
         "yoga_ball_hold's ball (ball.kind: inflated, thin shell, friction "
         "0.9) at each radius and pressure; the contact's stiffness and sag "
         "follow from them (docs/model.md, \"The inflated ball\").")
+
+
+def test_notes_and_titles_as_written(tables):
+    """The Monte Carlo table's note word for word (m = 5, 99 %), the
+    contact-force table's title and note, the paper table's title."""
+    assert tables["monte_carlo"].note == (
+        "20 draws (seed 1): ball 1–4 kg, R 0.7–1.2 m, μ 0.6–1.0, the robot "
+        "offset ±5 cm in x and y; the circle (r 0.7 m, 0.3 m/s) for 20 s. "
+        "Every row meets the same draws (a row run on fewer, see its k/n, "
+        "meets the first of them, and its paired figures use those). On "
+        "the ball: k of n with the Wilson score 95 % interval of that row "
+        "alone. Δ on the ball: this row's share of draws held less the "
+        "proposed one's on the same draws, with Newcombe's interval for "
+        "paired proportions (1998, method 10: Wilson score intervals "
+        "combined with the pairs' correlation; it keeps its width when "
+        "every pair agrees) and the discordant pairs (held by this row "
+        "only / by the proposed one only); its p: the exact McNemar test "
+        "(the discordant pairs binomial with p 1/2). Δ position RMSE, "
+        "every draw: the median over the pairs of this row's RMSE less the "
+        "proposed one's, a fall ranked worse than any RMSE (+∞ when only "
+        "this row fell, -∞ when only the proposed one did) and two falls a "
+        "tie; its p: the exact sign test, its interval the sign test's "
+        "(order statistics, unbounded when the pairs are too few for the "
+        "level). Δ position RMSE, draws both held: the same median and "
+        "interval over the draws both held, and how many (shown, never "
+        "read: it leaves the falls out). The intervals of this table are "
+        "simultaneous over its m = 5 compared rows: each at the Bonferroni "
+        "level 1 − 0.05/m = 99 %. The p-values are Holm-adjusted "
+        "(step-down) over the same m rows, each column on its own, beside "
+        "the unadjusted p. A reading (\"holds more/fewer draws\", \"tracks "
+        "better/worse\") needs the Holm-adjusted p at most 0.05, at least 5 "
+        "pairs and a difference at least the practical threshold fixed "
+        "before the runs: 0.15 of the draws held, 5 mm of position RMSE; "
+        "otherwise \"no difference shown\" (or too few draws). The light "
+        "balls are one run each: shown, not read.")
+    assert tables["ladder"].note == tables["monte_carlo"].note.replace(
+        "m = 5", "m = 3").replace("= 99 %", "= 98.33 %")
+    force = tables["force_mse"]
+    assert force.title == (
+        "Contact-force MSE on the circle (simulated force against the "
+        "WBIC command, stance feet, all four legs)")
+    assert force.note == (
+        "A run that falls covers only the seconds before its fall; the "
+        "ratio compares both controllers over the same seconds. The first "
+        "MSE (summary contact_force_mse_n2) is the mean over scheduled-"
+        "stance samples of the squared vector error; the paper's reading "
+        "(contact_force_component_mse_n2) is the mean over every sample, "
+        "each component and all four legs (a swing leg's zero command "
+        "against its zero force counts), the paper's \"between the real "
+        "contact force and the WBIC command among four legs\".")
+    assert tables["paper"].title == "The paper's results and this project's"
+
+
+def reversed_rows(rows):
+    return {name: list(reversed(r)) for name, r in rows.items()}
+
+
+def test_tables_do_not_depend_on_the_rows_order(tables, tmp_path):
+    """Every experiment's rows in reverse order (the proposed controller's
+    no longer first): the paper, contact-force and map tables are the
+    same, each cell read from its own controller's row."""
+    other = {t.key: t for t in report_tables(synthetic_runs(
+        tmp_path, reversed_rows(NO_MC_ROWS)))}
+    for key in ("paper", "force_mse", "map"):
+        assert other[key].rows == tables[key].rows, key
+
+
+def test_paper_table_of_missing_and_failed_runs(tmp_path):
+    """Runs that ended in an error or did not run read "error" / "no
+    run" (not a figure); a ratio without the baseline's log reads "—"; a
+    lean run that fell says so."""
+    rows = dict(NO_MC_ROWS)
+    rows["ramp"] = [ROWS["ramp"][0], ROWS["ramp"][1], paper(**ERROR)]
+    rows["circle"] = [ROWS["circle"][0],
+                      {k: v for k, v in ROWS["circle"][1].items()
+                       if k != "log"}]
+    rows["line"] = [ROWS["line"][0], paper(**ERROR)]
+    rows["turn"] = [ROWS["turn"][0], paper(**ERROR)]
+    rows["circle_trunk_lean"] = [{**fell(6.5), "pitch_mean_rad": -0.0449,
+                                  "roll_mean_rad": -0.152}]
+    cells = table_cells({t.key: t for t in report_tables(
+        synthetic_runs(tmp_path, rows))}["paper"])
+    ramp, mse, ratio, _, paths, gaits, pitch = (
+        cells[label] for label in PAPER_LABELS)
+    assert ramp[PAPER_METHOD] == "error"
+    assert mse[PAPER_METHOD] == "no run"
+    assert ratio["here: proposed"] == "—"
+    assert paths[PAPER_METHOD] == (
+        "line: error; sinusoid: on the ball, position RMSE 0.34 m; "
+        "circle: no run; turn: error")
+    assert gaits[PAPER_METHOD] == ("trot: no run (circle); bound: fell at "
+                                   "1.75 s; pronk: error")
+    assert pitch["here: proposed"].endswith(
+        "by the trunk's tilt (trunk): pitch -0.045 rad, roll -0.15 rad "
+        "(fell at 6.50 s)")
+
+
+def test_force_window_follows_a_shorter_circle(tmp_path):
+    """Circles of 6 s: each MSE over 0-6 s.  The proposed log's first 25
+    samples (t <= 6 s): 20 at 16 N^2 and 5 at 36, (320 + 180) / 25 = 20
+    N^2; the baseline's 64 N^2; the ratio 20 / 64 = 0.3125."""
+    runs = synthetic_runs(tmp_path, NO_MC_ROWS, durations={"circle": 6.0})
+    tables = {t.key: t for t in report_tables(runs)}
+    force = table_cells(tables["force_mse"])
+    assert force["proposed"]["its window"] == "0–6.00 s"
+    assert force["proposed"][
+        "MSE over the window shared with the proposed run"] == (
+        "20 N² (0–6.00 s)")
+    assert force["baseline"][
+        "MSE over the window shared with the proposed run"] == (
+        "64 N² against the proposed 20 N² (0–6.00 s)")
+    assert force["baseline"]["proposed / this (same window)"] == "0.312"
+    assert table_cells(tables["paper"])[
+        "contact-force MSE vs the WBIC command, first 6 s, 4 legs "
+        "(circle)"]["reproduce"] == (
+        "ballbot run ball_circle --duration 6 --set controller.kind=proposed")
+
+
+def test_cell_texts_at_their_edges(runs):
+    """Off the ball a run that stayed up is "up"; one draw is "1 draw";
+    no row is "no run"; an experiment the report did not run has no
+    duration; signed infinities."""
+    from drake_ballbot.experiments.report_tables import (
+        _held_text,
+        _signed,
+        _survivors_text,
+        _up,
+    )
+    assert _up({"status": "ok", "on_ball": None, "fell": False}) == "up"
+    assert _up({"status": "ok", "on_ball": True}) == "on the ball"
+    assert _up(None) == "no run"
+    assert _held_text([]) == "no run"
+    assert _survivors_text(RmseDifference(0.0123, -math.inf, math.inf,
+                                          1.0, 1, 1, 0)) == (
+        "+0.012 m (-∞ to +∞), 1 draw")
+    assert (_signed(math.inf), _signed(-math.inf), _signed(None),
+            _signed(0.5)) == ("+∞", "-∞", "—", "+0.50")
+    assert runs.duration("not_an_experiment") is None
+    assert runs.duration("circle") == 40
