@@ -1064,17 +1064,17 @@ def yoga(kind, radius, pressure, outcome):
 
 # The inflated ball's map: the proposed controller holds 0.45 m at
 # 1200 Pa, 0.3 and 0.325 m at 1600 Pa (0.28 m falls there) and 0.28 m at
-# 2400 Pa (0.3 m ended in an error); the paper's method only 0.375 m at
-# 2400 Pa; the baseline did not run.
+# 2400 Pa (0.3 m ended in an error); the baseline only 0.375 m at 2400
+# Pa; the paper's method (between them in CONTROLLERS) did not run.
 YOGA_ROWS = [
     yoga("proposed", 0.45, 1200.0, UP), yoga("proposed", 0.325, 1600.0, UP),
     yoga("proposed", 0.3, 1600.0, UP),
     yoga("proposed", 0.28, 1600.0, fell(3.5)),
     yoga("proposed", 0.28, 2400.0, UP),
     yoga("proposed", 0.3, 2400.0, ERROR),
-    yoga("paper", 0.45, 1200.0, fell(0.8)),
-    yoga("paper", 0.3, 1600.0, fell(1.1)),
-    yoga("paper", 0.375, 2400.0, UP),
+    yoga("baseline", 0.45, 1200.0, fell(0.8)),
+    yoga("baseline", 0.3, 1600.0, fell(1.1)),
+    yoga("baseline", 0.375, 2400.0, UP),
 ]
 
 
@@ -1098,8 +1098,9 @@ def test_yoga_map_table(tmp_path):
         ["proposed", "0.45 m", "0.3 m", "0.28 m", "4 of 6",
          f"ballbot sweep yoga_ball_hold --set controller.kind=proposed "
          f"{grid}"],
-        ["paper", "none held", "none held", "0.375 m", "1 of 3",
-         f"ballbot sweep yoga_ball_hold --set controller.kind=paper {grid}"]]
+        ["baseline", "none held", "none held", "0.375 m", "1 of 3",
+         f"ballbot sweep yoga_ball_hold --set controller.kind=baseline "
+         f"{grid}"]]
     assert table.note == (
         "yoga_ball_hold's ball (ball.kind: inflated, thin shell, friction "
         "0.9) at each radius and pressure; the contact's stiffness and sag "
@@ -1155,6 +1156,7 @@ def test_notes_and_titles_as_written(tables):
         "against its zero force counts), the paper's \"between the real "
         "contact force and the WBIC command among four legs\".")
     assert tables["paper"].title == "The paper's results and this project's"
+    assert tables["runs"].title == "Every run"
 
 
 def reversed_rows(rows):
@@ -1179,7 +1181,7 @@ def test_paper_table_of_missing_and_failed_runs(tmp_path):
     rows["ramp"] = [ROWS["ramp"][0], ROWS["ramp"][1], paper(**ERROR)]
     rows["circle"] = [ROWS["circle"][0],
                       {k: v for k, v in ROWS["circle"][1].items()
-                       if k != "log"}]
+                       if k != "log"}, paper(**ERROR)]
     rows["line"] = [ROWS["line"][0], paper(**ERROR)]
     rows["turn"] = [ROWS["turn"][0], paper(**ERROR)]
     rows["circle_trunk_lean"] = [{**fell(6.5), "pitch_mean_rad": -0.0449,
@@ -1189,16 +1191,21 @@ def test_paper_table_of_missing_and_failed_runs(tmp_path):
     ramp, mse, ratio, _, paths, gaits, pitch = (
         cells[label] for label in PAPER_LABELS)
     assert ramp[PAPER_METHOD] == "error"
-    assert mse[PAPER_METHOD] == "no run"
+    assert mse[PAPER_METHOD] == "error"
     assert ratio["here: proposed"] == "—"
     assert paths[PAPER_METHOD] == (
         "line: error; sinusoid: on the ball, position RMSE 0.34 m; "
-        "circle: no run; turn: error")
-    assert gaits[PAPER_METHOD] == ("trot: no run (circle); bound: fell at "
+        "circle: error; turn: error")
+    assert gaits[PAPER_METHOD] == ("trot: error (circle); bound: fell at "
                                    "1.75 s; pronk: error")
     assert pitch["here: proposed"].endswith(
         "by the trunk's tilt (trunk): pitch -0.045 rad, roll -0.15 rad "
         "(fell at 6.50 s)")
+    rows["circle_trunk_lean"] = [ERROR]
+    cells = table_cells({t.key: t for t in report_tables(
+        synthetic_runs(tmp_path / "error", rows))}["paper"])
+    assert cells[PAPER_LABELS[-1]]["here: proposed"].endswith(
+        "; by the trunk's tilt (trunk): error")
 
 
 def test_force_window_follows_a_shorter_circle(tmp_path):
@@ -1243,3 +1250,62 @@ def test_cell_texts_at_their_edges(runs):
             _signed(0.5)) == ("+∞", "-∞", "—", "+0.50")
     assert runs.duration("not_an_experiment") is None
     assert runs.duration("circle") == 40
+    # A row paired with nothing.
+    from drake_ballbot.experiments.paired import (
+        on_ball_difference,
+        ranked_rmse_difference,
+    )
+    from drake_ballbot.experiments.report_tables import (
+        _held_difference_text,
+        _interval_text,
+        _p_text,
+        _ranked_text,
+    )
+    assert _held_difference_text(on_ball_difference([])) == "—, 0 draws"
+    assert _ranked_text(ranked_rmse_difference([])) == "—, 0 draws"
+    assert _interval_text(None, None, None) == "—"
+    assert _p_text(None, None) == "—"
+
+
+LOG_ROWS = {**NO_MC_ROWS, "circle": [
+    {k: v for k, v in ROWS["circle"][0].items() if k != "log"},
+    ROWS["circle"][1],
+    # The paper's method with a log: 25 N^2 throughout.
+    paper(**fell(15.5), contact_force_mse_n2=71.5,
+          log=force_log(lambda k: [5.0, 0.0, 0.0]))],
+    # No error at all in the shared window: no ratio (not a division by
+    # zero).
+    "circle_baseline_moving_support": [
+        {**UP, "contact_force_mse_n2": 0.0,
+         "log": force_log(lambda k: [0.0, 0.0, 0.0])}]}
+
+
+def test_force_table_without_the_proposed_log(tmp_path):
+    """Without the proposed run's log nothing is shared: each run's own
+    figures, "—" for the rest."""
+    force = table_cells({t.key: t for t in report_tables(synthetic_runs(
+        tmp_path, LOG_ROWS))}["force_mse"])
+    assert list(force["proposed"].values())[1:-1] == [
+        "no run", "—", "—", "—", "—"]
+    assert list(force["baseline"].values())[1:-1] == [
+        "64 N²", "19.5 N²", "0–7.25 s", "—", "—"]
+    assert list(force["the paper's method"].values())[1:-1] == [
+        "71.5 N²", "—", "0–10.00 s", "—", "—"]
+
+
+def test_force_table_reads_each_controllers_log(tmp_path):
+    """With the proposed log back: the paper's method over its own log
+    (25 N^2 against the proposed 26.24 N^2 over 10 s, ratio 1.05); a run
+    with no error in the shared window has no ratio."""
+    rows = {**LOG_ROWS, "circle": [ROWS["circle"][0],
+                                   *LOG_ROWS["circle"][1:]]}
+    force = table_cells({t.key: t for t in report_tables(synthetic_runs(
+        tmp_path, rows))}["force_mse"])
+    shared = "MSE over the window shared with the proposed run"
+    ratio = "proposed / this (same window)"
+    assert force["the paper's method"][shared] == (
+        "25 N² against the proposed 26.24 N² (0–10.00 s)")
+    assert force["the paper's method"][ratio] == "1.05"
+    assert force["baseline + moving support"][shared] == (
+        "0 N² against the proposed 26.24 N² (0–10.00 s)")
+    assert force["baseline + moving support"][ratio] == "—"
