@@ -453,6 +453,7 @@ def test_sustained_max_needs_a_log_as_long_as_the_window():
     assert sustained_max(EIGHTHS[:8] + 0.5, x[:8], 1.0) is None
     # Held for no time at all: the maximum.
     assert sustained_max(EIGHTHS, plateaus((7, 1, 3.0)), 0.0) == 3.0
+    assert sustained_max(EIGHTHS, plateaus((0, 1, 3.0)), 0.0) == 3.0
     assert sustained_max(EIGHTHS[:8], x[:8], 1.0) is None
     assert sustained_max(EIGHTHS[:0], x[:0], 1.0) is None
 
