@@ -602,3 +602,23 @@ def test_ball_torque_is_about_the_balls_ground_point():
     log["foot_forces"] = -log["mpc_forces"]
     np.testing.assert_allclose(ball_torque(log, R, "foot_forces"), -tau)
     np.testing.assert_allclose(ball_torque(log, R), tau)
+
+
+def test_forward_speed_over_the_last_half_of_an_odd_log():
+    """A log of 399 steps (to 3.99 s): its last half starts at 1.995 s, so
+    the sample at 1.99 s (0.9 m/s) is not in it, those from 2 s on (0.5
+    m/s) are."""
+    scenario = scenario_from_data({"metrics": {"settle_time": 1.0}},
+                                  name="flat")
+    along = np.where(T < 2.0, 0.3, 0.5)
+    along[199] = 0.9
+    v = along[:, None] * [1.0, 0.0, 0.0]
+    p = np.column_stack([np.cumsum(along) * DT, np.zeros(N),
+                         np.full(N, 0.3)])
+    log = {"robot_state": _robot_state(p, v)[:400],
+           "body_reference": np.zeros((400, 12))}
+    result = _result(scenario, log)
+    result.log["time"] = T[:400]
+    assert T[199] == pytest.approx(1.99) and T[399] == pytest.approx(3.99)
+    s = compute_summary(result)
+    assert s["mean_forward_speed_mps"] == pytest.approx(0.5, abs=1e-12)
