@@ -50,8 +50,9 @@ class Table:
 
 
 def _value(key, text):
-    if text in ("True", "False"):
-        return text == "True"
+    # A sweep writes booleans as true / false (sweep_results._csv_value).
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
     if text == "" or key in ("case", "status", "error", "fall_reason",
                              "scenario"):
         return None if text == "" and key != "error" else text
