@@ -26,6 +26,7 @@ import sys
 import numpy as np
 
 from drake_ballbot.experiments import paired
+from drake_ballbot.experiments.ladder import holds
 from drake_ballbot.experiments.sweep_results import success_figures
 from drake_ballbot.experiments.sweep_results import succeeded
 
@@ -303,9 +304,11 @@ def compare_note(reference_label, level, m, stage):
 
 
 def compare_table(output, data, stage, reference_label, key, title):
+    """The stage's comparison Table; None when ladder.json has not that
+    stage or no reference."""
     known = entries(data)
     labels = [k for k in data.get(stage, {}) if k != reference_label]
-    if reference_label not in known:
+    if stage not in data or reference_label not in known:
         return None
     reference = load_row(output, reference_label, known)
     rows = {k: load_row(output, k, known) for k in labels}
@@ -315,9 +318,9 @@ def compare_table(output, data, stage, reference_label, key, title):
 
 
 def _holds(result):
-    return all(len(result.get(n, [])) > 0
-               and sum(bool(succeeded(r)) for r in result[n])
-               >= 0.9 * len(result[n]) for n in ("hold", "circle"))
+    """Whether a step holds, as the greedy path decided it (ladder.holds:
+    the draws that ran, an error being no run)."""
+    return holds({n: result.get(n, []) for n in ("hold", "circle")})
 
 
 def greedy_table(data):
@@ -366,19 +369,21 @@ def weight_table(data):
 
 
 def ladder_tables(output=DEFAULT_FOLDER):
-    """The Tables of the stages OUTPUT/ladder.json has ([] without it)."""
+    """The Tables of the stages OUTPUT/ladder.json has ([] without it),
+    in the report page's order: the paper's method plus each part, the
+    greedy path, the proposed controller less each part, the weight."""
     store = Path(output) / "ladder.json"
     if not store.exists():
         return []
     data = json.loads(store.read_text())
     out = [compare_table(output, data, "paper_plus", "paper",
                          "ladder_paper", "The ladder: the paper's method "
-                         "plus each of our parts alone"),
-           compare_table(output, data, "ours_minus", "proposed",
-                         "ladder_ours", "The proposed controller less each "
-                         "of its parts alone")]
+                         "plus each of our parts alone")]
     if "greedy" in data:
         out.append(greedy_table(data))
+    out.append(compare_table(output, data, "ours_minus", "proposed",
+                             "ladder_ours", "The proposed controller less "
+                             "each of its parts alone"))
     if "weight" in data:
         out.append(weight_table(data))
     return [t for t in out if t is not None]
