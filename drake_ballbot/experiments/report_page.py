@@ -89,7 +89,7 @@ def page_html(tables, images, runs, meta, notes):
         link = f"runs/circle/cases/{replay['case']}/replay.html"
         parts.append(f'<p>Replay of the proposed controller on the circle: '
                      f'<a href="{link}">{link}</a></p>')
-    for key in ("force_mse", "stand", "map", "ladder_paper",
+    for key in ("force_mse", "stand", "map", "yoga_map", "ladder_paper",
                 "ladder_greedy", "ladder_ours", "ladder_weight", "runs"):
         if key in by_key:
             parts.append(_html_table(by_key[key]))
