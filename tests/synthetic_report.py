@@ -8,16 +8,15 @@ report's `Runs` over rows built from plain dicts, without running anything.
     })
     tables = report_tables(runs)
 
-Each experiment name is one of the report's (report_set.EXPERIMENTS and
-mc_experiments()) or one given in `definitions`.  A row dict holds the
-experiment's swept keys (its grid's, e.g. controller.kind, or for sampled
-cases its sample's ranges', e.g. the Monte Carlo's MC_RANGES), any summary
-keys (the others of metrics.SUMMARY_KEYS are None) and optionally `status`
-("error" with an `error` message), `log` (the arrays of a log.npz; the
-case folder then gets log.npz and summary.json, so that Runs.run loads a
-figures.Run as for a real case) and `case` (an id; default
-"<index>-synthetic").  Rows are made as the sweep makes them
-(sweep_results.case_row): {case, swept values, summary, status, error}.
+Each experiment name is one of the report's (report_set.EXPERIMENTS) or
+one given in `definitions`.  A row dict holds the experiment's swept keys
+(its grid's, e.g. controller.kind), any summary keys (the others of
+metrics.SUMMARY_KEYS are None) and optionally `status` ("error" with an
+`error` message), `log` (the arrays of a log.npz; the case folder then
+gets log.npz and summary.json, so that Runs.run loads a figures.Run as
+for a real case) and `case` (an id; default "<index>-synthetic").  Rows
+are made as the sweep makes them (sweep_results.case_row): {case, swept
+values, summary, status, error}.
 A run that stayed up needs `on_ball` True (or `fell` False off the ball):
 a row says nothing of it unless told.
 """
@@ -27,10 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_ballbot.experiments.report_set import (
-    EXPERIMENTS,
-    mc_experiments,
-)
+from drake_ballbot.experiments.report_set import EXPERIMENTS
 from drake_ballbot.experiments.report_tables import Runs
 from drake_ballbot.experiments.sweep_cases import Sweep
 from drake_ballbot.experiments.sweep_engine import SweepResult
@@ -44,27 +40,19 @@ ROW_FIELDS = ("status", "error", "log", "case")
 
 def known_experiments():
     """{name: Experiment} of every experiment the report can run."""
-    return {e.name: e for e in (*EXPERIMENTS, *mc_experiments())}
+    return {e.name: e for e in EXPERIMENTS}
 
 
 def synthetic_sweep(experiment, output, duration=None, keys=None):
     """The Sweep of `experiment` writing to `output`, its keys those of
-    its grid or, for sampled cases, of its sample's ranges (or `keys`),
-    its definition as the report records it (report._definition), its
-    duration the full report's (or `duration`)."""
+    its grid (or `keys`), its definition as the report records it
+    (report._definition), its duration the full report's (or
+    `duration`)."""
     duration = experiment.duration if duration is None else duration
-    if experiment.sample is not None:
-        ranges, runs, seed = experiment.sample
-        swept = list(ranges)
-        definition = {"mode": "sample", "experiment": experiment.name,
-                      "ranges": {k: list(v) for k, v in ranges.items()},
-                      "runs": runs, "seed": seed}
-    else:
-        grid = dict(experiment.grid or {})
-        swept = list(grid)
-        definition = {"mode": "grid", "experiment": experiment.name,
-                      "ladder": experiment.ladder, "grid": grid}
-    keys = swept if keys is None else list(keys)
+    grid = dict(experiment.grid or {})
+    definition = {"mode": "grid", "experiment": experiment.name,
+                  "ladder": experiment.ladder, "grid": grid}
+    keys = list(grid) if keys is None else list(keys)
     return Sweep(scenario=DIAGRAMS / f"{experiment.scenario}.yaml",
                  base=experiment.base(), keys=keys, cases=[],
                  duration=duration, output=Path(output),
@@ -109,8 +97,7 @@ def synthetic_runs(folder, rows, *, definitions=None, durations=None,
             not have yet (added to, or replacing, the known ones).
         durations: {name: seconds} instead of an experiment's full-report
             duration.
-        keys: {name: [swept key]} instead of an experiment's grid (or
-            sample) keys.
+        keys: {name: [swept key]} instead of an experiment's grid keys.
     """
     experiments = {**known_experiments(), **(definitions or {})}
     durations, keys = durations or {}, keys or {}

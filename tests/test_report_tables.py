@@ -2,45 +2,29 @@
 (report_page.py) on synthetic results whose every number is known
 (synthetic_report.py): each cell of the paper table (the paper's numbers,
 then this project's proposed, baseline and the paper's method as
-published), the contact-force MSE table, the stabilization map, the
-paired Monte Carlo's two tables (the controllers and the ablation, and the
-ladder) and the list of runs, by column, so that a value in the wrong
-column (one controller's in another's, a pitch where a position error
-belongs) or the wrong one of several (the heaviest ball held instead of
-the lightest, draws paired by their order instead of their values) fails;
-and the page holds every table as the tables give it, in the page's
-order."""
+published), the contact-force MSE table, standing on the ball, the
+stabilization map, the inflated ball's map and the list of runs, by
+column, so that a value in the wrong column (one controller's in
+another's, a pitch where a position error belongs) or the wrong one of
+several (the heaviest ball held instead of the lightest) fails; the
+ladder's tables (their cells: test_ladder.py) where the page has them,
+from a synthetic ladder folder (synthetic_ladder.py), and none without
+one; and the page and results.md hold every table as the tables give it,
+in the page's order."""
 
 import html
-import math
-from fractions import Fraction
 from html.parser import HTMLParser
 
 import numpy as np
 import pytest
 
-from drake_ballbot.experiments import paired as paired_module
-from drake_ballbot.experiments.paired import (
-    HeldCounts,
-    HeldDifference,
-    RmseDifference,
-)
 from drake_ballbot.experiments.report_page import page_html, results_markdown
-from drake_ballbot.experiments.report_set import MC_RANGES
 from drake_ballbot.experiments.report_tables import (
-    _reading,
     lightest_and_smallest,
     report_tables,
 )
-from drake_ballbot.experiments.sweep_results import wilson_interval
 
-from paired_reference import (
-    holm_rejected,
-    newcombe_by_bisection,
-    order_statistic_rank,
-    two_sided_binomial_p,
-    z_of,
-)
+from synthetic_ladder import write_ladder
 from synthetic_report import synthetic_runs, table_cells
 
 # The force logs: a sample every 0.25 s, FR and HL in stance, the WBIC
@@ -100,141 +84,6 @@ def paper(**values):
     return {"controller.kind": "paper", **values}
 
 
-# --------------------------------------------------------------------------
-# The paired Monte Carlo: twelve draws of MC_RANGES, the same for every
-# variant; each variant's rows have their own case ids (as each sweep
-# hashes its own overrides) and one variant's come in another order, so
-# that only pairing by the sampled values gives the cells below.  Twelve
-# draws, so that the exact tests can show a difference after Holm's
-# adjustment (with five the smallest two-sided p is 2/32 = 0.0625); the
-# RMSE differences are irregular (no two medians alike, no mean equal to
-# a median) and none of the figures the cells round falls on a rounding
-# boundary.
-DRAWS = [dict(zip(MC_RANGES, values)) for values in (
-    (1.25, 0.75, 0.65, 0.01, -0.04),
-    (3.5, 1.1, 0.95, -0.03, 0.02),
-    (2.0, 0.9, 0.7, 0.04, 0.0),
-    (3.0, 0.8, 0.85, 0.0, 0.03),
-    (1.75, 1.0, 0.8, -0.02, -0.01),
-    (2.6, 0.72, 0.62, 0.035, -0.025),
-    (1.1, 1.15, 0.9, -0.045, 0.015),
-    (3.8, 0.95, 0.75, 0.02, 0.045),
-    (2.25, 1.05, 0.68, -0.01, -0.035),
-    (1.55, 0.85, 0.98, 0.045, 0.005),
-    (3.25, 1.18, 0.83, -0.035, -0.045),
-    (2.8, 0.78, 0.72, 0.005, 0.04))]
-# A draw no other variant ran (paired with nothing): the fifth but for
-# the robot's offset in y (so that matching on fewer keys than all pairs
-# it).
-UNMATCHED = {**DRAWS[4], "initial.robot_offset.1": 0.045}
-
-
-def on(rmse):
-    """A draw held to the end with this position RMSE (m)."""
-    return {**UP, "ball_position_rmse_m": rmse}
-
-
-def off(at):
-    """A draw that fell at `at` s (its RMSE until the fall, which no
-    median or difference may count)."""
-    return {**fell(at), "ball_position_rmse_m": 0.9 + at / 100}
-
-
-def draws(tag, outcomes, order=None, extra=()):
-    """A variant's circle rows: outcomes[i] on DRAWS[i], in `order`, case
-    ids '<position>-<tag>'; `extra`: (values, outcome) pairs after."""
-    order = range(len(outcomes)) if order is None else order
-    shown = [(DRAWS[i], outcomes[i]) for i in order] + list(extra)
-    return [{"case": f"{position:03d}-{tag}", **values, **outcome}
-            for position, (values, outcome) in enumerate(shown)]
-
-
-def light(at_03, at_05):
-    """The light-ball holds: the 0.3 and the 0.5 kg ball at R 0.5 m."""
-    return [{"ball.mass": 0.3, "ball.radius": 0.5, **at_03},
-            {"ball.mass": 0.5, "ball.radius": 0.5, **at_05}]
-
-
-PROPOSED_RMSE = [0.052, 0.061, 0.047, 0.083, 0.058, 0.071, 0.066, 0.049,
-                 0.090, 0.055, 0.077, 0.063]
-
-
-def held_by(differences):
-    """Outcomes on the draws: the proposed RMSE plus each difference, a
-    fall for "fell" (at a time of its own), an error for "error"."""
-    out = []
-    for i, d in enumerate(differences):
-        out.append(ERROR if d == "error" else off(2.0 + 0.75 * i)
-                   if d == "fell" else on(PROPOSED_RMSE[i] + d))
-    return out
-
-
-# Each variant's differences from the proposed RMSE, draw by draw.
-DIFFERENCES = {
-    # Falls on every draw that ran; draw 2 ended in an error.
-    "paper": ["fell"] * 2 + ["error"] + ["fell"] * 9,
-    # Holds all twelve; 9 worse and 3 better, median +0.010.
-    "baseline": [0.031, -0.012, 0.018, 0.004, -0.027, 0.009, 0.022, 0.015,
-                 -0.006, 0.040, 0.011, 0.007],
-    # Holds draws 0 and 7 only (+0.008, +0.0132).
-    "proposed - force_split": [0.008] + ["fell"] * 6 + [0.0132]
-    + ["fell"] * 4,
-    # Ran only the first four draws, held them: 3 worse, 1 better.
-    "proposed - relative_damping": [0.0065, -0.004, 0.012, 0.002],
-    # Falls on draws 1, 4 and 9; of the nine held 7 worse, 2 better (its
-    # rows shuffled).
-    "proposed + foot_placement": [0.009, "fell", 0.021, -0.003, "fell",
-                                  0.014, 0.006, -0.008, 0.018, "fell",
-                                  0.011, 0.026],
-    # The ladder.  Every draw that ran held, 12 to 30 mm worse (draw 3
-    # ended in an error: no draw, and no fall).
-    "paper + rolling_contact": [0.012, 0.025, 0.018, "error", 0.030,
-                                0.016, 0.021, 0.014, 0.027, 0.019, 0.023,
-                                0.013],
-    # Holds all twelve, each 1 to 4 mm worse: shown by the test, below
-    # the 5 mm threshold.
-    "paper + ball_task": [0.002, 0.001, 0.003, 0.004, 0.0015, 0.0025,
-                          0.001, 0.003, 0.002, 0.0035, 0.004, 0.002],
-    # Falls on draw 5, holds the other eleven 6 to 12 mm better, and one
-    # more draw that the proposed controller did not run.
-    "paper + force_split + relative_damping": [
-        -0.008, -0.011, -0.006, -0.012, -0.009, "fell", -0.007, -0.010,
-        -0.0065, -0.0118, -0.0095, -0.0085],
-}
-FOOT_PLACEMENT_ORDER = (4, 0, 7, 1, 11, 2, 9, 3, 10, 5, 8, 6)
-
-MC_ROWS = {
-    # Holds every draw.
-    "mc_proposed": draws("7f3a9c01", [on(r) for r in PROPOSED_RMSE]),
-    "mc_proposed_light": light(fell(1.25), UP),
-    "mc_paper": draws("b2e4d6f8", held_by(DIFFERENCES["paper"])),
-    "mc_paper_light": light(ERROR, fell(0.25)),
-    "mc_baseline": draws("0c1d2e3f", held_by(DIFFERENCES["baseline"])),
-    "mc_baseline_light": light(fell(0.5), fell(0.75)),
-    "mc_proposed_plus_foot_placement": draws(
-        "5a6b7c8d", held_by(DIFFERENCES["proposed + foot_placement"]),
-        order=FOOT_PLACEMENT_ORDER),
-    "mc_proposed_plus_foot_placement_light": light(UP, fell(2.0)),
-    "mc_proposed_minus_force_split": draws(
-        "9e8d7c6b", held_by(DIFFERENCES["proposed - force_split"])),
-    "mc_proposed_minus_force_split_light": light(fell(0.4), fell(0.6)),
-    "mc_proposed_minus_relative_damping": draws(
-        "77aa88bb", held_by(DIFFERENCES["proposed - relative_damping"])),
-    "mc_proposed_minus_relative_damping_light": light(UP, UP),
-    # No light-ball run.
-    "mc_paper_plus_rolling_contact": draws(
-        "1234abcd", held_by(DIFFERENCES["paper + rolling_contact"])),
-    "mc_paper_plus_ball_task": draws(
-        "0f0f1e1e", held_by(DIFFERENCES["paper + ball_task"])),
-    "mc_paper_plus_force_split_plus_relative_damping": draws(
-        "fedc4321", held_by(
-            DIFFERENCES["paper + force_split + relative_damping"]),
-        extra=[(UNMATCHED, on(0.02))]),
-    "mc_paper_plus_force_split_plus_relative_damping_light": light(UP, UP),
-}
-
-# Every value differs from every other of its row, so that one read from
-# the wrong key shows.
 ROWS = {
     "ramp": [
         proposed(**UP, ball_speed_max_mps=0.712, ball_speed_rmse_mps=0.0812,
@@ -299,9 +148,7 @@ ROWS = {
         held("paper", 4.0, 1.0), held("paper", 4.0, 0.5),
         dropped("paper", 1.0, 0.5, 0.4),
     ],
-    **MC_ROWS,
 }
-NO_MC_ROWS = {k: v for k, v in ROWS.items() if not k.startswith("mc_")}
 
 RUN = "ballbot run"
 MAP_GRID = ("--grid ball.mass=0.3,0.5,1.0,2.0,4.0 "
@@ -309,7 +156,12 @@ MAP_GRID = ("--grid ball.mass=0.3,0.5,1.0,2.0,4.0 "
 CIRCLE = {kind: f"{RUN} ball_circle --duration 40 --set controller.kind="
           f"{kind}" for kind in ("proposed", "baseline", "paper")}
 PAPER_METHOD = "here: the paper's method as published"
-PAGE_ORDER = ["paper", "force_mse", "map", "monte_carlo", "ladder", "runs"]
+PAGE_ORDER = ["paper", "force_mse", "map", "runs"]
+LADDER_KEYS = ["ladder_paper", "ladder_greedy", "ladder_ours",
+               "ladder_weight"]
+# Every table the page can have, in its order (report_page.page_html).
+FULL_ORDER = ["paper", "force_mse", "stand", "map", "yoga_map",
+              *LADDER_KEYS, "runs"]
 
 
 # The synthetic runs once per module; their tables (and the logs they
@@ -333,27 +185,55 @@ def tables(runs):
 
 
 @pytest.fixture(scope="module")
-def runs_without_mc(tmp_path_factory):
-    return synthetic_runs(tmp_path_factory.mktemp("report_no_mc"),
-                          NO_MC_ROWS)
+def ladder_folder(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("ladder")
+    write_ladder(folder)
+    return folder
 
 
-def test_tables_in_the_pages_order(tables, runs_without_mc):
-    """The Monte Carlo's two tables between the map and the runs; none of
-    them without its runs."""
+@pytest.fixture(scope="module")
+def module_full_runs(tmp_path_factory):
+    """Every experiment the page has a table for: ROWS, standing and the
+    inflated ball's map."""
+    return synthetic_runs(tmp_path_factory.mktemp("report_full"), {
+        **ROWS, "stand": STAND_ROWS, "yoga_map": YOGA_ROWS})
+
+
+@pytest.fixture
+def full_runs(module_full_runs):
+    module_full_runs._logs.clear()
+    return module_full_runs
+
+
+@pytest.fixture
+def full_tables(full_runs, ladder_folder):
+    """Every table, the ladder's too."""
+    return {t.key: t for t in report_tables(full_runs, ladder=ladder_folder)}
+
+
+def test_tables_in_the_pages_order(tables, full_tables):
     assert list(tables) == PAGE_ORDER
-    assert [t.key for t in report_tables(runs_without_mc)] == [
-        "paper", "force_mse", "map", "runs"]
+    assert list(full_tables) == FULL_ORDER
 
 
-def test_no_monte_carlo_tables_without_the_proposed_controllers_draws(
-        tmp_path):
-    """The differences are from the proposed controller: without its draws
-    there is nothing to pair the others with."""
-    rows = {**NO_MC_ROWS, **{k: v for k, v in MC_ROWS.items()
-                             if not k.startswith("mc_proposed")}}
-    keys = [t.key for t in report_tables(synthetic_runs(tmp_path, rows))]
-    assert keys == ["paper", "force_mse", "map", "runs"]
+def test_the_ladders_tables_are_its_folders_and_none_without_one(
+        runs, ladder_folder, tmp_path):
+    """With a ladder folder, its tables (ladder_tables.ladder_tables, as
+    they are) between the maps and the runs; none without ladder.json, or
+    without a folder."""
+    from drake_ballbot.experiments.ladder_tables import ladder_tables
+    tables = report_tables(runs, ladder=ladder_folder)
+    assert [t.key for t in tables] == [
+        "paper", "force_mse", "map", *LADDER_KEYS, "runs"]
+    assert tables[3:-1] == ladder_tables(ladder_folder)
+    (tmp_path / "empty").mkdir()
+    for folder in (tmp_path / "empty", tmp_path / "missing", None):
+        assert [t.key for t in report_tables(runs, ladder=folder)] == (
+            PAGE_ORDER)
+    only_greedy = tmp_path / "greedy"
+    write_ladder(only_greedy, ("greedy",))
+    assert [t.key for t in report_tables(runs, ladder=only_greedy)] == [
+        "paper", "force_mse", "map", "ladder_greedy", "runs"]
 
 
 PAPER_LABELS = [
@@ -505,356 +385,6 @@ def test_lightest_and_smallest_are_the_minima_of_the_held_balls():
     assert lightest_and_smallest([]) == "none held"
 
 
-# --------------------------------------------------------------------------
-# The paired Monte Carlo's tables.
-
-MC_HEADER = [
-    "controller", "circle: on the ball (Wilson 95 %)",
-    "position RMSE, median of the held draws (m)",
-    "Δ on the ball vs proposed (Newcombe, simultaneous level)",
-    "its p (exact McNemar, Holm-adjusted)",
-    "Δ position RMSE vs proposed, every draw, a fall worst: median of "
-    "pairs (sign-test interval)",
-    "its p (sign test, Holm-adjusted)",
-    "Δ position RMSE vs proposed, draws both held: median of pairs "
-    "(sign-test interval)",
-    "light balls held 15 s (0.3 / 0.5 kg, R 0.5 m)", "reading", "reproduce"]
-(HELD, MEDIAN, D_HELD, P_HELD, D_RANKED, P_RANKED, D_SURVIVORS, LIGHT,
- READING, REPRODUCE) = MC_HEADER[1:]
-# The Bonferroni levels of the two tables' intervals: the Monte Carlo
-# table compares five rows with the proposed one (paper, baseline, less
-# force_split, less relative_damping, plus foot_placement), the ladder
-# three.
-MC_LEVEL, LADDER_LEVEL = 1 - 0.05 / 5, 1 - 0.05 / 3
-
-
-def wilson(k, n):
-    """The on-the-ball cell: k of n with the Wilson 95 % interval."""
-    low, high = wilson_interval(k, n)
-    return f"{k}/{n} ({low:.2f}–{high:.2f})"
-
-
-def signed(value, digits):
-    if math.isinf(value):
-        return "+∞" if value > 0 else "-∞"
-    return f"{value:+.{digits}f}"
-
-
-def interval(estimate, low, high, digits, unit=""):
-    unit = "" if math.isinf(estimate) else unit
-    return (f"{signed(estimate, digits)}{unit} ({signed(low, digits)} to "
-            f"{signed(high, digits)})")
-
-
-def held_cell(both, only_proposed, only_this, neither, level):
-    """Δ on the ball: Newcombe's interval by bisection (paired_reference),
-    this row first."""
-    n = both + only_proposed + only_this + neither
-    low, high = newcombe_by_bisection(both, only_this, only_proposed,
-                                      neither, level)
-    return (f"{interval((only_this - only_proposed) / n, low, high, 2)}, "
-            f"{only_this} / {only_proposed} discordant of {n}")
-
-
-def rmse_cells(label, level):
-    """(every draw, both held) cells of a row's RMSE differences: b - a on
-    the draws both held and a fall (this row's; the proposed controller
-    holds every draw) +inf; the median by numpy or of the middle two, the
-    interval the order statistics paired_reference.order_statistic_rank
-    picks by exact counting."""
-    held, ranked = [], []
-    for i, d in enumerate(DIFFERENCES[label]):
-        if d == "fell":
-            ranked.append(math.inf)
-        elif d != "error":
-            held.append((PROPOSED_RMSE[i] + d) - PROPOSED_RMSE[i])
-            ranked.append(held[-1])
-
-    def cell(values, tail):
-        x, n = sorted(values), len(values)
-        k = order_statistic_rank(n, level)
-        low, high = (x[k - 1], x[n - k]) if k else (-math.inf, math.inf)
-        middle = x[(n - 1) // 2:n // 2 + 1]
-        estimate = (math.inf if math.inf in middle
-                    else float(np.median(values)))
-        return f"{interval(estimate, low, high, 3, ' m')}, {tail(n)}"
-    worse = sum(d > 0 for d in ranked)
-    better = sum(d < 0 for d in ranked)
-    return (cell(ranked, lambda n: f"{worse} worse / {better} better of "
-                 f"{n}"),
-            cell(held, lambda n: f"{n} draws") if held else "—, 0 draws")
-
-
-def p_cell(adjusted, raw):
-    return f"{float(adjusted):.2g} (unadjusted {float(raw):.2g})"
-
-
-def held_median(label, extra=()):
-    values = [PROPOSED_RMSE[i] + d for i, d in enumerate(DIFFERENCES[label])
-              if d not in ("fell", "error")] + list(extra)
-    return f"{np.median(values):.3f}"
-
-
-F = Fraction
-# The exact p-values, unadjusted: McNemar (the discordant pairs) and the
-# sign test (worse against better), each twice the smaller binomial tail
-# (checked against paired_reference below).  Holm's adjustment by hand:
-# sorted ascending, times 5, 4, 3, 2, 1 (the ladder: 3, 2, 1), never
-# below an earlier one.
-#   McNemar: paper 0 v 11 -> 2/2^11 = 1/1024 (x5 = 5/1024); less
-#   force_split 0 v 10 -> 1/512 (x4 = 1/128); plus foot_placement 0 v 3 ->
-#   1/4 (x3 = 3/4); baseline and less relative_damping none discordant
-#   -> 1.
-#   Sign test: less force_split 12 v 0 -> 1/2048 (x5 = 5/2048); paper
-#   11 v 0 -> 1/1024 (x4 = 1/256); plus foot_placement 10 v 2 -> 2 (1 +
-#   12 + 66) / 4096 = 79/2048 (x3 = 237/2048 = 0.116: unadjusted it is
-#   below 0.05, adjusted not); baseline 9 v 3 -> 2 (1 + 12 + 66 + 220) /
-#   4096 = 299/2048 (x2); less relative_damping 3 v 1 -> 2 (1 + 4) / 16 =
-#   5/8 (x1).
-#   The ladder's sign tests: plus ball_task 12 v 0 -> 1/2048 (x3); plus
-#   rolling_contact 11 v 0 -> 1/1024 (x2 = 1/512); plus force_split and
-#   relative_damping 1 v 11 -> 2 (1 + 12) / 4096 = 13/2048 (x1); its
-#   McNemar p all 1 (no discordant pair, or one).
-P_VALUES = {
-    "paper": ((F(5, 1024), F(1, 1024)), (F(1, 256), F(1, 1024))),
-    "baseline": ((1, 1), (F(299, 1024), F(299, 2048))),
-    "proposed - force_split": ((F(1, 128), F(1, 512)),
-                               (F(5, 2048), F(1, 2048))),
-    "proposed - relative_damping": ((1, 1), (F(5, 8), F(5, 8))),
-    "proposed + foot_placement": ((F(3, 4), F(1, 4)),
-                                  (F(237, 2048), F(79, 2048))),
-    "paper + rolling_contact": ((1, 1), (F(1, 512), F(1, 1024))),
-    "paper + ball_task": ((1, 1), (F(3, 2048), F(1, 2048))),
-    "paper + force_split + relative_damping": ((1, 1),
-                                               (F(13, 2048), F(13, 2048))),
-}
-# Each row's pairs (both held, only the proposed one held, only this one,
-# neither) and discordant sign counts (worse, better) behind them.
-COUNTS = {
-    "paper": ((0, 11, 0, 0), (11, 0)),
-    "baseline": ((12, 0, 0, 0), (9, 3)),
-    "proposed - force_split": ((2, 10, 0, 0), (12, 0)),
-    "proposed - relative_damping": ((4, 0, 0, 0), (3, 1)),
-    "proposed + foot_placement": ((9, 3, 0, 0), (10, 2)),
-    "paper + rolling_contact": ((11, 0, 0, 0), (11, 0)),
-    "paper + ball_task": ((12, 0, 0, 0), (12, 0)),
-    "paper + force_split + relative_damping": ((11, 1, 0, 0), (1, 11)),
-}
-
-
-def paired_cells(label, level):
-    counts = COUNTS[label][0]
-    (held_adjusted, held_raw), (ranked_adjusted, ranked_raw) = P_VALUES[
-        label]
-    ranked, survivors = rmse_cells(label, level)
-    return {D_HELD: held_cell(*counts, level),
-            P_HELD: p_cell(held_adjusted, held_raw), D_RANKED: ranked,
-            P_RANKED: p_cell(ranked_adjusted, ranked_raw),
-            D_SURVIVORS: survivors}
-
-
-MC_CELLS = {
-    "proposed": {HELD: wilson(12, 12), MEDIAN: "0.062", D_HELD: "—",
-                 P_HELD: "—", D_RANKED: "—", P_RANKED: "—",
-                 D_SURVIVORS: "—", LIGHT: "fell at 1.25 s / held",
-                 READING: "—"},
-    # The error draw is neither held nor fallen, nor paired.  Every draw
-    # a fall: +inf, read as tracking worse.
-    "paper": {HELD: wilson(0, 11), MEDIAN: "—",
-              **paired_cells("paper", MC_LEVEL),
-              D_SURVIVORS: "—, 0 draws", LIGHT: "error / fell at 0.25 s",
-              READING: "holds fewer draws; tracks worse"},
-    # Every draw held by both: the interval keeps a width; the RMSE
-    # differences straddle zero.
-    "baseline": {HELD: wilson(12, 12), MEDIAN: held_median("baseline"),
-                 **paired_cells("baseline", MC_LEVEL),
-                 LIGHT: "fell at 0.50 s / fell at 0.75 s",
-                 READING: "no difference shown"},
-    "proposed - force_split": {
-        HELD: wilson(2, 12), MEDIAN: "0.061",
-        **paired_cells("proposed - force_split", MC_LEVEL),
-        LIGHT: "fell at 0.40 s / fell at 0.60 s",
-        READING: "holds fewer draws; tracks worse"},
-    # Four pairs: whatever their p, no reading.
-    "proposed - relative_damping": {
-        HELD: wilson(4, 4), MEDIAN: "0.059",
-        **paired_cells("proposed - relative_damping", MC_LEVEL),
-        LIGHT: "held / held", READING: "too few draws to read (4 < 5)"},
-    # Its sign test's unadjusted p is below 0.05, Holm's is not.
-    "proposed + foot_placement": {
-        HELD: wilson(9, 12),
-        MEDIAN: held_median("proposed + foot_placement"),
-        **paired_cells("proposed + foot_placement", MC_LEVEL),
-        LIGHT: "held / fell at 2.00 s", READING: "no difference shown"},
-}
-LADDER_CELLS = {
-    "paper + rolling_contact": {
-        HELD: wilson(11, 11), MEDIAN: held_median("paper + rolling_contact"),
-        **paired_cells("paper + rolling_contact", LADDER_LEVEL),
-        LIGHT: "— / —", READING: "tracks worse"},
-    # Shown by its test (Holm 3/2048), smaller than the 5 mm threshold.
-    "paper + ball_task": {
-        HELD: wilson(12, 12), MEDIAN: held_median("paper + ball_task"),
-        **paired_cells("paper + ball_task", LADDER_LEVEL),
-        LIGHT: "— / —", READING: "no difference shown"},
-    # Its draw the proposed controller did not run counts in its own cells
-    # (12/13, the median with 0.02) but is paired with nothing; the fall
-    # ranks worst, the eleven others better.
-    "paper + force_split + relative_damping": {
-        HELD: wilson(12, 13), MEDIAN: held_median(
-            "paper + force_split + relative_damping", [0.02]),
-        **paired_cells("paper + force_split + relative_damping",
-                       LADDER_LEVEL),
-        LIGHT: "held / held", READING: "tracks better"},
-}
-SAMPLES = ("--sample ball.mass=1:4 --sample ball.radius=0.7:1.2 "
-           "--sample ball.friction=0.6:1 --sample initial.robot_offset.0="
-           "-0.05:0.05 --sample initial.robot_offset.1=-0.05:0.05")
-
-
-def mc_command(*sets):
-    # A list value quoted for the shell.
-    sets = "".join(f" --set '{s}'" if "[" in s else f" --set {s}"
-                   for s in sets)
-    return (f"ballbot sweep ball_circle{sets} {SAMPLES} --runs 20 --seed 1 "
-            f"--duration 20; ballbot sweep ball_hold{sets} --grid "
-            "ball.mass=0.3,0.5 --grid ball.radius=0.5 --duration 15")
-
-
-MC_COMMANDS = {
-    "proposed": mc_command("controller.kind=proposed"),
-    "paper": mc_command("controller.kind=paper"),
-    "baseline": mc_command("controller.kind=baseline"),
-    "proposed + foot_placement": mc_command(
-        "controller.kind=proposed", "controller.add=[foot_placement]"),
-    "proposed - force_split": mc_command(
-        "controller.kind=proposed", "controller.ablate=[force_split]"),
-    "proposed - relative_damping": mc_command(
-        "controller.kind=proposed", "controller.ablate=[relative_damping]"),
-    "paper + rolling_contact": mc_command(
-        "controller.kind=paper", "controller.add=[rolling_contact]"),
-    "paper + ball_task": mc_command(
-        "controller.kind=paper", "controller.add=[ball_task]"),
-    "paper + force_split + relative_damping": mc_command(
-        "controller.kind=paper",
-        "controller.add=[force_split,relative_damping]"),
-}
-
-
-def test_expected_cells_rest_on_the_known_figures():
-    """The test's own figures: the Wilson interval of 12/12 and 9/12 as
-    tabulated; each hand-worked p against exact binomial counting and
-    Holm's step-down; the counts against the fixture; and the interval
-    of a table whose pairs all agree is not of zero width."""
-    assert wilson(12, 12) == "12/12 (0.76–1.00)"
-    assert wilson(9, 12) == "9/12 (0.47–0.91)"
-    for tables, labels in (
-            (5, ["paper", "baseline", "proposed - force_split",
-                 "proposed - relative_damping",
-                 "proposed + foot_placement"]),
-            (3, ["paper + rolling_contact", "paper + ball_task",
-                 "paper + force_split + relative_damping"])):
-        for column in (0, 1):
-            raw = [P_VALUES[label][column][1] for label in labels]
-            for label in labels:
-                counts, signs = COUNTS[label]
-                discordant = (counts[2], counts[1]) if column == 0 else signs
-                assert P_VALUES[label][column][1] == two_sided_binomial_p(
-                    *discordant), label
-            for alpha in (0.001, 0.005, 0.01, 0.05, 0.2):
-                rejected = {labels[i] for i in holm_rejected(raw, alpha)}
-                assert rejected == {label for label in labels
-                                    if P_VALUES[label][column][0] <= alpha}
-    for label, ((both, only_a, only_b, neither), (worse, better)) in (
-            COUNTS.items()):
-        outcomes = DIFFERENCES[label][:12]
-        assert both == sum(d not in ("fell", "error") for d in outcomes)
-        assert only_a == outcomes.count("fell") and only_b == neither == 0
-        assert worse == outcomes.count("fell") + sum(
-            d > 0 for d in outcomes if d not in ("fell", "error"))
-    assert MC_CELLS["baseline"][D_HELD].startswith("+0.00 (-0.")
-    width = 1 - 12 / (12 + z_of(MC_LEVEL)**2)
-    assert MC_CELLS["baseline"][D_HELD] == (
-        f"+0.00 (-{width:.2f} to +{width:.2f}), 0 / 0 discordant of 12")
-    assert width > 0.3
-
-
-def test_monte_carlo_table_cell_by_cell(tables):
-    """The controllers (in CONTROLLERS' order), then the proposed one less
-    or plus each part that ran (in mc_variants' order): held k/n with its
-    Wilson interval, the median RMSE of the held draws, the paired
-    differences from the proposed controller with their intervals at the
-    table's simultaneous level and Holm-adjusted p, the light balls and
-    what the adjusted figures show."""
-    mc = tables["monte_carlo"]
-    assert mc.title == ("Paired Monte Carlo: the three controllers and the "
-                        "proposed one less or plus one part")
-    assert mc.header == MC_HEADER
-    cells = table_cells(mc)
-    assert list(cells) == list(MC_CELLS)
-    for label, expected in MC_CELLS.items():
-        assert {k: cells[label][k] for k in expected} == expected, label
-        assert cells[label][REPRODUCE] == MC_COMMANDS[label], label
-    assert mc.note.startswith("20 draws (seed 1): ball 1–4 kg, R 0.7–1.2 m")
-
-
-@pytest.mark.parametrize("key, m, level", [("monte_carlo", 5, "99 %"),
-                                           ("ladder", 3, "98.33 %")])
-def test_monte_carlo_notes_say_each_columns_method_and_level(tables, key,
-                                                             m, level):
-    note = tables[key].note
-    for method in ("Wilson score 95 %", "Newcombe's interval for paired "
-                   "proportions (1998, method 10", "exact McNemar test",
-                   "a fall ranked worse than any RMSE", "exact sign test",
-                   "Holm-adjusted (step-down)",
-                   "the practical threshold fixed before the runs: 0.15 "
-                   "of the draws held, 5 mm of position RMSE",
-                   "at least 5 pairs"):
-        assert method in note, method
-    assert (f"m = {m} compared rows: each at the Bonferroni level 1 − "
-            f"0.05/m = {level}") in note
-
-
-def test_ladder_table_holds_the_papers_method_plus_our_additions(tables):
-    """Only the `paper + ...` rows, in mc_variants' order (each addition,
-    then the fewest with which it holds), against the proposed
-    controller as the Monte Carlo table is."""
-    ladder = tables["ladder"]
-    assert ladder.title == ("The ladder: the paper's method plus our "
-                            "additions, on the same draws")
-    assert ladder.header == MC_HEADER
-    cells = table_cells(ladder)
-    assert list(cells) == list(LADDER_CELLS)
-    for label, expected in LADDER_CELLS.items():
-        assert {k: cells[label][k] for k in expected} == expected, label
-        assert cells[label][REPRODUCE] == MC_COMMANDS[label], label
-
-
-def _by_row_order(rows_a, rows_b, keys):
-    return [(a, b) for a, b in zip(rows_a, rows_b)
-            if a["status"] == "ok" and b["status"] == "ok"]
-
-
-def _by_case_id(rows_a, rows_b, keys):
-    by_case = {b["case"]: b for b in rows_b if b["status"] == "ok"}
-    return [(a, by_case[a["case"]]) for a in rows_a
-            if a["status"] == "ok" and a["case"] in by_case]
-
-
-@pytest.mark.parametrize("wrong", [_by_row_order, _by_case_id])
-def test_draws_paired_by_row_order_or_case_id_would_show(runs, monkeypatch,
-                                                         wrong):
-    """The fixture tells pairing by the sampled values from pairing by
-    position or by case id (the shuffled ablation's row changes), so that
-    the cell-by-cell test above catches either."""
-    monkeypatch.setattr(paired_module, "paired", wrong)
-    tables = {t.key: t for t in report_tables(runs)}
-    row = table_cells(tables["monte_carlo"])["proposed + foot_placement"]
-    expected = MC_CELLS["proposed + foot_placement"]
-    assert row[D_RANKED] != expected[D_RANKED]
-    assert row[D_SURVIVORS] != expected[D_SURVIVORS]
-
-
 def test_runs_table(tables):
     runs_table = tables["runs"]
     assert runs_table.header == [
@@ -882,13 +412,6 @@ def test_runs_table(tables):
     assert by_folder["runs/map/cases/005-synthetic/"] == [
         "map", "controller.kind=proposed, ball.mass=0.3, ball.radius=0.6",
         "error", "—", "—", "—", "—", "runs/map/cases/005-synthetic/"]
-    # A sampled case: its values are the sample's keys (MC_RANGES').
-    folder = "runs/mc_proposed_plus_foot_placement/cases/000-5a6b7c8d/"
-    assert by_folder[folder] == [
-        "mc_proposed_plus_foot_placement",
-        "ball.mass=1.75, ball.radius=1.0, ball.friction=0.8, "
-        "initial.robot_offset.0=-0.02, initial.robot_offset.1=-0.01",
-        "fell at 5.00 s", "0.95", "—", "—", "—", folder]
 
 
 class _PageTables(HTMLParser):
@@ -939,13 +462,10 @@ def _page_tables(tables, runs):
 def test_page_holds_every_table_as_given(tables, runs):
     """index.html: the paper table, then (after the figures) the
     contact-force MSE, the map and the runs, each with the Table's title,
-    header and cells (the Monte Carlo's: see the next test)."""
+    header and cells."""
     page, shown = _page_tables(tables, runs)
-    keys = [k for k in PAGE_ORDER if k not in ("monte_carlo", "ladder")]
-    assert [t for t in shown if t not in (
-        tables["monte_carlo"].title, tables["ladder"].title)] == [
-        tables[k].title for k in keys]
-    for key in keys:
+    assert list(shown) == [tables[k].title for k in PAGE_ORDER]
+    for key in PAGE_ORDER:
         table = tables[key]
         assert shown[table.title] == [table.header, *table.rows], key
     assert page.index("Figures") < page.index(tables["force_mse"].title)
@@ -953,89 +473,69 @@ def test_page_holds_every_table_as_given(tables, runs):
     assert "4 of 7" in page
 
 
-def test_page_holds_the_monte_carlo_tables_between_the_map_and_the_runs(
-        tables, runs):
-    page, shown = _page_tables(tables, runs)
-    assert list(shown) == [tables[k].title for k in PAGE_ORDER]
-    for key in ("monte_carlo", "ladder"):
-        table = tables[key]
+def test_page_holds_every_table_in_its_order_the_ladders_too(full_tables,
+                                                             full_runs):
+    """With standing, the inflated ball's map and a ladder: every table,
+    in the page's order (standing before the maps, the ladder's four
+    between the maps and the runs), each with its header, cells and
+    note."""
+    page, shown = _page_tables(full_tables, full_runs)
+    assert list(shown) == [full_tables[k].title for k in FULL_ORDER]
+    for key, table in full_tables.items():
         assert shown[table.title] == [table.header, *table.rows], key
-    assert html.escape(tables["monte_carlo"].note) in page
+        assert html.escape(table.note) in page, key
+    assert page.index("Figures") < page.index(
+        html.escape(full_tables["ladder_paper"].title))
 
 
-def test_page_without_the_monte_carlo(runs_without_mc):
-    tables = {t.key: t for t in report_tables(runs_without_mc)}
-    _, shown = _page_tables(tables, runs_without_mc)
-    assert list(shown) == [tables[k].title for k in (
-        "paper", "force_mse", "map", "runs")]
-
-
-def test_results_markdown_holds_every_table_but_the_runs(tables):
-    markdown = results_markdown(list(tables.values()), META, [])
-    for key in ("paper", "force_mse", "map", "monte_carlo", "ladder"):
-        assert f"**{tables[key].title}**" in markdown, key
-    assert f"**{tables['runs'].title}**" not in markdown
-    assert markdown.index(tables["map"].title) < markdown.index(
-        tables["monte_carlo"].title) < markdown.index(tables["ladder"].title)
+def test_results_markdown_holds_every_table_but_the_runs(full_tables):
+    markdown = results_markdown(list(full_tables.values()), META, [])
+    assert markdown.startswith("full report of 2025-01-01T00:00:00+00:00")
+    titles = [full_tables[k].title for k in FULL_ORDER[:-1]]
+    assert [markdown.index(f"**{t}**") for t in titles] == sorted(
+        markdown.index(f"**{t}**") for t in titles)
+    assert f"**{full_tables['runs'].title}**" not in markdown
     assert "| baseline | 2 kg / 0.4 m | 2 of 4 |" in markdown
-    row = MC_CELLS["proposed + foot_placement"]
-    assert ("| proposed + foot_placement | " + " | ".join(
-        row[column] for column in MC_HEADER[1:-1])
-        + " | `ballbot sweep ball_circle") in markdown
-    assert ("| proposed + foot_placement | 9/12 (0.47–0.91) | 0.080 | "
-            "-0.25 (-0.61 to +0.15), 0 / 3 discordant of 12 | 0.75 "
-            "(unadjusted 0.25) | +0.016 m (-0.003 to +∞), 10 worse / 2 "
-            "better of 12 | 0.12 (unadjusted 0.039) | +0.011 m (-0.008 to "
-            "+0.026), 9 draws | held / fell at 2.00 s | no difference shown "
-            "| `ballbot sweep ball_circle") in markdown
+    for key in LADDER_KEYS:
+        table = full_tables[key]
+        for row in table.rows:
+            assert "| " + " | ".join(row) + " |" in markdown, (key, row[0])
+        assert table.note in markdown, key
+    assert ("| paper + rolling_contact | 12/12 (0.76–1.00) | 12/12 "
+            "(0.76–1.00) | 5/6 (0.44–0.97) | 0.056 | ") in markdown
+
+
+def test_results_markdown_for_the_docs_has_no_provenance_line(tables):
+    """`ballbot report --readme` writes the tables without the report's
+    provenance line (meta None), its notes first."""
+    markdown = results_markdown(list(tables.values()), None,
+                                ["No ladder in x: its tables are left out."])
+    assert markdown.startswith("No ladder in x: its tables are left out.\n")
+    assert "Reproduce: ballbot report" not in markdown
+    assert "git commit" not in markdown
+    assert f"**{tables['paper'].title}**" in markdown
 
 
 def test_synthetic_rows_refuse_keys_that_are_neither_swept_nor_summary(
         tmp_path):
     """A misspelt key in a fixture fails rather than leaving its cell
-    empty; swept keys other than a grid's can be declared, and a sampled
-    experiment's are its ranges' keys without being declared."""
+    empty; swept keys other than a grid's can be declared."""
     with pytest.raises(KeyError, match="ball_position_rmse"):
         synthetic_runs(tmp_path / "a", {"line": [{"ball_position_rmse": 1}]})
     runs = synthetic_runs(tmp_path / "b", {"line": [{"seed": 3, **UP}]},
                           keys={"line": ["seed"]})
     assert runs.row("line", seed=3)["case"] == "000-synthetic"
     assert runs.row("line", seed=3)["on_ball"] is True
-    runs = synthetic_runs(tmp_path / "c", {"mc_proposed": [
-        {**DRAWS[1], **UP}]})
-    sweep = runs.results["mc_proposed"].sweep
-    assert sweep.keys == list(MC_RANGES)
-    assert sweep.definition["mode"] == "sample"
-    assert runs.row("mc_proposed", **{"ball.mass": 3.5})["ball.radius"] == 1.1
+    runs = synthetic_runs(tmp_path / "c", {"map": [held("paper", 2.0, 0.5)]})
+    sweep = runs.results["map"].sweep
+    assert sweep.keys == ["controller.kind", "ball.mass", "ball.radius"]
+    assert sweep.definition["mode"] == "grid"
+    assert runs.row("map", kind="paper", **{"ball.mass": 2.0})[
+        "ball.radius"] == 0.5
     with pytest.raises(KeyError, match=r"\['ball\.mas'\]"):
-        synthetic_runs(tmp_path / "d", {"mc_proposed_light": [
-            {"ball.mas": 0.3, "ball.radius": 0.5}]})
-
-
-def test_reading_takes_each_threshold_and_the_adjusted_p():
-    """The held difference against 0.15 and the RMSE against 5 mm (not
-    the other's), each on its Holm-adjusted p, and no reading on fewer
-    than 5 pairs whatever the figures."""
-    counts = HeldCounts(2, 10, 8, 0)
-    held = HeldDifference(-0.1, -0.3, 0.1, 0.001, counts)
-    rmse = RmseDifference(0.004, 0.001, 0.006, 0.001, 20, 15, 5)
-    assert _reading(held, 0.001, rmse, 0.001) == "no difference shown"
-    bigger = held._replace(estimate=0.2)
-    assert _reading(bigger, 0.001, rmse, 0.001) == "holds more draws"
-    assert _reading(bigger._replace(estimate=-0.2), 0.001, rmse,
-                    0.001) == "holds fewer draws"
-    assert _reading(bigger, 0.06, rmse, 0.001) == "no difference shown"
-    worse = rmse._replace(estimate=0.006)
-    assert _reading(held, 0.001, worse, 0.001) == "tracks worse"
-    assert _reading(held, 0.001, worse._replace(estimate=-0.006),
-                    0.001) == "tracks better"
-    assert _reading(bigger, 0.001, worse, 0.04) == (
-        "holds more draws; tracks worse")
-    assert _reading(held, 0.001, worse, 0.06) == "no difference shown"
-    few = HeldCounts(1, 3, 0, 0)
-    assert _reading(HeldDifference(-0.75, -1, 0.1, 0.0001, few), 0.0001,
-                    worse._replace(n=4), 0.0001) == (
-        "too few draws to read (4 < 5)")
+        synthetic_runs(tmp_path / "d", {"map": [
+            {"controller.kind": "paper", "ball.mas": 0.3,
+             "ball.radius": 0.5}]})
 
 
 def yoga(kind, radius, pressure, outcome):
@@ -1063,7 +563,7 @@ def test_yoga_map_table(tmp_path):
     """After the stabilization map: per controller that ran, the smallest
     radius held at each pressure (not the largest, not one that fell or
     ended in an error), the cells held, the command."""
-    runs = synthetic_runs(tmp_path, {**NO_MC_ROWS, "yoga_map": YOGA_ROWS})
+    runs = synthetic_runs(tmp_path, {**ROWS, "yoga_map": YOGA_ROWS})
     tables = {t.key: t for t in report_tables(runs)}
     assert list(tables) == ["paper", "force_mse", "map", "yoga_map", "runs"]
     table = tables["yoga_map"]
@@ -1085,3 +585,46 @@ def test_yoga_map_table(tmp_path):
         "yoga_ball_hold's ball (ball.kind: inflated, thin shell, friction "
         "0.9) at each radius and pressure; the contact's stiffness and sag "
         "follow from them (docs/model.md, \"The inflated ball\").")
+
+
+# Standing on the paper's ball: the proposed controller holds it, the
+# paper's method falls (its RMSE until the fall shown), the baseline's
+# case ended in an error; listed in no particular order.
+STAND_ROWS = [
+    {"controller.kind": "baseline", **ERROR},
+    proposed(**UP, ball_position_rmse_m=0.0137, pitch_mean_rad=0.0412),
+    paper(**fell(0.62), ball_position_rmse_m=0.4121),
+]
+STAND_NOTE = (
+    "The hold alone, before any path: the paths start at "
+    "reference.start_time (1 s) and fade in over reference.ramp_time (1 s); "
+    "each run's summary says whether a fall came before its path started "
+    "(fell_before_path).")
+
+
+def test_stand_table(tmp_path):
+    """After the contact-force table: each controller in CONTROLLERS'
+    order (not the rows'), its outcome, its position RMSE (not another
+    figure) and its command; a controller without a run has no row, and
+    the title says the hold's duration."""
+    runs = synthetic_runs(tmp_path / "a", {**ROWS, "stand": STAND_ROWS})
+    tables = {t.key: t for t in report_tables(runs)}
+    assert list(tables) == ["paper", "force_mse", "stand", "map", "runs"]
+    table = tables["stand"]
+    assert table.title == ("Standing on the ball (10 s hold, the paper's "
+                           "2 kg, 1 m ball)")
+    assert table.header == ["controller", "outcome",
+                            "ball position RMSE (m)", "reproduce"]
+    command = f"{RUN} ball_hold --duration 10 --set controller.kind="
+    assert table.rows == [
+        ["proposed", "on the ball", "0.014", f"{command}proposed"],
+        ["paper", "fell at 0.62 s", "0.412", f"{command}paper"],
+        ["baseline", "error", "—", f"{command}baseline"]]
+    assert table.note == STAND_NOTE
+    runs = synthetic_runs(tmp_path / "b", {**ROWS, "stand": STAND_ROWS[1:]},
+                          durations={"stand": 4.0})
+    table = {t.key: t for t in report_tables(runs)}["stand"]
+    assert table.title.startswith("Standing on the ball (4 s hold")
+    assert [row[0] for row in table.rows] == ["proposed", "paper"]
+    assert table.rows[0][-1] == (f"{RUN} ball_hold --duration 4 --set "
+                                 "controller.kind=proposed")
