@@ -1,29 +1,40 @@
 """`ballbot report` (drake_ballbot.experiments.report): the experiment set
 runs through the sweep engine and writes index.html whose every image
 exists, results.md with the tables of docs/results.md, and a rerun
-resumes; bad input exits 2 with one line before anything runs.
+resumes; bad input exits 2 with one line before anything runs; the
+ladder's tables come from `--ladder DIR` (a missing ladder leaves a
+note), and standing is an experiment of the set.
 
 The runs are 0.2 s long (the report's smoke duration): the page and its
-plumbing are what is tested here, not the numbers."""
+plumbing are what is tested here, not the numbers (the tables' are
+test_report_tables' and test_ladder's, on synthetic results)."""
 
+from html import escape as html_escape
 from html.parser import HTMLParser
 import json
+from pathlib import Path
 
 import pytest
 
 from drake_ballbot import cli
 from drake_ballbot.experiments import report as report_module
+from drake_ballbot.experiments.ladder_tables import DEFAULT_FOLDER
 from drake_ballbot.experiments.report import (
     EXPERIMENTS,
     README_BEGIN,
     README_END,
-    mc_experiments,
+    Report,
+    ladder_note,
     run_report,
     update_readme,
 )
+from drake_ballbot.experiments.report_page import meta_text
+from drake_ballbot.experiments.report_set import CONTROLLERS
 from drake_ballbot.experiments.sweep import prepare_sweep
+from drake_ballbot.scenario import load_scenario, resolve_scenario_path
 
 from conftest import DIAGRAMS
+from synthetic_ladder import write_ladder
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -40,11 +51,12 @@ class _Images(HTMLParser):
 
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
-    """The whole quick set (the paired Monte Carlo is the full report's;
-    its tables are tested on synthetic runs in test_report_monte_carlo)."""
+    """The whole quick set, with a ladder folder that has no ladder.json
+    (the ladder's tables are tested on a synthetic ladder in
+    test_report_tables and test_ladder)."""
     out = tmp_path_factory.mktemp("report")
     return run_report(out, quick=True, duration=0.2, workers=2,
-                      progress=False)
+                      progress=False, ladder=out / "no_ladder")
 
 
 def test_index_references_only_images_that_exist(smoke):
@@ -70,6 +82,7 @@ def test_every_experiment_ran_and_the_tables_say_so(smoke):
                                            smoke.results.values())
     assert [row[0] for row in tables["map"].rows] == ["proposed", "paper",
                                                       "baseline"]
+    assert [row[0] for row in tables["stand"].rows] == list(CONTROLLERS)
     # The inflated ball's map: a column per pressure of the quick grid.
     yoga = tables["yoga_map"]
     assert [row[0] for row in yoga.rows] == ["proposed", "paper", "baseline"]
@@ -79,10 +92,10 @@ def test_every_experiment_ran_and_the_tables_say_so(smoke):
     assert "1810.2" in page and "0.5 kg / 0.5 m" in page  # the paper's
     assert "git commit" in page and "drake 1.58.0" in page
     assert "replay.html" in page
-    # The Monte Carlo is left out of --quick, and said so in one phrase.
-    assert "monte_carlo" not in tables
-    assert any("paired Monte Carlo (66 experiments)" in n
-               for n in smoke.notes)
+    # No ladder in its folder: none of its tables, and a note says so.
+    assert not [k for k in tables if k.startswith("ladder")]
+    note = ladder_note(smoke.output / "no_ladder")
+    assert note in smoke.notes and html_escape(note) in page
 
 
 def test_results_markdown_and_readme_block(smoke, tmp_path):
@@ -113,33 +126,6 @@ def test_rerun_would_resume_every_case(smoke):
             r["case"] for r in smoke.results[name].rows]
 
 
-def test_ablation_draws_are_the_first_draws_of_the_others():
-    reduced = {e.name: e for e in mc_experiments(ablation_draws=10)}
-    full = {e.name: e for e in mc_experiments()}
-    assert set(reduced) == set(full)
-    for name, e in reduced.items():
-        cases = e.cases(quick=False)
-        ablation = name.startswith(("mc_proposed_minus_",
-                                    "mc_proposed_plus_"))
-        if ablation and not name.endswith("_light"):
-            assert cases == full[name].cases(quick=False)[:10]
-        else:
-            assert cases == full[name].cases(quick=False)
-
-
-def test_every_monte_carlo_experiment_is_a_valid_scenario(tmp_path):
-    experiments = mc_experiments()
-    assert len(experiments) == 66
-    for e in experiments:
-        prepare_sweep(DIAGRAMS / f"{e.scenario}.yaml", e.base(),
-                      e.cases(quick=False), duration=e.duration,
-                      output=tmp_path / e.name)
-    # Every circle row meets the same draws.
-    circles = [e.cases(quick=False) for e in experiments
-               if not e.name.endswith("_light")]
-    assert all(c == circles[0] for c in circles) and len(circles[0]) == 20
-
-
 def test_experiment_set_is_data():
     names = [e.name for e in EXPERIMENTS]
     assert len(names) == len(set(names))
@@ -147,13 +133,31 @@ def test_experiment_set_is_data():
     by_name = {e.name: e for e in EXPERIMENTS}
     assert len(by_name["map"].cases(quick=False)) == 3 * 5 * 5
     assert all(e.quick_duration < e.duration for e in EXPERIMENTS)
-    # The Monte Carlo's rows: three controllers, each part removed, each
-    # addition to the paper's method, and the paper's two-part holder.
-    from drake_ballbot.experiments.report_set import ADDITIONS, mc_variants
-    from drake_ballbot.scenario import PART_NAMES
-    variants = mc_variants()
-    assert len(variants) == 3 + len(PART_NAMES) + len(ADDITIONS) + 1
-    assert len({v.slug for v in variants}) == len(variants)
+    # No experiment of the old paired Monte Carlo: that is the ladder's.
+    assert not [n for n in names if n.startswith("mc_")]
+
+
+def test_stand_is_each_controller_holding_the_papers_ball(tmp_path):
+    """The stand experiment: ball_hold (the paper's 2 kg, 1 m ball, as
+    its table's title says) 10 s, 4 s with --quick, a case per
+    controller; its cases load."""
+    stand = {e.name: e for e in EXPERIMENTS}["stand"]
+    assert (stand.scenario, stand.duration, stand.quick_duration) == (
+        "ball_hold", 10.0, 4.0)
+    assert stand.grid == {"controller.kind": CONTROLLERS}
+    assert set(CONTROLLERS) == {"proposed", "paper", "baseline"}
+    assert stand.in_quick and stand.cases(quick=True) == stand.cases(
+        quick=False) == [{"controller.kind": k} for k in CONTROLLERS]
+    scenario = load_scenario(resolve_scenario_path(stand.scenario))
+    assert (scenario.ball.mass, scenario.ball.radius) == (2.0, 1.0)
+    # The note's path start and fade-in are the paths' defaults.
+    circle = load_scenario(resolve_scenario_path("ball_circle"))
+    assert (circle.reference.start_time, circle.reference.ramp_time) == (
+        1.0, 1.0)
+    sweep = prepare_sweep(DIAGRAMS / f"{stand.scenario}.yaml", stand.base(),
+                          stand.cases(quick=False), duration=stand.duration,
+                          output=tmp_path / "stand")
+    assert len(sweep.cases) == 3
 
 
 @pytest.mark.parametrize("args, fragments", [
@@ -163,8 +167,9 @@ def test_experiment_set_is_data():
     (["--scheduler", "tcp://127.0.0.1:9"], ["--scheduler", "cannot connect"]),
     (["--readme", "no_such_readme.md"], ["--readme", "no_such_readme.md"]),
     (["--quick", "--smoke-duration", "0"], ["--smoke-duration"]),
-    (["--ablation-draws", "0"], ["--ablation-draws", "between 1 and 20"]),
-    (["--ablation-draws", "21"], ["--ablation-draws", "between 1 and 20"]),
+    # The old Monte Carlo's option is gone (--ladder DIR replaced it).
+    (["--ablation-draws", "10"], ["unrecognized arguments",
+                                  "--ablation-draws"]),
 ])
 def test_bad_report_input_exits_2_with_one_line(args, fragments, tmp_path,
                                                 capsys):
@@ -189,3 +194,61 @@ def test_readme_option_writes_docs_results_by_default():
     assert parser.parse_args(["report", "--readme", "x.md"]).readme == Path(
         "x.md")
     assert parser.parse_args(["report"]).readme is None
+
+
+def test_ladder_option_names_the_folder_whose_tables_the_page_shows():
+    """`--ladder DIR` (default docs/studies/ladder, where the repository
+    keeps the ladder's results) as a Path."""
+    parser = cli._parser()
+    assert parser.parse_args(["report"]).ladder == DEFAULT_FOLDER == Path(
+        "docs/studies/ladder")
+    assert parser.parse_args(["report", "--ladder", "runs/ladder"]).ladder \
+        == Path("runs/ladder")
+
+
+def test_report_command_hands_the_ladder_to_run_report(monkeypatch,
+                                                       tmp_path):
+    """The command passes --ladder (and its other options) to run_report;
+    nothing is run here."""
+    asked = {}
+
+    def fake_run_report(output, **kwargs):
+        asked.update(kwargs, output=output)
+        return Report(output=output, index=output / "index.html",
+                      results={}, tables=[], images=[], wall_time=0.0,
+                      notes=[])
+    monkeypatch.setattr(report_module, "run_report", fake_run_report)
+    out = tmp_path / "out"
+    assert cli.main(["report", "--quick", "--quiet", "--output", str(out),
+                     "--ladder", str(tmp_path / "lad")]) == 0
+    assert asked["ladder"] == tmp_path / "lad"
+    assert asked["output"] == out and asked["quick"] is True
+    assert asked["progress"] is False
+    assert cli.main(["report", "--output", str(out)]) == 0
+    assert asked["ladder"] == DEFAULT_FOLDER
+
+
+def test_a_missing_ladder_leaves_a_note(tmp_path):
+    """No ladder.json in the folder: a note that says where, and how to
+    run it; a ladder, or no ladder asked for (None): no note."""
+    assert ladder_note(tmp_path / "lad") == (
+        f"No ladder in {tmp_path / 'lad'} (ballbot ladder --output "
+        f"{tmp_path / 'lad'} runs it): its tables are left out.")
+    (tmp_path / "empty").mkdir()
+    assert ladder_note(tmp_path / "empty").startswith("No ladder in ")
+    write_ladder(tmp_path / "ladder", ("greedy",))
+    assert ladder_note(tmp_path / "ladder") is None
+    assert ladder_note(str(tmp_path / "ladder")) is None
+    assert ladder_note(None) is None
+
+
+def test_the_meta_line_says_the_ladder_it_read():
+    meta = {"quick": True, "smoke_duration": None, "wall_time_s": 1.0,
+            "cases_run": 2, "cases_resumed": 0, "git_commit": "0123abc",
+            "git_dirty": False, "date": "2025-01-01",
+            "versions": {"drake-ballbot": "0.0", "drake": "1.58.0",
+                         "python": "3.12", "dask": "2025.1"}}
+    assert meta_text({**meta, "ladder": "docs/studies/ladder"}).endswith(
+        "Reproduce: ballbot report --quick --ladder docs/studies/ladder")
+    assert meta_text({**meta, "ladder": None}).endswith(
+        "Reproduce: ballbot report --quick")

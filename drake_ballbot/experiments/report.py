@@ -96,9 +96,9 @@ def run_report(output="runs/report", *, quick=False, workers=None,
     output = Path(output)
     notes = []
     experiments = list(experiments)
-    if ladder is not None and not (Path(ladder) / "ladder.json").exists():
-        notes.append(f"No ladder in {ladder} (ballbot ladder --output "
-                     f"{ladder} runs it): its tables are left out.")
+    note = ladder_note(ladder)
+    if note:
+        notes.append(note)
     missing = set(REQUIRED) - {e.name for e in experiments}
     if missing:
         raise ValueError(f"the report needs the experiments "
@@ -128,6 +128,15 @@ def run_report(output="runs/report", *, quick=False, workers=None,
         indent=2) + "\n")
     return Report(output=output, index=index, results=results,
                   tables=tables, images=images, wall_time=wall, notes=notes)
+
+
+def ladder_note(ladder):
+    """The page's note when the ladder folder `ladder` has no ladder.json
+    (None for a ladder, or when no ladder is asked for)."""
+    if ladder is None or (Path(ladder) / "ladder.json").exists():
+        return None
+    return (f"No ladder in {ladder} (ballbot ladder --output {ladder} runs "
+            "it): its tables are left out.")
 
 
 def _prepare(experiments, output, quick, duration, notes):
