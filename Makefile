@@ -15,9 +15,10 @@
 #                    builds the closed loop (installs Debian's graphviz when
 #                    missing, for its `dot`)
 #   make mutation    mutation testing (mutmut 3, pyproject [tool.mutmut]):
-#                    metrics.py, experiments/paired.py and report_tables.py
-#                    mutated one change at a time against their fast tests
-#                    (test_metrics, test_paired, test_report_tables), in
+#                    metrics.py, experiments/paired.py, report_tables.py
+#                    and ladder_tables.py mutated one change at a time
+#                    against their fast tests (test_metrics, test_paired,
+#                    test_report_tables, test_ladder), in
 #                    runs/mutants; then the survivors (mutmut results;
 #                    `mutmut show NAME` prints one).  About 40 min on 2 cores
 # Each creates .venv (with a Python >= 3.12 found by scripts/find_python.sh)
