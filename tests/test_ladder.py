@@ -16,6 +16,7 @@ import math
 from pathlib import Path
 import re
 import statistics
+import sys
 
 import pytest
 
@@ -26,6 +27,10 @@ from drake_ballbot.experiments.paired import (
     HeldCounts,
     HeldDifference,
     RmseDifference,
+)
+from drake_ballbot.experiments.sweep_results import (
+    case_row,
+    write_results_csv,
 )
 
 from paired_reference import (
@@ -624,13 +629,157 @@ def test_tables_in_the_pages_order_and_only_of_the_stages_run(
     assert ladder_tables.ladder_tables(folder) == []
 
 
-def test_main_prints_the_tables_in_markdown(ladder_folder, capsys):
+def test_comparison_note_word_for_word(tables):
+    """The whole note, as the page shows it under the paper_plus table."""
+    assert tables["ladder_paper"].note == (
+        "The draws, the same for every row (experiments/ladder.py): hold "
+        "10 s and circle 20 s on the same 20 balls (1–4 kg, R 0.7–1.2 m, "
+        "μ 0.6–1.0, the robot ±5 cm off the apex, seed 1), and 10 light "
+        "balls per mass (0.3 and 0.5 kg, R 0.5 m ± 10 %, μ 0.6–1.0, ±5 cm, "
+        "seed 2) held 15 s. Held: k of n, with the Wilson score 95 % "
+        "interval of that set alone. Δ held: this row's share of draws "
+        "held less paper's on the same draws, every set pooled, with "
+        "Newcombe's interval for paired proportions (1998, method 10: "
+        "Wilson score intervals combined with the pairs' correlation; it "
+        "keeps its width when every pair agrees) and the discordant pairs "
+        "(held by this row only / by the reference only); its p: the exact "
+        "McNemar test. Δ circle position RMSE, every draw: the median over "
+        "the circle's pairs of this row's RMSE less the reference's, a "
+        "fall ranked worse than any RMSE (+∞ when only this row fell) and "
+        "two falls a tie; its p: the exact sign test, its interval the "
+        "sign test's (order statistics). The survivors' difference (the "
+        "draws both held) is shown, never read. The intervals are "
+        "simultaneous over the m = 4 compared rows: each at the Bonferroni "
+        "level 1 − 0.05/m = 98.75 %; the p-values are Holm-adjusted over "
+        "the same rows, each column on its own. A reading needs the "
+        "adjusted p at most 0.05, at least 5 pairs and a difference at "
+        "least the practical threshold fixed before the runs: 0.15 of the "
+        "draws held, 5 mm of position RMSE. A draw on which a row's part "
+        "cannot act is the row without it (the same run). Reproduce: "
+        "ballbot ladder --stage paper_plus.")
+
+
+def test_compare_rows_returns_the_level_and_m(ladder_folder):
+    data = json.loads((ladder_folder / "ladder.json").read_text())
+    known = ladder_tables.entries(data)
+    rows = {k: ladder_tables.load_row(ladder_folder, k, known)
+            for k in sl.OURS_MINUS}
+    body, level, m = ladder_tables.compare_rows(
+        sl.PROPOSED, rows.pop(sl.PROPOSED), rows)
+    assert (level, m) == (LEVELS["ours_minus"], OURS_MINUS_M)
+    assert [row[0] for row in body] == list(sl.OURS_MINUS)
+    # One row alone: m = 1, the level of one interval (95 %).
+    body, level, m = ladder_tables.compare_rows(
+        sl.PROPOSED, ladder_tables.load_row(ladder_folder, sl.PROPOSED,
+                                            known), {sl.E: rows[sl.E]})
+    assert (level, m) == (0.95, 1)
+
+
+def _ran(draw, up=True, rmse=0.05):
+    return {"draw": draw, "status": "ok", "on_ball": up, "fell": not up,
+            "ball_position_rmse_m": rmse}
+
+
+def test_rows_without_a_circle_set_have_no_rmse_cells():
+    """A reference or a row that ran no circle (only the hold): its median
+    and RMSE cells are empty, its held difference still paired."""
+    reference = {"hold": [_ran(i) for i in range(6)]}
+    row = {"hold": [_ran(i, up=i < 2) for i in range(6)]}
+    body, level, m = ladder_tables.compare_rows("proposed", reference,
+                                                {"proposed - x": row})
+    cells = dict(zip(COMPARE_HEADER, body[1]))
+    assert body[0][4] == cells[MEDIAN] == "—"
+    assert cells[CIRCLE] == "no run"
+    assert cells[D_HELD].endswith("0 / 4 discordant of 6")
+    assert cells[D_RANKED] == cells[D_SURVIVORS] == "—, 0 draws"
+    assert cells[P_RANKED] == "—"
+    assert (level, m) == (0.95, 1)
+
+
+def test_one_survivor_is_one_draw():
+    assert ladder_tables.survivors_text(RmseDifference(
+        0.0123, -math.inf, math.inf, 1.0, 1, 1, 0)) == (
+        "+0.012 m (-∞ to +∞), 1 draw")
+    assert ladder_tables.survivors_text(RmseDifference(
+        None, None, None, None, 0, 0, 0)) == "—, 0 draws"
+
+
+def test_each_refused_draw_from_the_row_without_the_part_it_names(tmp_path):
+    """Draws refusing different parts each go to the row without that
+    part; one whose row did not run the set, or not that draw, stays an
+    error."""
+    def write(folder, rows):
+        (tmp_path / folder).mkdir(parents=True)
+        write_results_csv(tmp_path / folder / "results.csv", [], rows)
+
+    def refused(case, part):
+        return case_row(case, {}, {}, error=(
+            f"ScenarioError: ball_circle: controller.add: {part}: adding it "
+            "changes nothing here: x"))
+
+    def held_row(case, rmse):
+        return case_row(case, {}, {"on_ball": True, "fell": False,
+                                   "ball_position_rmse_m": rmse})
+    label = "paper + rolling_contact + ball_task"
+    write("both", [refused("000-aaaa1111", "ball_task"),
+                   refused("001-aaaa2222", "rolling_contact"),
+                   refused("002-aaaa3333", "rolling_contact")])
+    write("no_task", [held_row("000-bbbb1111", 0.031)])
+    write("no_contact", [held_row("000-cccc1111", 0.042),
+                         held_row("001-cccc2222", 0.043)])
+    known = {label: {"circle": {"folder": "both"}},
+             "paper + rolling_contact": {"hold": {"folder": "no_task"}},
+             "paper + ball_task": {"circle": {"folder": "no_contact"}}}
+    rows = ladder_tables.load_row(tmp_path, label, known)["circle"]
+    assert [r["status"] for r in rows] == ["error", "ok", "error"]
+    assert rows[1]["case"] == "001-cccc2222" and rows[1]["substituted"]
+    assert rows[1]["ball_position_rmse_m"] == 0.043
+    # The row without the part not in the ladder at all: an error.
+    del known["paper + ball_task"]
+    rows = ladder_tables.load_row(tmp_path, label, known)["circle"]
+    assert [r["status"] for r in rows] == ["error"] * 3
+
+
+def test_greedy_and_weight_tables_of_steps_that_lack_a_set():
+    step = {"row": "paper", "candidates": {}, "result": {
+        "circle": {"folder": "x", "draws": [_ran(0), _ran(1)]}}}
+    table = ladder_tables.greedy_table({"greedy": [step]})
+    assert table.rows == [["0", "paper", "no run", wilson(2, 2), "no run",
+                           "no", ""]]
+    assert ladder_tables.greedy_table({}).rows == []
+    label = ladder.weight_row("baseline", 1e-3).label
+    table = ladder_tables.weight_table({"weight": {label: {
+        "hold": {"folder": "x", "draws": [
+            {**_ran(0), "sim_time_s": 10.0},
+            {**_ran(1, up=False), "fall_time_s": 3.2, "sim_time_s": 3.2}]}}}})
+    assert table.rows == [["baseline", "0.001", wilson(1, 2), "no run",
+                           "6.6 / —"]]
+    table = ladder_tables.weight_table({"weight": {label: {
+        "circle": {"folder": "x", "draws": [
+            {**_ran(0), "sim_time_s": 20.0}]}}}})
+    assert table.rows == [["baseline", "0.001", "no run", wilson(1, 1),
+                           "— / 20.0"]]
+    assert ladder_tables.weight_table({}).rows == []
+
+
+def test_main_prints_the_tables_in_markdown(ladder_folder, capsys,
+                                            monkeypatch, tmp_path):
+    """`python -m drake_ballbot.experiments.ladder_tables [DIR]`: the
+    tables in markdown, in their order (DIR from the command line; without
+    one docs/studies/ladder, here none)."""
+    from drake_ballbot.experiments.report_page import markdown_table
+    tables = ladder_tables.ladder_tables(ladder_folder)
+    expected = "\n".join(markdown_table(t) for t in tables) + "\n"
     assert ladder_tables.main([str(ladder_folder)]) == 0
     out = capsys.readouterr().out
-    titles = [t.title for t in ladder_tables.ladder_tables(ladder_folder)]
-    assert [out.index(f"**{t}**") for t in titles] == sorted(
-        out.index(f"**{t}**") for t in titles)
+    assert out == expected
     assert "| paper + rolling_contact | 12/12 (0.76–1.00) |" in out
+    monkeypatch.setattr(sys, "argv", ["ladder_tables", str(ladder_folder)])
+    assert ladder_tables.main() == 0
+    assert capsys.readouterr().out == expected
+    monkeypatch.chdir(tmp_path)
+    assert ladder_tables.main([]) == 0
+    assert capsys.readouterr().out == "\n"
 
 
 def test_read_rows_reads_a_sweeps_results_csv(ladder_folder):
@@ -741,7 +890,9 @@ def test_reading_takes_each_threshold_and_the_adjusted_p():
     assert reading(HeldDifference(-0.75, -1, 0.1, 0.0001, few), 0.0001,
                    worse._replace(n=4), 0.0001) == (
         "too few draws to read (4 < 5)")
-    # Five pairs are enough.
+    # Five pairs are enough, to read or to say nothing is shown.
     five = HeldCounts(0, 5, 0, 0)
     assert reading(HeldDifference(-1.0, -1, -0.5, 0.06, five), 0.04,
                    worse._replace(n=5), 0.2) == "holds fewer draws"
+    assert reading(HeldDifference(-1.0, -1, -0.5, 0.06, five), 0.2,
+                   worse._replace(n=5), 0.2) == "no difference shown"
