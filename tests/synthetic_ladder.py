@@ -33,7 +33,7 @@ from drake_ballbot.experiments.sweep_results import (
     case_row,
     write_results_csv,
 )
-from drake_ballbot.metrics import SUMMARY_KEYS
+from drake_ballbot.run.metrics import SUMMARY_KEYS
 
 ERROR = "error"
 REFUSED = "refused"

@@ -478,7 +478,7 @@ def test_helpers_at_their_edges():
     R[2, 0] just past -+1; events of an empty or one-sample log; moving
     means of two samples, of a window shorter than a sample and of a log
     not starting at 0."""
-    from drake_ballbot.metrics import _rpy, unique_events, wrap_angle
+    from drake_ballbot.run.metrics import _rpy, unique_events, wrap_angle
     np.testing.assert_allclose(wrap_angle([3.5, -3.5, 7.0, 0.2]),
                                [3.5 - 2 * np.pi, 2 * np.pi - 3.5,
                                 7.0 - 2 * np.pi, 0.2])
@@ -490,7 +490,7 @@ def test_helpers_at_their_edges():
     assert unique_events(np.zeros((0, 2)), "solves", "value",
                          fields).shape == (0,)
     # No event at all: no percentile.
-    from drake_ballbot.metrics import _timing_figures
+    from drake_ballbot.run.metrics import _timing_figures
     none = np.zeros((5, 3))
     assert _timing_figures(none, ["solves", "value", "failures"], "solves",
                            "value", "mpc_solve_ms") == {
@@ -579,7 +579,7 @@ def test_ball_torque_is_about_the_balls_ground_point():
     ball's centre (its centre less R, not the centre): forces with a
     vertical part on a ball off the origin, against a loop over the
     feet."""
-    from drake_ballbot.metrics import ball_torque, feet_positions
+    from drake_ballbot.run.metrics import ball_torque, feet_positions
     R = 0.8
     scenario = scenario_from_data({"ball": {"radius": R}}, name="ball")
     log = _ball_log(scenario)
