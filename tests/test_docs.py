@@ -88,7 +88,7 @@ def test_every_command_parses_and_its_scenarios_load(command, tmp_path):
                                  args.overrides)
         assert args.max_depth >= 1 and scenario.name
     else:
-        assert args.command in ("list", "report")
+        assert args.command in ("list", "report", "ladder", "diagram")
 
 
 def links(text):
