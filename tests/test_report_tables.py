@@ -628,3 +628,13 @@ def test_stand_table(tmp_path):
     assert [row[0] for row in table.rows] == ["proposed", "paper"]
     assert table.rows[0][-1] == (f"{RUN} ball_hold --duration 4 --set "
                                  "controller.kind=proposed")
+
+
+def test_force_table_of_a_controller_that_did_not_run(tmp_path):
+    """No circle row at all for the paper's method: "no run" (not a
+    lookup of a missing row)."""
+    rows = {**ROWS, "circle": ROWS["circle"][:2]}
+    force = table_cells({t.key: t for t in report_tables(synthetic_runs(
+        tmp_path, rows))}["force_mse"])
+    assert list(force["the paper's method"].values())[1:-1] == [
+        "no run", "—", "—", "—", "—"]
