@@ -621,10 +621,11 @@ def test_stand_table(tmp_path):
         ["paper", "fell at 0.62 s", "0.412", f"{command}paper"],
         ["baseline", "error", "—", f"{command}baseline"]]
     assert table.note == STAND_NOTE
-    runs = synthetic_runs(tmp_path / "b", {**ROWS, "stand": STAND_ROWS[1:]},
+    # Without the paper's method's run (the middle one): the others.
+    runs = synthetic_runs(tmp_path / "b", {**ROWS, "stand": STAND_ROWS[:2]},
                           durations={"stand": 4.0})
     table = {t.key: t for t in report_tables(runs)}["stand"]
     assert table.title.startswith("Standing on the ball (4 s hold")
-    assert [row[0] for row in table.rows] == ["proposed", "paper"]
+    assert [row[0] for row in table.rows] == ["proposed", "baseline"]
     assert table.rows[0][-1] == (f"{RUN} ball_hold --duration 4 --set "
                                  "controller.kind=proposed")
