@@ -896,3 +896,18 @@ def test_reading_takes_each_threshold_and_the_adjusted_p():
                    worse._replace(n=5), 0.2) == "holds fewer draws"
     assert reading(HeldDifference(-1.0, -1, -0.5, 0.06, five), 0.2,
                    worse._replace(n=5), 0.2) == "no difference shown"
+
+
+def test_the_weight_tables_mean_seconds_leave_error_draws_out(tmp_path):
+    """An error draw is not a run: the mean seconds leave it out, as the
+    held column does (not 0 s on the ball)."""
+    draws = [{"status": "ok", "on_ball": False, "fell": True,
+              "fall_time_s": 3.0, "sim_time_s": 3.0},
+             {"status": "error"},
+             {"status": "ok", "on_ball": False, "fell": True,
+              "fall_time_s": 5.0, "sim_time_s": 5.0}]
+    data = {"weight": {"paper horizontal weight = 0": {
+        "hold": {"folder": "h", "draws": draws},
+        "circle": {"folder": "c", "draws": draws[:1]}}}}
+    row = ladder_tables.weight_table(data).rows[0]
+    assert row[-1] == "4.0 / 3.0"

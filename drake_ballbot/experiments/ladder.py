@@ -33,8 +33,8 @@ Each (row, set) is a sweep in OUTPUT/rows/<row>/<set> (summary.json per
 case, results.csv, sweep.json with the commit): a ladder cut short
 resumes with the same command, finished cases skipped.  The rows'
 figures are in OUTPUT/ladder.json (rows, per set: the outcomes of every
-draw); the tables and their statistics are the report's
-(report_tables.py).
+draw); the tables and their statistics are ladder_tables.py's, which
+the report shows.
 """
 
 import dataclasses as dc

@@ -353,8 +353,11 @@ def weight_table(data):
         sets = {n: e["draws"] for n, e in entry.items()}
         seconds = []
         for name in ("hold", "circle"):
+            # Error draws are not runs (as the held column leaves them
+            # out).
             times = [float(r.get("fall_time_s") or r.get("sim_time_s")
-                           or 0.0) for r in sets.get(name, [])]
+                           or 0.0) for r in sets.get(name, [])
+                     if r.get("status", "ok") == "ok"]
             seconds.append(f"{sum(times) / len(times):.1f}" if times
                            else "—")
         rows.append([kind, weight, held_text(sets.get("hold", [])),
